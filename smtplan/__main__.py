@@ -1,0 +1,7 @@
+"""``python -m smtplan``: the command-line interface."""
+
+import sys
+
+from smtplan.cli import main
+
+sys.exit(main())

@@ -1,0 +1,1 @@
+"""The domain language: s-expressions with positions, the Domain model, traces."""

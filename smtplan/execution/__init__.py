@@ -1,0 +1,1 @@
+"""Closed-loop execution: sensors, dispatching, feedback, replanning on a simulated clock."""

@@ -1,0 +1,99 @@
+"""What the executive exchanges with the world: readings, dispatch messages, feedback.
+
+Sensor sources (scripted readings, ``.st`` traces, the keyboard, the simulated world) implement
+:class:`SensorSource`; executors (the built-in one, the simulated world, later a ROS bridge)
+implement :class:`Executor`.  Both work on the simulated clock, in integer milliseconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import Protocol, runtime_checkable
+
+from smtplan.ddl.model import ActivityRef
+
+__all__ = [
+    "DispatchMessage",
+    "Executor",
+    "Feedback",
+    "FeedbackStatus",
+    "Reading",
+    "SensorSource",
+]
+
+
+@dataclass(frozen=True, order=True)
+class Reading:
+    """A sensor reading: ``sensor`` took ``value`` at ``time`` (ms).
+
+    ``expected_end`` is a prediction of when the value will end (the paper's "John will be at
+    the entrance within two minutes"); ``None`` means the reading is assumed to persist.
+    ``source`` says where it came from (``file:line``, ``keyboard``, ``sim``) for explanations.
+    """
+
+    time: int
+    sensor: str
+    value: str
+    expected_end: int | None = None
+    source: str = ""
+
+
+@dataclass(frozen=True)
+class DispatchMessage:
+    """What the planner sends to the robot when a behaviour starts (the paper's ROS message).
+
+    ``target`` is the navigation goal in world coordinates (metres) when the behaviour is a
+    navigation, ``timeout_ms`` the upper bound of the behaviour's duration (or the default),
+    ``min_duration_ms`` its lower bound.
+    """
+
+    activity_id: int
+    behaviour: ActivityRef
+    time: int
+    timeout_ms: int
+    min_duration_ms: int = 0
+    target: tuple[float, float] | None = None
+
+
+class FeedbackStatus(str, Enum):
+    SUCCEEDED = "SUCCEEDED"
+    FAILED = "FAILED"
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """The robot's report on a dispatched behaviour, at ``time`` (ms)."""
+
+    activity_id: int
+    status: FeedbackStatus
+    time: int
+    reason: str = ""
+
+
+@runtime_checkable
+class SensorSource(Protocol):
+    """Gives the readings that are due at ``now`` and were not given before, in time order."""
+
+    def poll(self, now: int) -> list[Reading]: ...
+
+
+@runtime_checkable
+class Executor(Protocol):
+    """Carries out dispatched behaviours and reports on them."""
+
+    def target(self, behaviour: ActivityRef) -> tuple[float, float] | None:
+        """World coordinates of a navigation behaviour's goal, or None."""
+        ...
+
+    def dispatch(self, message: DispatchMessage) -> None:
+        """Start a behaviour (``message.time`` is now)."""
+        ...
+
+    def cancel(self, activity_id: int, now: int) -> None:
+        """Stop a behaviour early (after a timeout or when it became moot)."""
+        ...
+
+    def poll(self, now: int) -> list[Feedback]:
+        """Advance to ``now`` and return the feedback produced since the last call."""
+        ...

@@ -1,0 +1,1 @@
+"""Causal planning and scheduling: the activity network, its Z3 encoding, plans."""

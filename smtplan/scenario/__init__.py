@@ -1,0 +1,1 @@
+"""Scenarios: the TOML files that name a domain, readings, goals and settings."""

@@ -1,0 +1,1 @@
+"""The simulated hospital: a pymunk world with the robot, Tom and John."""

@@ -1,0 +1,1 @@
+"""The temporal core: Allen relations as difference constraints, STNs, their Z3 encoding."""

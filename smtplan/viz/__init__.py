@@ -1,0 +1,1 @@
+"""Figures: timelines, networks, the world map; plotting never solves."""
