@@ -8,7 +8,7 @@ the CLI turns these errors into exit status 2 (bad input) or 1 (a failed run).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 __all__ = [
     "DDLSemanticError",
@@ -43,7 +43,7 @@ class SourcePos:
         return f"{name}:{self.line}"
 
 
-class Severity(str, Enum):
+class Severity(StrEnum):
     """How bad a diagnostic is: errors stop a command, warnings and notes do not."""
 
     ERROR = "error"

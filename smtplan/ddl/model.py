@@ -13,7 +13,7 @@ the original.  Unlike the original, values match *exactly* (the original tests s
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from functools import cached_property
 
 from smtplan.errors import Diagnostic, SourcePos
@@ -37,11 +37,7 @@ __all__ = [
 Bound = tuple[int | None, int | None]
 
 
-def _pos() -> SourcePos | None:
-    return field(default=None, compare=False, repr=False)  # type: ignore[return-value]
-
-
-class Role(str, Enum):
+class Role(StrEnum):
     """The role of a variable (a *component*, one timeline), which decides its resolvers."""
 
     SENSOR = "sensor"
@@ -83,7 +79,7 @@ class Variable:
     name: str
     role: Role
     values: tuple[str, ...] | None = None
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -98,7 +94,7 @@ class ConstraintSpec:
     type: str
     bounds: tuple[Bound, ...]
     args: tuple[str, ...]
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
     def __str__(self) -> str:
         groups = "".join(f"[{_b(lo, '-INF')},{_b(hi, 'INF')}]" for lo, hi in self.bounds)
@@ -120,7 +116,7 @@ class Requirement:
     key: str
     ref: ActivityRef
     effect: bool = False
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -129,7 +125,7 @@ class ResourceUse:
 
     resource: str
     amount: int
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -147,7 +143,7 @@ class Operator:
     constraints: tuple[ConstraintSpec, ...] = ()
     resources: tuple[ResourceUse, ...] = ()
     index: int = 0
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
     @property
     def name(self) -> str:
@@ -175,7 +171,7 @@ class Resource:
 
     name: str
     capacity: int
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -184,7 +180,7 @@ class PropertyDecl:
 
     ref: ActivityRef
     attributes: tuple[tuple[str, str], ...]
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -193,7 +189,7 @@ class CostDecl:
 
     ref: ActivityRef
     cost: int
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -202,7 +198,7 @@ class Pattern:
 
     ref: ActivityRef | None = None
     attribute: tuple[str, str] | None = None
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if (self.ref is None) == (self.attribute is None):
@@ -234,7 +230,7 @@ class SocialNorm:
     obliged: tuple[Pattern, ...] = ()
     constraints: tuple[ConstraintSpec, ...] = ()
     weight: int | None = None
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
     @property
     def hard(self) -> bool:
@@ -261,7 +257,7 @@ class Domain:
     source: str = field(default="", compare=False)
     ignored: tuple[tuple[str, SourcePos | None], ...] = field(default=(), compare=False)
     diagnostics: tuple[Diagnostic, ...] = field(default=(), compare=False, repr=False)
-    pos: SourcePos | None = _pos()
+    pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
     # -- lookups (cached: the model is immutable) -------------------------------------------
 

@@ -228,7 +228,8 @@ class SmtProblem:
         solver.from_string(self.text(with_objectives=False))
         keep = set(labels)
         assumptions = [
-            z3.Bool(lit) if lab in keep else z3.Not(z3.Bool(lit)) for lit, lab in self._tracks.items()
+            z3.Bool(lit) if lab in keep else z3.Not(z3.Bool(lit))
+            for lit, lab in self._tracks.items()
         ]
         return solver.check(*assumptions) == z3.sat
 

@@ -8,7 +8,7 @@ implement :class:`Executor`.  Both work on the simulated clock, in integer milli
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Protocol, runtime_checkable
 
 from smtplan.ddl.model import ActivityRef
@@ -56,7 +56,7 @@ class DispatchMessage:
     target: tuple[float, float] | None = None
 
 
-class FeedbackStatus(str, Enum):
+class FeedbackStatus(StrEnum):
     SUCCEEDED = "SUCCEEDED"
     FAILED = "FAILED"
 

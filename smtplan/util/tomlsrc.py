@@ -76,7 +76,9 @@ class TomlSource:
         return header_pos or SourcePos(self.path, 1, 1)
 
 
-def load_toml(path: str | Path, error: Callable[[str, SourcePos | None], SmtPlanError]) -> TomlSource:
+def load_toml(
+    path: str | Path, error: Callable[[str, SourcePos | None], SmtPlanError]
+) -> TomlSource:
     """Read and parse a TOML file, turning every failure into ``error(message, pos)``."""
     name = str(path)
     try:
