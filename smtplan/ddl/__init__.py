@@ -1,1 +1,42 @@
-"""The domain language: s-expressions with positions, the Domain model, traces."""
+"""The domain language: s-expressions with positions, the Domain model, traces.
+
+The public entry points are :func:`parse_domain` / :func:`load_domain` (a ``.ddl`` file to an
+immutable :class:`~smtplan.ddl.model.Domain`), :func:`format_domain` (the model back to text),
+:func:`parse_trace` / :func:`load_trace` (meta-CSP ``.st`` sensor traces) and
+:func:`validate_reading`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from smtplan.ddl.builder import parse_domain
+from smtplan.ddl.formatter import format_domain
+from smtplan.ddl.model import Domain
+from smtplan.ddl.sexpr import read_source
+from smtplan.ddl.traces import Trace, load_trace, parse_trace, validate_reading
+
+__all__ = [
+    "Trace",
+    "format_domain",
+    "load_domain",
+    "load_trace",
+    "parse_domain",
+    "parse_trace",
+    "validate_reading",
+]
+
+
+def load_domain(path: str | Path) -> Domain:
+    """Read the domain in the ``.ddl`` file at ``path``.
+
+    The path is kept as written in positions and in ``Domain.source``.
+
+    Raises
+    ------
+    SmtPlanError
+        If the file cannot be read or is not UTF-8 text.
+    DDLSyntaxError, DDLSemanticError
+        If the domain is wrong (see :func:`parse_domain`).
+    """
+    return parse_domain(read_source(path), str(path))

@@ -98,7 +98,8 @@ class ConstraintSpec:
 
     def __str__(self) -> str:
         groups = "".join(f"[{_b(lo, '-INF')},{_b(hi, 'INF')}]" for lo, hi in self.bounds)
-        return f"{self.type}{groups}({','.join(self.args)})"
+        args = f"({','.join(self.args)})" if self.args else ""
+        return f"{self.type}{groups}{args}"
 
 
 def _b(value: int | None, inf: str) -> str:
