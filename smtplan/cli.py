@@ -32,6 +32,58 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(args: argparse.Namespace) -> int:
+    from smtplan.planning.problem import NormMode
+    from smtplan.planning.solve import plan
+    from smtplan.scenario.loader import load_scenario
+    from smtplan.scenario.snapshot import problem_at
+
+    scenario = load_scenario(args.scenario, domain=args.domain)
+    for diag in scenario.diagnostics:
+        print(diag, file=sys.stderr)
+    norms = NormMode(args.norms) if args.norms else None
+    problem = problem_at(scenario, args.at, norms=norms)
+    if args.timeout is not None:
+        from dataclasses import replace
+
+        problem = replace(problem, settings=replace(problem.settings, timeout_ms=args.timeout))
+    result = plan(problem)
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        print(result.to_text())
+    return 0
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from smtplan.execution.run import run_scenario
+    from smtplan.planning.problem import NormMode
+    from smtplan.scenario.loader import load_scenario
+
+    scenario = load_scenario(args.scenario, domain=args.domain)
+    for diag in scenario.diagnostics:
+        print(diag, file=sys.stderr)
+    result = run_scenario(
+        scenario,
+        args.out,
+        sensors=args.sensors,
+        sim=args.sim,
+        norms=NormMode(args.norms) if args.norms else None,
+        seed=args.seed,
+        realtime=args.realtime,
+        end=args.end,
+    )
+    s = result.summary
+    print(
+        f"{scenario.name}: dispatched {', '.join(s['dispatched']) or 'nothing'}; "
+        f"{len(s['succeeded'])} succeeded, {len(s['failed'])} failed, "
+        f"{s['violations']} violation(s), {s['replans']} replan(s), "
+        f"simulated {s['sim_time_ms'] / 1000:.1f} s"
+        + (f"; outputs in {result.out}" if result.out is not None else "")
+    )
+    return 130 if s.get("interrupted") else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="smtplan",
@@ -44,7 +96,49 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("domain", metavar="DOMAIN.ddl")
     check.add_argument("--json", action="store_true", help="print the summary as JSON")
     check.set_defaults(func=_cmd_check)
+
+    plan = sub.add_parser("plan", help="infer and plan a scenario at one moment")
+    plan.add_argument("scenario", metavar="SCENARIO.toml")
+    plan.add_argument(
+        "--at", type=int, metavar="MS", help="the moment to plan at (default: the last reading)"
+    )
+    plan.add_argument(
+        "--norms",
+        choices=[m.value for m in _norm_modes()],
+        help="hard: every norm hard; soft: weighted norms soft; off: no norms",
+    )
+    plan.add_argument("--json", action="store_true", help="print the plan as JSON")
+    plan.add_argument("--domain", metavar="DOMAIN.ddl", help="use this domain instead")
+    plan.add_argument("--timeout", type=int, metavar="MS", help="solver time limit")
+    plan.set_defaults(func=_cmd_plan)
+
+    run = sub.add_parser("run", help="run a scenario in the closed loop")
+    run.add_argument("scenario", metavar="SCENARIO.toml")
+    run.add_argument("--sim", action="store_true", help="in the simulated hospital (pymunk)")
+    run.add_argument(
+        "--sensors",
+        choices=["scripted", "keyboard"],
+        default="scripted",
+        help="scripted readings (default) or the keyboard, as the paper's experimenter",
+    )
+    run.add_argument("--norms", choices=[m.value for m in _norm_modes()])
+    run.add_argument("--seed", type=int, help="seed of the simulated world")
+    run.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write events.jsonl, summary.json, timeline.png (and trajectory.csv) here",
+    )
+    run.add_argument("--realtime", action="store_true", help="pace ticks to the wall clock")
+    run.add_argument("--end", type=int, metavar="MS", help="stop at this time")
+    run.add_argument("--domain", metavar="DOMAIN.ddl", help="use this domain instead")
+    run.set_defaults(func=_cmd_run)
     return parser
+
+
+def _norm_modes():
+    from smtplan.planning.problem import NormMode
+
+    return list(NormMode)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -59,3 +153,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("smtplan: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader of our output went away (e.g. `smtplan plan ... | head`): not an error
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0

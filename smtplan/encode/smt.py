@@ -15,6 +15,7 @@ soft constraints are optimised lexicographically in the order they first appear.
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -103,7 +104,9 @@ class SmtProblem:
         self._bools: list[str] = []
         self._asserts: list[str] = []
         self._tracks: dict[str, Hashable] = {}
-        self._soft: list[str] = []
+        self._label_lit: dict[Hashable, str] = {}
+        self._soft: list[tuple[str, str]] = []
+        self._soft_terms: list[tuple[str, str, int]] = []
         self._soft_groups: list[str] = []
         self._objectives: list[str] = []
 
@@ -133,10 +136,17 @@ class SmtProblem:
             self._asserts.append(f"(assert {expr})")
 
     def track(self, expr: str, label: Hashable) -> str:
-        """Assert ``expr`` under a fresh tracking literal; return the literal's name."""
-        lit = self.bool(f"trk{len(self._tracks)}")
-        self._tracks[lit] = label
-        self._asserts.append(f"(assert (=> {lit} {expr}))")
+        """Assert ``expr`` under the tracking literal of ``label``; return the literal.
+
+        Assertions with equal labels share one literal, so a core names each label once.
+        """
+        lit = self._label_lit.get(label)
+        if lit is None:
+            lit = self.bool(f"trk{len(self._tracks)}")
+            self._tracks[lit] = label
+            self._label_lit[label] = lit
+        if expr != "true":
+            self._asserts.append(f"(assert (=> {lit} {expr}))")
         return lit
 
     def soft(self, expr: str, weight: int, group: str = "soft") -> None:
@@ -145,7 +155,16 @@ class SmtProblem:
             return
         if group not in self._soft_groups:
             self._soft_groups.append(group)
-        self._soft.append(f"(assert-soft {expr} :weight {weight} :id {group})")
+        self._soft.append((group, f"(assert-soft {expr} :weight {weight} :id {group})"))
+        self._soft_terms.append((group, expr, weight))
+
+    def order_groups(self, groups: Sequence[str]) -> None:
+        """Fix the lexicographic order of soft groups (earlier = more important).
+
+        Groups not listed keep their order of first appearance, after the listed ones.
+        """
+        rest = [g for g in self._soft_groups if g not in groups]
+        self._soft_groups = [*groups, *rest]
 
     def minimize(self, term: str) -> None:
         """Minimise an integer term after every soft group declared so far."""
@@ -164,7 +183,10 @@ class SmtProblem:
         """The problem as one SMT-LIB string (objectives only when ``with_objectives``)."""
         body = self._decls + self._asserts
         if with_objectives:
-            body += self._soft + self._objectives
+            rank = {g: i for i, g in enumerate(self._soft_groups)}
+            # Z3 optimises soft groups lexicographically in the order they first appear
+            body += [line for _, line in sorted(self._soft, key=lambda x: rank[x[0]])]
+            body += self._objectives
         return "\n".join(body)
 
     # -- solving -------------------------------------------------------------------------------
@@ -221,6 +243,10 @@ class SmtProblem:
         _decode(model, result, self._ints, self._bools, decode)
         return result
 
+    def session(self, timeout_ms: int | None = None) -> Session:
+        """An incremental solving session over the hard part (see :class:`Session`)."""
+        return Session(self, timeout_ms)
+
     def check_tracked_subset(self, labels: Sequence[Hashable]) -> bool:
         """Whether the problem stays satisfiable with only the tracked assertions in ``labels``."""
         solver = z3.Solver()
@@ -234,6 +260,174 @@ class SmtProblem:
         return solver.check(*assumptions) == z3.sat
 
 
+class Session:
+    """Lexicographic optimisation on one incremental Z3 solver.
+
+    Z3's ``Optimize`` spends 10-20 ms on setting up even a tiny problem; a planning step of the
+    hospital needs a few milliseconds.  A session parses the hard part once into a
+    ``SimpleSolver`` (difference logic) and optimises the soft groups in order by linear
+    search from above (solution-improving): with the current model's cost ``c`` of a group it
+    asks for a model of cost at most ``c - 1`` (a pseudo-Boolean bound, which Z3's
+    cardinality solver handles alongside difference logic), until that is unsatisfiable, then
+    keeps the group at its optimum and goes on with the next.  Each check is incremental
+    (well under a millisecond on such problems).  Further bounds (a makespan) can be tried
+    with :meth:`improve`.  When the time limit expires the last model is kept and the result
+    is not proven optimal.
+    """
+
+    def __init__(self, problem: SmtProblem, timeout_ms: int | None) -> None:
+        self.problem = problem
+        self.deadline = (time.perf_counter() + timeout_ms / 1000.0) if timeout_ms else None
+        t0 = time.perf_counter()
+        self.solver: Any = z3.SimpleSolver()
+        self.solver.set("smt.arith.solver", 1)
+        lines = [problem.text(with_objectives=False)]
+        self.groups: dict[str, list[tuple[int, str]]] = {}
+        for i, (group, expr, weight) in enumerate(problem._soft_terms):
+            name = f"sv{i}"
+            lines.append(f"(declare-const {name} Bool)")
+            lines.append(f"(assert (or {expr} {name}))")  # sv_i: the soft term is broken
+            self.groups.setdefault(group, []).append((weight, name))
+        self.solver.from_string("\n".join(lines))
+        self.build_seconds = time.perf_counter() - t0
+        self.model: Any = None
+        self._lits: dict[str, Any] = {}
+        self.optimal = True
+        self.checks = 0
+        self.timed_out = False
+
+    def _check(self, assumptions: Sequence[Any] = ()) -> Any:
+        if self.deadline is not None:
+            left = int((self.deadline - time.perf_counter()) * 1000)
+            if left <= 0:
+                self.timed_out = True
+                return z3.unknown
+            self.solver.set("timeout", max(1, left))
+        self.checks += 1
+        answer = self.solver.check(*assumptions)
+        if answer == z3.unknown:
+            self.timed_out = True
+        return answer
+
+    def start(self) -> str:
+        """The first check: ``sat`` (a model is kept), ``unsat`` or ``unknown``."""
+        answer = self._check()
+        if answer == z3.sat:
+            self.model = self.solver.model()
+        return str(answer)
+
+    def _cost(self, terms: Sequence[tuple[int, str]]) -> int:
+        m = self.model
+        return sum(w for w, name in terms if z3.is_true(m.eval(self._lit(name), True)))
+
+    def _lit(self, name: str) -> Any:
+        lit = self._lits.get(name)
+        if lit is None:
+            lit = self._lits[name] = z3.Bool(name)
+        return lit
+
+    def minimize_groups(self, order: Sequence[str] | None = None) -> bool:
+        """Optimise every soft group lexicographically; return whether all were proven.
+
+        A group is first asked for at once with all its terms kept (one check with
+        assumptions, which usually succeeds for every group but the count of new
+        activities); only when that fails does the linear search run.
+        """
+        groups = list(order) if order is not None else list(self.problem._soft_groups)
+        groups += [g for g in self.problem._soft_groups if g not in groups]
+        self.solver.push()  # the levels' bounds: :meth:`relax` takes them back
+        self._levels = True
+        fresh = True  # self.model satisfies the levels fixed so far
+        for group in groups:
+            terms = self.groups.get(group, [])
+            if not terms:
+                continue
+            keep_all = [z3.Not(self._lit(n)) for _, n in terms]
+            answer = self._check(keep_all)
+            if answer == z3.sat:
+                self.solver.from_string(_pb_le(terms, 0))
+                fresh = False
+                continue
+            if answer == z3.unknown:
+                self.optimal = False
+                return False
+            if not fresh:
+                if self._check() != z3.sat:
+                    self.optimal = False
+                    return False
+                self.model = self.solver.model()
+            cost = self._cost(terms)
+            while cost > 0:
+                self.solver.push()
+                self.solver.from_string(_pb_le(terms, cost - 1))
+                answer = self._check()
+                if answer == z3.sat:
+                    self.model = self.solver.model()
+                    cost = self._cost(terms)
+                    self.solver.pop()
+                    continue
+                self.solver.pop()
+                if answer == z3.unknown:
+                    self.optimal = False
+                    return False
+                break
+            # keep this level at its optimum while the next ones are optimised
+            self.solver.from_string(_pb_le(terms, cost))
+            fresh = True
+        if not fresh:
+            if self._check() != z3.sat:
+                self.optimal = False
+                return False
+            self.model = self.solver.model()
+        return self.optimal
+
+    def relax(self) -> None:
+        """Take back the bounds of :meth:`minimize_groups` (and of :meth:`improve`)."""
+        if getattr(self, "_levels", False):
+            self.solver.pop(self.solver.num_scopes())
+            self._levels = False
+
+    def improve(self, bound: str) -> bool:
+        """Try to satisfy ``bound`` too; keep it (and the new model) if possible."""
+        if self.timed_out:
+            return False
+        self.solver.push()
+        self.solver.from_string(f"(assert {bound})")
+        answer = self._check()
+        if answer == z3.sat:
+            self.model = self.solver.model()
+            return True
+        self.solver.pop()
+        if answer == z3.unknown:
+            self.optimal = False
+        return False
+
+    def add(self, expr: str) -> None:
+        """Add a hard constraint for good (a lazily found conflict)."""
+        self.solver.from_string(f"(assert {expr})")
+
+    def result(self, decode: Iterable[str] | None = None) -> SmtResult:
+        """The current model, decoded."""
+        res = SmtResult(
+            status="sat" if self.model is not None else "unknown", build_seconds=self.build_seconds
+        )
+        if self.model is None:
+            return res
+        res.has_model = True
+        res.optimal = self.optimal and not self.timed_out
+        _decode(self.model, res, self.problem._ints, self.problem._bools, decode)
+        return res
+
+
+def _pb_le(terms: Sequence[tuple[int, str]], bound: int) -> str:
+    weights = " ".join(str(w) for w, _ in terms)
+    names = " ".join(n for _, n in terms)
+    return f"(assert ((_ pble {bound} {weights}) {names}))"
+
+
+_DEFINE = re.compile(r"\(define-fun (\S+) \(\) (Int|Bool)\s+(\(- \d+\)|\d+|true|false)\)")
+
+
 def _decode(
     model: Any,
     result: SmtResult,
@@ -241,20 +435,26 @@ def _decode(
     bools: Sequence[str],
     only: Iterable[str] | None,
 ) -> None:
-    """Read integer and Boolean constants from a model (absent ones get 0 / False)."""
+    """Read integer and Boolean constants from a model (absent ones get 0 / False).
+
+    The model is read from its SMT-LIB text in one call: going through Z3's Python objects
+    cost about 0.1 ms per constant, more than solving a small network.
+    """
+    values: dict[str, str] = {}
+    for name, _sort, value in _DEFINE.findall(model.sexpr()):
+        values[name] = value
     wanted = set(only) if only is not None else None
-    values: dict[str, Any] = {}
-    for decl in model.decls():
-        name = decl.name()
-        if wanted is None or name in wanted:
-            values[name] = model[decl]
     for name in ints:
         if wanted is not None and name not in wanted:
             continue
         v = values.get(name)
-        result.ints[name] = v.as_long() if v is not None else 0
+        if v is None:
+            result.ints[name] = 0
+        elif v.startswith("(-"):
+            result.ints[name] = -int(v[3:-1])
+        else:
+            result.ints[name] = int(v)
     for name in bools:
         if wanted is not None and name not in wanted:
             continue
-        v = values.get(name)
-        result.bools[name] = bool(z3.is_true(v)) if v is not None else False
+        result.bools[name] = values.get(name) == "true"

@@ -14,6 +14,10 @@ The table follows ``metacsp-semantics.md`` section 2, with three deliberate diff
 * ``MetByOrOverlappedByOrIsFinishedByOrDuring``: the original ignores its bound group; smtplan
   applies it to ``B.E - A.S`` (the default ``[0,INF]`` gives the original's constraint).
 
+Disjunctions of basic relations are their *convex hull* (:func:`hull`), as in the original's
+``AllenIntervalConstraint(T1, T2, ...)``: the component-wise union of the exact bounds of
+``(B.S - A.S, B.E - A.S, B.S - A.E, B.E - A.E)`` under each relation.
+
 Strictness is the original's: the thirteen basic relations (other than the equalities) have a
 default gap of ``[1,INF]`` and refuse a lower bound below 1 (``strict``); the ``...OrMeets``
 family and the other unions accept 0.  Every interval also carries ``S <= E`` (zero-length
@@ -22,8 +26,9 @@ intervals are allowed, as in the original's automatic ``Duration[0,INF]``).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from types import MappingProxyType
 
 __all__ = [
@@ -32,6 +37,7 @@ __all__ = [
     "RELATIONS",
     "DiffSpec",
     "RelationSpec",
+    "hull",
     "relation",
 ]
 
@@ -208,6 +214,7 @@ _TABLE: tuple[RelationSpec, ...] = (
         (_ANY,),
         (False,),
         (_d("BS", "AS", lo=1), _d("AS", "BE", 0)),
+        "MeetsOrOverlapsOrFinishedByOrContains",
         note="the original ignores the bound group; smtplan applies it to B.E - A.S",
     ),
     RelationSpec(
@@ -240,7 +247,7 @@ _TABLE: tuple[RelationSpec, ...] = (
         (_ANY,),
         (False,),
         (_d("AS", "BS", lo=1), _d("BS", "AE", 0)),
-        "ContainsOrStartedByOrOverlappedByOrMetBy",
+        "MetByOrOverlappedByOrIsFinishedByOrDuring",
         note="PDDL 'at start'",
     ),
     RelationSpec(
@@ -314,3 +321,108 @@ def relation(name: str) -> RelationSpec:
         did-you-mean suggestion).
     """
     return RELATIONS[name]
+
+
+#: The four differences a convex hull bounds, as ``y - x``: B.S-A.S, B.E-A.S, B.S-A.E, B.E-A.E.
+HULL_COMPONENTS: tuple[tuple[str, str], ...] = (
+    ("AS", "BS"),
+    ("AS", "BE"),
+    ("AE", "BS"),
+    ("AE", "BE"),
+)
+
+_HULL_POINTS = ("AS", "AE", "BS", "BE")
+
+
+def _minimal_bounds(spec: RelationSpec) -> dict[tuple[str, str], Bound]:
+    """Return the exact bounds of every ``y - x`` under ``spec`` with default bounds.
+
+    Floyd-Warshall on the four points with ``S <= E`` for both intervals: the minimal network
+    of a consistent STN (Dechter, Meiri & Pearl 1991).  A basic relation is satisfiable, so
+    there is no negative cycle.
+    """
+    idx = {p: i for i, p in enumerate(_HULL_POINTS)}
+    inf = float("inf")
+    d = [[0.0 if i == j else inf for j in range(4)] for i in range(4)]
+
+    def post(x: str, y: str, lo: int | None, hi: int | None) -> None:
+        i, j = idx[x], idx[y]
+        if hi is not None:
+            d[i][j] = min(d[i][j], hi)
+        if lo is not None:
+            d[j][i] = min(d[j][i], -lo)
+
+    post("AS", "AE", 0, None)
+    post("BS", "BE", 0, None)
+    for diff in spec.diffs:
+        lo, hi = spec.defaults[diff.param] if diff.param is not None else (diff.lo, diff.hi)
+        post(diff.x, diff.y, lo, hi)
+    for k in range(4):
+        for i in range(4):
+            for j in range(4):
+                if d[i][k] + d[k][j] < d[i][j]:
+                    d[i][j] = d[i][k] + d[k][j]
+    out: dict[tuple[str, str], Bound] = {}
+    for x, y in HULL_COMPONENTS:
+        i, j = idx[x], idx[y]
+        out[(x, y)] = (
+            None if d[j][i] == inf else int(-d[j][i]),
+            None if d[i][j] == inf else int(d[i][j]),
+        )
+    return out
+
+
+def hull(types: Sequence[str]) -> RelationSpec:
+    """Return the convex hull of a disjunction of basic relations, as a relation.
+
+    For each basic relation (with its default bounds, on intervals with ``S <= E``) the exact
+    bounds of ``B.S - A.S``, ``B.E - A.S``, ``B.S - A.E`` and ``B.E - A.E`` are computed; the
+    hull bounds each difference by the union (smallest lower, largest upper bound) over the
+    relations, and drops the differences that end up unbounded both ways, as the original's
+    ``getQuantitativeTranslationOfAllen`` does.
+
+    Parameters
+    ----------
+    types:
+        Names of basic relations (repetitions and order do not matter).
+
+    Returns
+    -------
+    RelationSpec
+        A binary relation without bound groups named like ``Before|Meets`` (the basic
+        relations in table order), with one fixed :class:`DiffSpec` per bounded difference;
+        :func:`smtplan.temporal.stn.relation_constraints` accepts it in place of a name.
+        The hull of all thirteen has no constraints.
+
+    Raises
+    ------
+    ValueError
+        If ``types`` is empty or names something other than a basic relation.
+    """
+    names = set(types)
+    if not names:
+        raise ValueError("the hull of an empty disjunction is undefined (it is unsatisfiable)")
+    bad = sorted(n for n in names if n not in RELATIONS or not RELATIONS[n].basic)
+    if bad:
+        raise ValueError(f"a convex hull combines basic Allen relations only, not {bad}")
+    ordered = tuple(n for n in BASIC_RELATIONS if n in names)
+    return _hull(ordered)
+
+
+@lru_cache(maxsize=256)
+def _hull(ordered: tuple[str, ...]) -> RelationSpec:
+    union: dict[tuple[str, str], Bound] = {}
+    for name in ordered:
+        for key, (lo, hi) in _minimal_bounds(RELATIONS[name]).items():
+            if key not in union:
+                union[key] = (lo, hi)
+            else:
+                ulo, uhi = union[key]
+                union[key] = (
+                    None if ulo is None or lo is None else min(ulo, lo),
+                    None if uhi is None or hi is None else max(uhi, hi),
+                )
+    diffs = tuple(
+        DiffSpec(x, y, None, lo, hi) for (x, y), (lo, hi) in union.items() if (lo, hi) != INF_BOUNDS
+    )
+    return RelationSpec("|".join(ordered), 2, (), (), diffs, note="convex hull of a disjunction")

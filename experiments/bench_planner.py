@@ -1,0 +1,133 @@
+"""Benchmark the planner on the testSimplePlanner domain with k robots (issue 4).
+
+For each k, a generated variant of ``testSimplePlanner.ddl`` has actuators Robot1..Robotk, each
+with a MoveTo() that needs the shared LocalizationService (by RFID, impossible for its usbport,
+or by the laser scanner), and one goal ``Robot<i>::MoveTo()`` with ``Duration[7,INF]`` per
+robot.  Prints the median plan time of 5 runs in one process and the activities in the plan, next
+to the original's measurements on this kind of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at
+128, about 6 s at 240, no plan at all for k >= 260: its fixed capacity of 500 activities).
+
+    python experiments/bench_planner.py [--quick] [--sizes 2 4 8] [--json PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from smtplan.ddl import parse_domain
+from smtplan.planning.problem import Goal, Problem, Settings, Why
+from smtplan.planning.solve import plan
+from smtplan.scenario.loader import parse_unary_constraint
+
+ORIGINAL_MS = {32: 44, 64: 154, 128: 1000, 240: 6000}
+TARGETS_MS = {64: 150, 256: 1000, 1000: 10000}
+
+
+def domain_text(k: int) -> str:
+    """testSimplePlanner.ddl with k robots instead of two."""
+    lines = [
+        "(Domain TestDomK)",
+        "(Resource power 5)",
+        "(Resource usbport 6)",
+        "(Resource serialport 1)",
+    ]
+    lines += [f"(Actuator Robot{i})" for i in range(1, k + 1)]
+    lines += [
+        "(Actuator LocalizationService)",
+        "(Actuator RFIDReader1)",
+        "(Actuator LaserScanner1)",
+    ]
+    for i in range(1, k + 1):
+        lines.append(
+            f"(SimpleOperator (Head Robot{i}::MoveTo()) (RequiredState req1 "
+            "LocalizationService::Localization()) (Constraint During(Head,req1)) "
+            "(Constraint Duration[5,INF](Head)))"
+        )
+    lines += [
+        "(SimpleOperator (Head LocalizationService::Localization()) "
+        "(RequiredState req1 RFIDReader1::On()) (Constraint During(Head,req1)))",
+        "(SimpleOperator (Head LocalizationService::Localization()) "
+        "(RequiredState req1 LaserScanner1::On()) (Constraint During(Head,req1)))",
+        "(SimpleOperator (Head RFIDReader1::On()) (RequiredResource power(5)) "
+        "(RequiredResource usbport(7)))",
+        "(SimpleOperator (Head LaserScanner1::On()) (RequiredResource serialport(1)) "
+        "(RequiredResource power(5)))",
+    ]
+    return "\n".join(lines)
+
+
+def problem(k: int) -> Problem:
+    dom = parse_domain(domain_text(k), f"testSimplePlanner-k{k}.ddl")
+    dur = parse_unary_constraint("Duration[7,INF]")
+    goals = tuple(
+        Goal(
+            key=f"goal{i}",
+            ref=dom.operators[i - 1].head,
+            why=Why("goal", f"goal {i}"),
+            constraints=(dur,),
+        )
+        for i in range(1, k + 1)
+    )
+    return Problem(
+        domain=dom, now=0, horizon=600 + 10 * k, goals=goals, settings=Settings(timeout_ms=60_000)
+    )
+
+
+def run(sizes: list[int], repeats: int) -> list[dict]:
+    rows = []
+    for k in sizes:
+        pr = problem(k)
+        times = []
+        result = None
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            result = plan(pr)
+            times.append(time.perf_counter() - t0)
+        assert result is not None
+        ms = 1000 * statistics.median(times)
+        rows.append(
+            {
+                "k": k,
+                "median_ms": round(ms, 2),
+                "activities": len(result.activities),
+                "status": result.status,
+                "optimal": result.optimal,
+                "original_ms": ORIGINAL_MS.get(k),
+                "target_ms": TARGETS_MS.get(k),
+            }
+        )
+        target = TARGETS_MS.get(k)
+        verdict = "" if target is None else ("PASS" if ms <= target else "MISS")
+        orig = ORIGINAL_MS.get(k)
+        print(
+            f"k={k:5d}  plan {ms:9.1f} ms  activities {len(result.activities):5d}  "
+            f"{result.status:8s} optimal={result.optimal!s:5s}  original "
+            f"{'' if orig is None else str(orig) + ' ms':>8s}  "
+            f"{'' if target is None else f'target <= {target} ms ' + verdict}",
+            flush=True,
+        )
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="small sizes only (for CI)")
+    ap.add_argument("--sizes", type=int, nargs="+")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args(argv)
+    sizes = args.sizes or ([2, 4, 8] if args.quick else [2, 4, 8, 16, 32, 64, 128, 256, 1000])
+    rows = run(sizes, 2 if args.quick else args.repeats)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"benchmark": "planner-k-robots", "rows": rows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

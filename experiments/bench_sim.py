@@ -1,0 +1,258 @@
+"""Benchmark the simulated hospital: simulated seconds per wall second for a whole trial.
+
+A trial is the paper's (§4.1) run in the world alone, by a scripted driver instead of the
+planner: move to the bedroom, tell Tom (FollowMe, or DisplayFollowMe for trial 2), wait until
+the ChildLocation sensor reads Corridor, escort him to the schoolroom, say Welcome.  The driver
+talks to the world only through the executive's interfaces (a ``SensorSource`` and an
+``Executor``) in ticks of simulated time, as the executive does, so a planner-in-the-loop
+variant is :func:`run_loop` with a driver that wraps the executive.
+
+Prints, per trial variant, simulated seconds per wall second and physics steps per second
+(CPU time is reported too: it does not count other processes on the machine).
+
+Usage::
+
+    python experiments/bench_sim.py            # 20 seeds per trial
+    python experiments/bench_sim.py --quick    # 3 seeds per trial, a few seconds
+    python experiments/bench_sim.py --json results/bench_sim.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import pymunk
+
+from smtplan.ddl.model import ActivityRef
+from smtplan.execution.interfaces import (
+    DispatchMessage,
+    Executor,
+    Feedback,
+    FeedbackStatus,
+    Reading,
+    SensorSource,
+)
+from smtplan.sim import SimWorld
+
+TELL = {1: "RobotInteraction::FollowMe", 2: "RobotInteraction::DisplayFollowMe"}
+
+
+class Driver(Protocol):
+    """Decides what to dispatch, tick by tick, from the readings and feedback of the tick."""
+
+    @property
+    def done(self) -> bool: ...
+
+    def step(
+        self, now: int, readings: list[Reading], feedback: list[Feedback]
+    ) -> list[DispatchMessage]: ...
+
+
+@dataclass
+class LoopResult:
+    """How a closed loop ended: the simulated time it took and whether the driver finished."""
+
+    sim_ms: int
+    ticks: int
+    done: bool
+
+
+def run_loop(
+    executor: Executor,
+    sensors: SensorSource,
+    driver: Driver,
+    *,
+    tick_ms: int = 1000,
+    horizon_ms: int = 600_000,
+) -> LoopResult:
+    """Run the closed loop: each tick poll sensors and feedback, then dispatch.
+
+    Parameters
+    ----------
+    executor, sensors:
+        The world's two faces (for the simulated world, ``world.executor`` and
+        ``world.sensors``).
+    driver:
+        The decision maker: the scripted trial here, the executive later.
+    tick_ms:
+        The loop's period in simulated milliseconds (the executive's default is 1000).
+    horizon_ms:
+        Give up at this simulated time.
+    """
+    now, ticks = 0, 0
+    while now <= horizon_ms and not driver.done:
+        # the executive's order: feedback and readings of the tick, then decisions
+        readings = sensors.poll(now)
+        feedback = executor.poll(now)
+        for message in driver.step(now, readings, feedback):
+            executor.dispatch(message)
+        ticks += 1
+        now += tick_ms
+    return LoopResult(now - tick_ms, ticks, driver.done)
+
+
+@dataclass
+class ScriptedTrial:
+    """The paper's trial as a fixed sequence of dispatches, each after the last succeeded.
+
+    Parameters
+    ----------
+    target:
+        The executor's ``target`` (navigation goals for the dispatch messages).
+    tell:
+        The interaction behaviour that tells Tom to come (trial 1 speaks, trial 2 displays).
+    """
+
+    target: Callable[[ActivityRef], tuple[float, float] | None]
+    tell: str = TELL[1]
+    dispatched: list[str] = field(default_factory=list)
+    failure: str = ""
+    _stage: int = 0
+    _location: str = ""
+    _finished: bool = False
+
+    # (behaviour, min_duration_ms, timeout_ms, ChildLocation to wait for before dispatching)
+    def _plan(self) -> list[tuple[str, int, int, str]]:
+        return [
+            ("RobotMoveTo::Bedroom", 1500, 120_000, ""),
+            (self.tell, 2000, 20_000, ""),
+            ("EscortTo::School", 3000, 180_000, "Corridor"),
+            ("RobotInteraction::Welcome", 1000, 20_000, "School"),
+        ]
+
+    @property
+    def done(self) -> bool:
+        return self._finished
+
+    def step(
+        self, now: int, readings: list[Reading], feedback: list[Feedback]
+    ) -> list[DispatchMessage]:
+        """Dispatch the next behaviour once the last one succeeded and the child is there."""
+        for r in readings:
+            if r.sensor == "ChildLocation":
+                self._location = r.value
+        # stages alternate: even = next behaviour not yet dispatched, odd = it is running
+        for fb in feedback:
+            if fb.status is FeedbackStatus.FAILED:
+                self.failure = f"{self.dispatched[-1]} failed: {fb.reason}"
+                self._finished = True
+                return []
+            self._stage += 1  # the running behaviour succeeded
+            if self._stage == 2 * len(self._plan()):
+                self._finished = True
+                return []
+        if self._stage % 2 == 1:
+            return []  # a behaviour is running
+        behaviour, min_ms, timeout_ms, wait_for = self._plan()[self._stage // 2]
+        if wait_for and self._location != wait_for:
+            return []
+        ref = ActivityRef.parse(behaviour)
+        self._stage += 1
+        self.dispatched.append(behaviour)
+        return [DispatchMessage(self._stage, ref, now, timeout_ms, min_ms, self.target(ref))]
+
+
+@dataclass
+class TrialResult:
+    trial: int
+    seed: int
+    ok: bool
+    sim_s: float
+    wall_s: float
+    cpu_s: float
+    steps: int
+    failure: str = ""
+
+    @property
+    def sim_per_wall(self) -> float:
+        return self.sim_s / self.wall_s
+
+
+def bench_trial(trial: int, seed: int, *, tick_ms: int = 1000) -> TrialResult:
+    """Run one scripted trial in a fresh world and time it (world construction included)."""
+    # the world's construction (file, space, maps) is part of a trial's cost
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    world = SimWorld.load(seed=seed)
+    driver = ScriptedTrial(world.executor.target, TELL[trial])
+    result = run_loop(world.executor, world.sensors, driver, tick_ms=tick_ms)
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    ok = result.done and not driver.failure and world.room_of("Tom") == "School"
+    return TrialResult(trial, seed, ok, world.now / 1000, wall, cpu, world.steps, driver.failure)
+
+
+def summarise(results: Sequence[TrialResult]) -> dict[str, float]:
+    """Return the aggregate speed figures of a set of trials."""
+    # ratios of sums, not means of ratios: short and long trials weigh by their length
+    sim = sum(r.sim_s for r in results)
+    wall = sum(r.wall_s for r in results)
+    cpu = sum(r.cpu_s for r in results)
+    steps = sum(r.steps for r in results)
+    return {
+        "trials": len(results),
+        "succeeded": sum(r.ok for r in results),
+        "sim_s_per_trial": statistics.mean(r.sim_s for r in results),
+        "sim_s_per_wall_s": sim / wall,
+        "sim_s_per_cpu_s": sim / cpu,
+        "steps_per_wall_s": steps / wall,
+        "min_sim_s_per_wall_s": min(r.sim_per_wall for r in results),
+    }
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    parser.add_argument("--quick", action="store_true", help="3 seeds per trial (seconds)")
+    parser.add_argument("--seeds", type=int, default=None, help="seeds per trial (default 20)")
+    parser.add_argument("--tick", type=int, default=1000, help="loop tick in ms (default 1000)")
+    parser.add_argument("--json", type=Path, default=None, help="write the results here")
+    args = parser.parse_args(argv)
+    seeds = args.seeds if args.seeds is not None else (3 if args.quick else 20)
+
+    report: dict[str, object] = {
+        "benchmark": "sim",
+        "mode": "quick" if args.quick else "full",
+        "seeds": seeds,
+        "tick_ms": args.tick,
+        "python": platform.python_version(),
+        "pymunk": pymunk.version,
+        "machine": platform.machine(),
+        "variants": {},
+    }
+    print(
+        f"{'variant':<28}{'ok':>6}{'sim s':>9}{'sim s/wall s':>14}{'sim s/cpu s':>13}"
+        f"{'steps/s':>10}"
+    )
+    all_ok = True
+    for trial in (1, 2):
+        results = [bench_trial(trial, seed, tick_ms=args.tick) for seed in range(seeds)]
+        summary = summarise(results)
+        all_ok &= summary["succeeded"] == len(results)
+        name = f"trial {trial} ({TELL[trial].split('::')[1]})"
+        print(
+            f"{name:<28}{summary['succeeded']:>3}/{len(results):<2}"
+            f"{summary['sim_s_per_trial']:>9.1f}{summary['sim_s_per_wall_s']:>14.0f}"
+            f"{summary['sim_s_per_cpu_s']:>13.0f}{summary['steps_per_wall_s']:>10.0f}"
+        )
+        for r in results:
+            if not r.ok:
+                print(f"  seed {r.seed}: {r.failure or 'did not finish'}")
+        report["variants"][f"trial{trial}"] = {  # type: ignore[index]
+            "summary": summary,
+            "runs": [asdict(r) for r in results],
+        }
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    return 0 if all_ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

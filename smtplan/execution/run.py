@@ -1,0 +1,258 @@
+"""Run a scenario in the closed loop and write its outputs (the ``run`` command).
+
+``run_scenario`` wires a scenario's sensors (scripted readings and traces, the keyboard, or the
+simulated world) and executor (the built-in one or the simulated world) to an
+:class:`~smtplan.execution.executive.Executive`, ticks it to the scenario's end, and writes
+``events.jsonl`` (flushed as it goes), ``summary.json`` and ``timeline.png`` (and, in the
+simulated world, ``trajectory.csv``).  Ctrl-C stops the run cleanly: the event log is complete
+and the summary is written, marked ``interrupted``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from smtplan.ddl.model import ConstraintSpec
+from smtplan.errors import SmtPlanError
+from smtplan.execution.events import EventLog
+from smtplan.execution.executive import Executive, ExecutiveConfig
+from smtplan.execution.executors import BuiltinExecutor, Fault
+from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
+from smtplan.planning.problem import (
+    Existing,
+    ExistingConstraint,
+    Goal,
+    NormMode,
+    Origin,
+    Status,
+    Why,
+)
+from smtplan.scenario.model import Scenario
+
+__all__ = ["RunResult", "config_from_scenario", "run_scenario"]
+
+
+@dataclass
+class RunResult:
+    """What a run produced: the executive (its history and log) and the summary."""
+
+    executive: Executive
+    summary: dict[str, Any]
+    out: Path | None = None
+    world: Any = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def config_from_scenario(scenario: Scenario, norms: NormMode | None = None) -> ExecutiveConfig:
+    """The executive's settings from a scenario (facts, goals, norms, timeouts)."""
+    facts = []
+    for i, fact in enumerate(scenario.facts):
+        why = Why("fact", f"fact {fact.ref}", fact.pos)
+        ex = Existing(i, fact.ref, Status.OBSERVED, Origin.OBSERVED, why=why)
+        cons = tuple(
+            ExistingConstraint(
+                ConstraintSpec(s.type, s.bounds, (), s.pos),
+                i,
+                None,
+                Why("fact", f"{s} on fact {fact.ref}", s.pos),
+            )
+            for s in fact.constraints
+        )
+        facts.append((ex, cons))
+    goals = tuple(
+        (
+            g.at,
+            Goal(
+                key=f"goal{i}",
+                ref=g.ref,
+                why=Why("goal", f"goal {g.ref}", g.pos),
+                constraints=g.constraints,
+            ),
+        )
+        for i, g in enumerate(scenario.goals)
+    )
+    return ExecutiveConfig(
+        domain=scenario.domain,
+        horizon=scenario.horizon,
+        tick=scenario.tick,
+        norms=norms if norms is not None else scenario.norms,
+        norm_events=tuple((e.at, e.norm, e.enabled) for e in scenario.norm_events),
+        settings=scenario.settings,
+        default_timeout_ms=scenario.default_timeout_ms,
+        goals=goals,
+        facts=tuple(facts),
+    )
+
+
+class _Status:
+    """A one-line live status on a terminal (rewritten in place each tick)."""
+
+    def __init__(self, stream: Any) -> None:
+        self.stream = stream
+        self.enabled = hasattr(stream, "isatty") and stream.isatty()
+
+    def __call__(self, ex: Executive) -> None:
+        if not self.enabled:
+            return
+        running = ", ".join(ex.records[i].label for i in ex.running) or "idle"
+        readings = " ".join(
+            f"{s}={ex.records[i].ref.value}" for s, i in sorted(ex.current_reading.items())
+        )
+        line = f"t={ex.now / 1000:7.1f}s  {readings}  robot: {running}  plans: {ex.solves}"
+        self.stream.write("\r" + line[:150].ljust(150))
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run_scenario(
+    scenario: Scenario,
+    out: str | Path | None = None,
+    *,
+    sensors: str = "scripted",
+    sim: bool = False,
+    norms: NormMode | None = None,
+    seed: int | None = None,
+    realtime: bool = False,
+    end: int | None = None,
+    status_stream: Any = None,
+    keyboard_stream: Any = None,
+    faults: list[Fault] | None = None,
+    sim_overrides: dict[str, Any] | None = None,
+    timeline: bool = True,
+) -> RunResult:
+    """Run ``scenario`` in the closed loop; write the outputs into ``out`` if given."""
+    outdir = Path(out) if out is not None else None
+    if outdir is not None:
+        outdir.mkdir(parents=True, exist_ok=True)
+    log = EventLog(outdir / "events.jsonl" if outdir is not None else None)
+    cfg = config_from_scenario(scenario, norms)
+    world = None
+    executor: Any
+    source: Any
+    if sim:
+        from smtplan.sim import SimWorld
+
+        table = dict(scenario.sim or {})
+        table.update(sim_overrides or {})
+        world_path = table.pop("world", None)
+        table.pop("seed", None)
+        if world_path is not None:
+            world_path = Path(scenario.path).parent / world_path
+        world_seed = (
+            seed if seed is not None else int((scenario.sim or {}).get("seed", scenario.seed))
+        )
+        from smtplan.util.tomlsrc import load_toml
+
+        src = load_toml(scenario.path, lambda msg, pos: SmtPlanError(msg, pos))
+        world = SimWorld.load(
+            world_path,
+            seed=world_seed,
+            overrides=table or None,
+            locate=lambda parts: src.locate(["sim", *parts]),
+            domain=scenario.domain,
+        )
+        executor = world.executor
+        source = world.sensors
+    else:
+        fl = list(faults or []) + [Fault(f.behaviour, f.kind, f.times) for f in scenario.faults]
+        executor = BuiltinExecutor(fl)
+        source = ScriptedSensors(scenario.readings())
+    keyboard = None
+    if sensors == "keyboard":
+        keyboard = KeyboardSensors(scenario.domain, keyboard_stream, status_stream or sys.stderr)
+        source = _Chain(source if sim else ScriptedSensors(()), keyboard)
+        realtime = True if keyboard_stream is None else realtime
+    status = _Status(status_stream if status_stream is not None else sys.stderr)
+    ex = Executive(cfg, source, executor, log, on_tick=status)
+    if keyboard is not None:
+        print(f"keys: {keyboard.legend()}", file=status.stream)
+    stop_at = (
+        end if end is not None else (scenario.end if scenario.end is not None else scenario.horizon)
+    )
+    interrupted = False
+    restore = _cbreak(keyboard.stream) if keyboard is not None else None
+    try:
+        ex.run(
+            stop_at,
+            realtime=realtime,
+            stop=(lambda e: keyboard.quit_requested) if keyboard is not None else None,
+        )
+    except KeyboardInterrupt:
+        interrupted = True
+        log.emit(ex.now, "warning", text="interrupted")
+    finally:
+        if restore is not None:
+            restore()
+        status.done()
+        summary = ex.summary()
+        summary["interrupted"] = interrupted
+        summary["scenario"] = scenario.name
+        summary["norms"] = cfg.norms.value
+        summary["sim"] = sim
+        if world is not None:
+            summary["world"] = world.summary() if hasattr(world, "summary") else {}
+            for event in getattr(world, "events", lambda: [])():
+                log.emit(
+                    int(event.get("t", ex.now)),
+                    "world",
+                    **{k: v for k, v in event.items() if k not in ("t", "type")},
+                    what=event.get("type"),
+                )
+        if outdir is not None:
+            (outdir / "summary.json").write_text(
+                json.dumps(summary, indent=2) + "\n", encoding="utf-8"
+            )
+            if world is not None:
+                world.write_trajectory_csv(outdir / "trajectory.csv")
+            if timeline:
+                from smtplan.viz.timeline import plot_timeline, timeline_from_executive
+
+                plot_timeline(
+                    timeline_from_executive(ex, title=scenario.name), path=outdir / "timeline.png"
+                )
+        log.close()
+    return RunResult(ex, summary, outdir, world)
+
+
+def _cbreak(stream: Any) -> Any:
+    """Put a terminal in cbreak mode (keys arrive without Enter); return the undo."""
+    try:
+        import termios
+        import tty
+
+        fd = stream.fileno()
+        if not stream.isatty():
+            return None
+        old = termios.tcgetattr(fd)
+        tty.setcbreak(fd)
+    except (ImportError, AttributeError, OSError, ValueError):
+        return None
+
+    def restore() -> None:
+        termios.tcsetattr(fd, termios.TCSADRAIN, old)
+
+    return restore
+
+
+class _Chain:
+    """Several sensor sources read as one."""
+
+    def __init__(self, *sources: Any) -> None:
+        self.sources = sources
+
+    def poll(self, now: int) -> list:
+        out = []
+        for s in self.sources:
+            out.extend(s.poll(now))
+        return out
+
+
+_ = replace

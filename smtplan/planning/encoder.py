@@ -1,0 +1,716 @@
+"""Encode an unrolled candidate graph as one SMT problem (difference logic plus Booleans).
+
+For every node ``n`` there are integer time points ``s<n>``/``e<n>`` (``0 <= s <= e <= H``) and,
+when it may be absent, a presence literal ``p<n>``; each resolver ``k`` of ``n`` has a choice
+literal ``r<n>_<k>``.  The encoding states:
+
+* a present node that needs justification takes exactly one resolver; a resolver's new nodes are
+  present exactly when it is chosen (goals of context nodes may stay unplanned);
+* unification is ``Equals``; an expansion posts its operator's constraints, with ``Head`` and the
+  requirement keys mapped to nodes; new robot behaviours start no earlier than ``now``;
+* existing activities keep their bounds and constraints; an ongoing reading lasts through the
+  horizon (or its expected end) unless a planned activity on its timeline ends it;
+* a context hypothesis holds now or earlier, after the last inference on its variable;
+* one value at a time on every timeline (except shared ones), reusable resources within their
+  capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.solve`);
+* hard norms forbid overlaps of new forbidden behaviours with the norm's context and scope;
+  soft norms pay their weight for such an overlap; obligations are goals (hard) or weighted.
+
+The objective is lexicographic (each group is a MaxSAT objective of Z3's ``Optimize``):
+keep committed inferences, adopt every inference that can be justified, plan as many goals as
+possible, then minimise norm violations plus behaviour costs, then the number of new
+activities, then the makespan.
+
+In *explain* mode nothing is optimised: every meaningful assertion is tracked by its
+:class:`~smtplan.planning.problem.Why`, chosen decisions can be fixed as tracked facts, and an
+unsat core names the domain lines, readings and norms in conflict.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role, SocialNorm
+from smtplan.encode.smt import SmtProblem, and_, implies, not_, num, or_
+from smtplan.planning.problem import NormMode, Problem, Status, Why
+from smtplan.planning.unroll import Graph, Node, NodeKind
+from smtplan.temporal.relations import RELATIONS
+
+__all__ = ["Encoding", "NormInstance", "encode", "relation_atoms"]
+
+GROUPS = ("keep", "infer", "goals", "cost", "new")
+
+
+@dataclass(frozen=True)
+class NormInstance:
+    """One (norm, forbidden node, context node, scope node, window) combination encoded."""
+
+    norm: SocialNorm
+    forbidden: int
+    context: int
+    scope: int | None
+    window: tuple[int, int | None]
+    weight: int | None
+    violation: str | None  # the literal that is true when the overlap happens (soft norms)
+
+
+@dataclass
+class Encoding:
+    """An encoded graph: the SMT problem and the names needed to decode its model."""
+
+    graph: Graph
+    smt: SmtProblem
+    presence: dict[int, str] = field(default_factory=dict)
+    choice: dict[tuple[int, int], str] = field(default_factory=dict)
+    new_lit: dict[int, str] = field(default_factory=dict)
+    norm_instances: list[NormInstance] = field(default_factory=list)
+    obligation_lits: dict[tuple[str, int], str] = field(default_factory=dict)
+    exclusive_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
+    resource_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
+    resource_users: dict[str, list[tuple[int, int, str]]] = field(default_factory=dict)
+
+    def p(self, nid: int) -> str:
+        """The presence literal of a node (``true`` for nodes that are always there,
+        ``false`` for nodes pruned as impossible)."""
+        lit = self.presence.get(nid)
+        if lit is not None:
+            return lit
+        return "true" if self.graph.is_alive(nid) else "false"
+
+
+def _diff(x: str, y: str, lo: int | None, hi: int | None) -> list[str]:
+    """Atoms for ``y - x in [lo, hi]``; ``x``/``y`` are names or integer literals."""
+    out: list[str] = []
+    xc = _const(x)
+    yc = _const(y)
+    if xc is not None and yc is not None:
+        ok = (lo is None or yc - xc >= lo) and (hi is None or yc - xc <= hi)
+        return [] if ok else ["false"]
+    if xc is not None:
+        if lo is not None:
+            out.append(f"(>= {y} {num(lo + xc)})")
+        if hi is not None:
+            out.append(f"(<= {y} {num(hi + xc)})")
+        return out
+    if yc is not None:
+        # yc - x in [lo, hi]  <=>  x in [yc - hi, yc - lo]
+        if hi is not None:
+            out.append(f"(>= {x} {num(yc - hi)})")
+        if lo is not None:
+            out.append(f"(<= {x} {num(yc - lo)})")
+        return out
+    if lo is not None and hi is not None and lo == hi:
+        if lo == 0:
+            return [f"(= {y} {x})"]
+        out.append(f"(= (- {y} {x}) {num(lo)})")
+        return out
+    if lo is not None:
+        out.append(f"(>= (- {y} {x}) {num(lo)})")
+    if hi is not None:
+        out.append(f"(<= (- {y} {x}) {num(hi)})")
+    return out
+
+
+def _const(x: str) -> int | None:
+    if x.lstrip("-").isdigit():
+        return int(x)
+    return None
+
+
+def relation_atoms(
+    spec: ConstraintSpec, a: tuple[str, str], b: tuple[str, str] | None, horizon: int
+) -> list[str]:
+    """The difference atoms of one constraint between intervals named ``a`` and ``b``.
+
+    ``a`` and ``b`` are (start, end) symbol pairs; unary relations ignore ``b``.
+    """
+    rel = RELATIONS[spec.type]
+    groups = spec.bounds or rel.defaults
+    pts = {"AS": a[0], "AE": a[1], "O": "0", "H": str(horizon)}
+    if b is not None:
+        pts["BS"], pts["BE"] = b
+    atoms: list[str] = []
+    for d in rel.diffs:
+        if d.param is not None:
+            lo, hi = groups[d.param]
+        else:
+            lo, hi = d.lo, d.hi
+        if rel.absolute and hi is None:
+            hi = horizon
+        atoms.extend(_diff(pts[d.x], pts[d.y], lo, hi))
+    return atoms
+
+
+class _Encoder:
+    def __init__(self, graph: Graph, *, explain: bool, fixed: dict[str, bool] | None) -> None:
+        self.g = graph
+        self.p: Problem = graph.problem
+        self.explain = explain
+        self.fixed = fixed or {}
+        self.smt = SmtProblem()
+        self.enc = Encoding(graph, self.smt)
+        self.H = self.p.horizon
+        self.now = self.p.now
+        self.structure = Why("structure", "structure")
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def s(self, nid: int) -> str:
+        return f"s{nid}"
+
+    def e(self, nid: int) -> str:
+        return f"e{nid}"
+
+    def hard(self, expr: str, why: Why | None) -> None:
+        """Assert, tracking ``why`` in explain mode (structure is never tracked)."""
+        if self.explain and why is not None and why.kind != "structure":
+            self.smt.track(expr, why)
+        else:
+            self.smt.add(expr)
+
+    def atoms(self, spec: ConstraintSpec, a: int, b: int | None) -> list[str]:
+        return relation_atoms(
+            spec, (self.s(a), self.e(a)), (self.s(b), self.e(b)) if b is not None else None, self.H
+        )
+
+    # -- main ------------------------------------------------------------------------------
+
+    def run(self) -> Encoding:
+        g = self.g
+        for node in g:
+            self._declare(node)
+        for node in g:
+            if node.existing is not None:
+                self._existing(node)
+        self._existing_constraints()
+        for node in g:
+            if node.needs_justification:
+                self._justify(node)
+            if node.kind is NodeKind.HEAD and node.role is Role.ACTUATOR:
+                self.hard(
+                    implies(self.enc.p(node.nid), f"(>= {self.s(node.nid)} {self.now})"),
+                    Why("now", f"robot behaviours cannot start before now ({self.now})"),
+                )
+        for nid in g.hypotheses:
+            self._hypothesis(g.node(nid))
+        for nid in g.goals:
+            self._goal(g.node(nid))
+        for group in g.goal_groups.values():
+            for i, a in enumerate(group):
+                for b in group[i + 1 :]:
+                    self.smt.add(or_(not_(self.enc.p(a)), not_(self.enc.p(b))))
+        self._persistence()
+        self._exclusivity()
+        self._resources()
+        self._norms()
+        self._obligations()
+        if not self.explain:
+            self._objectives()
+            self.smt.order_groups(GROUPS)
+        for lit, value in self.fixed.items():
+            self.hard(lit if value else not_(lit), Why("decision", f"decision {lit}"))
+        return self.enc
+
+    def _declare(self, node: Node) -> None:
+        nid = node.nid
+        s, e = self.smt.int(self.s(nid)), self.smt.int(self.e(nid))
+        self.smt.add(f"(<= 0 {s})")
+        self.smt.add(f"(<= {s} {e})")
+        self.hard(f"(<= {e} {self.H})", Why("horizon", f"the horizon ({self.H} ms)"))
+        if node.optional:
+            self.enc.presence[nid] = self.smt.bool(f"p{nid}")
+
+    def _existing(self, node: Node) -> None:
+        ex = node.existing
+        assert ex is not None
+        why = ex.why or Why("commitment", f"{ex.ref}")
+        p = self.enc.p(node.nid)
+        parts: list[str] = []
+        (slo, shi), (elo, ehi) = ex.start, ex.end
+        if slo is not None:
+            parts.append(f"(>= {self.s(node.nid)} {num(slo)})")
+        if shi is not None:
+            parts.append(f"(<= {self.s(node.nid)} {num(shi)})")
+        if elo is not None:
+            parts.append(f"(>= {self.e(node.nid)} {num(elo)})")
+        if ehi is not None:
+            parts.append(f"(<= {self.e(node.nid)} {num(ehi)})")
+        if parts:
+            self.hard(implies(p, and_(*parts)), why)
+
+    def _existing_constraints(self) -> None:
+        idx = self.g.by_existing
+        for c in self.p.constraints:
+            a = idx.get(c.frm)
+            b = idx.get(c.to) if c.to is not None else None
+            if a is None or (c.to is not None and b is None):
+                continue
+            guard = and_(self.enc.p(a), self.enc.p(b) if b is not None else "true")
+            self.hard(implies(guard, and_(*self.atoms(c.spec, a, b))), c.why)
+
+    def _persistence(self) -> None:
+        """An ongoing reading lasts through the horizon or its expected end (DESIGN.md)."""
+        for node in self.g:
+            ex = node.existing
+            if ex is None or not ex.ongoing:
+                continue
+            end = (
+                ex.expected_end
+                if ex.expected_end is not None and ex.expected_end > self.now
+                else self.H
+            )
+            why = Why(
+                "reading",
+                f"{ex.ref} is ongoing and assumed to last "
+                + (
+                    "until its expected end " + str(end) if end != self.H else "through the horizon"
+                ),
+                ex.why.pos if ex.why else None,
+            )
+            # a planned activity on the same timeline may end it (the plan changes the value)
+            cutters = [
+                n.nid
+                for n in self.g
+                if n.existing is None
+                and n.ref.variable == ex.ref.variable
+                and n.ref.value != ex.ref.value
+            ]
+            options = [f"(>= {self.e(node.nid)} {end})"]
+            for c in cutters:
+                options.append(and_(self.enc.p(c), f"(= {self.e(node.nid)} {self.s(c)})"))
+            self.hard(implies(self.enc.p(node.nid), or_(*options)), why)
+            self.hard(
+                implies(self.enc.p(node.nid), f"(>= {self.e(node.nid)} {self.now})"), why
+            )
+
+    # -- justification ---------------------------------------------------------------------
+
+    def _justify(self, node: Node) -> None:
+        nid = node.nid
+        p = self.enc.p(nid)
+        lits: list[str] = []
+        for k, res in enumerate(node.resolvers):
+            if res.kind == "dead":
+                continue
+            lit = self.smt.bool(f"r{nid}_{k}")
+            self.enc.choice[(nid, k)] = lit
+            lits.append(lit)
+            self.smt.add(implies(lit, p))
+            self._resolver(node, k, lit)
+        blocked_lits = []
+        for j, why in enumerate(node.blocked):
+            lit = self.smt.bool(f"b{nid}_{j}")
+            blocked_lits.append(lit)
+            self.hard(not_(lit), why)
+        self.smt.add(implies(p, or_(*lits, *blocked_lits)))
+        for i in range(len(lits)):
+            for j in range(i + 1, len(lits)):
+                self.smt.add(or_(not_(lits[i]), not_(lits[j])))
+        live = [res for res in node.resolvers if res.kind != "dead"]
+        new = [lit for lit, res in zip(lits, live, strict=True) if res.new]
+        self.enc.new_lit[nid] = or_(*new)
+
+    def _resolver(self, node: Node, k: int, lit: str) -> None:
+        nid = node.nid
+        res = node.resolvers[k]
+        if res.kind == "unify":
+            t = res.target
+            assert t is not None
+            self.smt.add(
+                implies(
+                    lit,
+                    and_(
+                        self.enc.p(t),
+                        f"(= {self.s(nid)} {self.s(t)})",
+                        f"(= {self.e(nid)} {self.e(t)})",
+                    ),
+                )
+            )
+            return
+        if node.role is Role.ACTUATOR and res.kind in ("expand", "primitive"):
+            self.hard(
+                implies(lit, f"(>= {self.s(nid)} {self.now})"),
+                Why("now", f"robot behaviours cannot start before now ({self.now})"),
+            )
+        if res.kind == "primitive":
+            return
+        op = res.op
+        assert op is not None
+        head = res.head if res.kind == "achieve" else nid
+        assert head is not None
+        keymap: dict[str, int] = dict(res.children)
+        if res.kind == "achieve":
+            assert res.effect_key is not None
+            keymap[res.effect_key] = nid
+            self.smt.add(implies(lit, self.enc.p(head)))
+            self.smt.add(implies(self.enc.p(head), lit))
+        for child in res.children.values():
+            cnode = self.g.node(child)
+            self.smt.add(implies(self.enc.p(child), lit))
+            if not cnode.optional_goal:
+                self.smt.add(implies(lit, self.enc.p(child)))
+        for spec in op.constraints:
+            ids = [head if arg == "Head" else keymap[arg] for arg in spec.args]
+            a = ids[0]
+            b = (
+                ids[1]
+                if len(ids) > 1 and spec.type in RELATIONS and RELATIONS[spec.type].arity == 2
+                else None
+            )
+            guard = [lit]
+            for i in ids:
+                if self.g.node(i).optional_goal:
+                    guard.append(self.enc.p(i))
+            why = Why("domain", f"{spec} in operator {op.head}", spec.pos)
+            self.hard(implies(and_(*guard), and_(*self.atoms(spec, a, b))), why)
+
+    def _hypothesis(self, node: Node) -> None:
+        p = self.enc.p(node.nid)
+        self.hard(
+            implies(p, f"(<= {self.s(node.nid)} {self.now})"),
+            Why("inference", f"an inference holds now or in the past ({node.ref})"),
+        )
+        last = dict(self.p.last_inference).get(node.ref.variable)
+        if last is not None and last in self.g.by_existing:
+            ln = self.g.by_existing[last]
+            self.hard(
+                implies(and_(p, self.enc.p(ln)), f"(>= (- {self.s(node.nid)} {self.e(ln)}) 1)"),
+                Why("inference", f"a new {node.ref.variable} inference starts after the last one"),
+            )
+        # its goals are only live while it holds
+        for k, res in enumerate(node.resolvers):
+            for child in res.children.values():
+                cnode = self.g.node(child)
+                if cnode.optional_goal:
+                    self.hard(
+                        implies(self.enc.p(child), f"(>= {self.e(node.nid)} {self.now})"),
+                        Why("moot", f"{cnode.ref} is only wanted while {node.ref} holds"),
+                    )
+            del k
+
+    def _goal(self, node: Node) -> None:
+        goal = node.goal
+        assert goal is not None
+        p = self.enc.p(node.nid)
+        for spec in goal.constraints:
+            self.hard(
+                implies(p, and_(*self.atoms(spec, node.nid, None))),
+                Why("goal", f"goal constraint {spec}", spec.pos),
+            )
+        if goal.parent is not None and goal.parent in self.g.by_existing:
+            parent = self.g.by_existing[goal.parent]
+            pex = self.g.node(parent).existing
+            assert pex is not None
+            self.hard(implies(p, self.enc.p(parent)), Why("structure", "goal of a context"))
+            self.hard(
+                implies(p, f"(>= {self.e(parent)} {self.now})"),
+                Why("moot", f"{goal.ref} is only wanted while {pex.ref} holds"),
+            )
+            if goal.operator is not None and goal.req_key is not None:
+                op = self.p.domain.operators[goal.operator]
+                links = dict(pex.links)
+                for spec in op.constraints:
+                    if goal.req_key not in spec.args:
+                        continue
+                    ids: list[int] = []
+                    for arg in spec.args:
+                        if arg == "Head":
+                            ids.append(parent)
+                        elif arg == goal.req_key:
+                            ids.append(node.nid)
+                        elif arg in links and links[arg] in self.g.by_existing:
+                            ids.append(self.g.by_existing[links[arg]])
+                        else:
+                            break
+                    else:
+                        a = ids[0]
+                        b = ids[1] if len(ids) > 1 and RELATIONS[spec.type].arity == 2 else None
+                        self.hard(
+                            implies(p, and_(*self.atoms(spec, a, b))),
+                            Why("domain", f"{spec} in operator {op.head}", spec.pos),
+                        )
+
+    # -- scheduling --------------------------------------------------------------------------
+
+    def _may_overlap(self, a: Node, b: Node) -> bool:
+        """False when static bounds already keep two nodes apart."""
+        ea, eb = a.existing, b.existing
+        if ea is not None and eb is not None and not ea.retractable and not eb.retractable:
+            if ea.end[1] is not None and eb.start[0] is not None and ea.end[1] <= eb.start[0]:
+                return False
+            if eb.end[1] is not None and ea.start[0] is not None and eb.end[1] <= ea.start[0]:
+                return False
+        for x, y in ((a, b), (b, a)):
+            # a new behaviour starts at or after now; an activity that ended before now is past
+            ex = x.existing
+            if (
+                ex is not None
+                and ex.end[1] is not None
+                and ex.end[1] <= self.now
+                and y.existing is None
+                and y.is_new_behaviour
+            ):
+                return False
+        return True
+
+    def _exclusivity(self) -> None:
+        """One value at a time on every timeline (the paper's state-variable scheduler)."""
+        shared = self.p.settings.shared_timelines
+        by_var: dict[str, list[Node]] = {}
+        for node in self.g:
+            if node.ref.variable in shared:
+                continue
+            by_var.setdefault(node.ref.variable, []).append(node)
+        for var, nodes in by_var.items():
+            why = Why("scheduler", f"one value at a time on {var}")
+            for i, a in enumerate(nodes):
+                for b in nodes[i + 1 :]:
+                    if a.ref.value == b.ref.value or not self._may_overlap(a, b):
+                        continue
+                    if (
+                        a.existing is not None
+                        and b.existing is not None
+                        and a.existing.status is Status.OBSERVED
+                        and b.existing.status is Status.OBSERVED
+                        and a.role is Role.SENSOR
+                    ):
+                        # successive readings of one sensor are ordered by construction
+                        continue
+                    self.enc.exclusive_pairs.append((a.nid, b.nid, why))
+                    guard = and_(self.enc.p(a.nid), self.enc.p(b.nid))
+                    sep = or_(
+                        f"(<= {self.e(a.nid)} {self.s(b.nid)})",
+                        f"(<= {self.e(b.nid)} {self.s(a.nid)})",
+                    )
+                    self.hard(implies(guard, sep), why)
+
+    def _resources(self) -> None:
+        """Reusable resources: single over-consumers are impossible, pairs are separated."""
+        dom = self.p.domain
+        users: dict[str, list[tuple[int, int, str]]] = {}
+        for node in self.g:
+            for k, res in enumerate(node.resolvers):
+                if res.kind not in ("expand", "achieve") or res.op is None:
+                    continue
+                holder = res.head if res.kind == "achieve" else node.nid
+                assert holder is not None
+                lit = self.enc.choice[(node.nid, k)]
+                for use in res.op.resources:
+                    users.setdefault(use.resource, []).append((holder, use.amount, lit))
+        self.enc.resource_users = users
+        for name, us in users.items():
+            r = dom.resource(name)
+            if r is None:
+                continue
+            why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
+            for holder, amount, lit in us:
+                if amount > r.capacity:
+                    hnode = self.g.node(holder)
+                    self.hard(
+                        not_(lit),
+                        Why(
+                            "resource",
+                            f"{hnode.ref} needs {amount} of {name}, more than its "
+                            f"capacity {r.capacity}",
+                            r.pos,
+                        ),
+                    )
+            for i, (ha, am_a, la) in enumerate(us):
+                for hb, am_b, lb in us[i + 1 :]:
+                    if am_a + am_b <= r.capacity or am_a > r.capacity or am_b > r.capacity:
+                        continue
+                    self.enc.resource_pairs.append((ha, hb, why))
+                    sep = or_(f"(<= {self.e(ha)} {self.s(hb)})", f"(<= {self.e(hb)} {self.s(ha)})")
+                    self.hard(implies(and_(la, lb), sep), why)
+
+    def add_critical_set(self, members: Sequence[tuple[int, str]], why: Why) -> None:
+        """Forbid a set of resource users (holder, choice literal) from all overlapping."""
+        seps = []
+        for i, (a, _) in enumerate(members):
+            for b, _ in members[i + 1 :]:
+                seps.append(f"(<= {self.e(a)} {self.s(b)})")
+                seps.append(f"(<= {self.e(b)} {self.s(a)})")
+        guard = and_(*(lit for _, lit in members))
+        self.hard(implies(guard, or_(*seps)), why)
+
+    # -- norms -------------------------------------------------------------------------------
+
+    def _norm_weight(self, norm: SocialNorm) -> int | None:
+        """None for a hard norm under the current mode, else its weight."""
+        mode = self.p.norms
+        if mode is NormMode.HARD:
+            return None
+        weights = dict(self.p.settings.norm_weights)
+        w = weights.get(norm.name, norm.weight)
+        return w
+
+    def _windows(self, norm: SocialNorm) -> list[tuple[int, int | None]]:
+        if self.p.norm_windows is None:
+            return [(0, None)]
+        return [(w.start, w.end) for w in self.p.norm_windows if w.norm == norm.name]
+
+    def _norms(self) -> None:
+        if self.p.norms is NormMode.OFF:
+            return
+        dom = self.p.domain
+        for norm in dom.norms:
+            if not norm.forbidden:
+                continue
+            weight = self._norm_weight(norm)
+            contexts = [n for n in self.g if n.ref == norm.context]
+            scopes: list[Node | None] = (
+                [n for n in self.g if n.ref == norm.scope] if norm.scope is not None else [None]
+            )
+            forbidden = [
+                n
+                for n in self.g
+                if n.existing is None and any(dom.matches(pat, n.ref) for pat in norm.forbidden)
+            ]
+            for window in self._windows(norm):
+                for f in forbidden:
+                    for c in contexts:
+                        if not self._may_overlap(c, f):
+                            continue
+                        for sc in scopes:
+                            if sc is not None and not self._may_overlap(sc, f):
+                                continue
+                            self._norm_instance(norm, f, c, sc, window, weight)
+
+    def _real(self, node: Node) -> str:
+        """True when the node is an activity of its own (present and not unified away).
+
+        A unified node is a copy of its target, so counting it too would count one overlap
+        twice.
+        """
+        if node.existing is not None:
+            return self.enc.p(node.nid)
+        return self.enc.new_lit.get(node.nid, self.enc.p(node.nid))
+
+    def _norm_instance(
+        self,
+        norm: SocialNorm,
+        f: Node,
+        c: Node,
+        sc: Node | None,
+        window: tuple[int, int | None],
+        weight: int | None,
+    ) -> None:
+        fid = f.nid
+        guard = [self._real(f), self._real(c)]
+        overlap = [f"(< {self.s(fid)} {self.e(c.nid)})", f"(< {self.s(c.nid)} {self.e(fid)})"]
+        if sc is not None:
+            guard.append(self._real(sc))
+            overlap += [
+                f"(< {self.s(fid)} {self.e(sc.nid)})",
+                f"(< {self.s(sc.nid)} {self.e(fid)})",
+            ]
+        w0, w1 = window
+        if w0 > 0:
+            overlap.append(f"(< {w0} {self.e(fid)})")
+        if w1 is not None:
+            overlap.append(f"(< {self.s(fid)} {w1})")
+        where = f" and {sc.ref} hold" if sc is not None else " holds"
+        text = f"norm {norm.name} forbids {f.ref} while {c.ref}{where}"
+        why = Why("norm", text, norm.pos)
+        if weight is None:
+            self.hard(implies(and_(*guard), not_(and_(*overlap))), why)
+            lit = None
+        else:
+            lit = self.smt.bool(f"v{len(self.enc.norm_instances)}")
+            self.smt.add(implies(and_(*guard, *overlap), lit))
+            if not self.explain:
+                self.smt.soft(not_(lit), weight, "cost")
+        self.enc.norm_instances.append(
+            NormInstance(norm, fid, c.nid, sc.nid if sc is not None else None, window, weight, lit)
+        )
+
+    def _obligations(self) -> None:
+        for (name, cid), alts in self.g.obligations.items():
+            norm = self.p.domain.norm(name)
+            assert norm is not None
+            pc = self.enc.p(cid)
+            lits = [self.enc.p(a) for a in alts]
+            ok = or_(*lits)
+            self.enc.obligation_lits[(name, cid)] = implies(pc, ok)
+            for a in alts:
+                self.smt.add(implies(self.enc.p(a), pc))
+                self.hard(
+                    implies(self.enc.p(a), f"(>= {self.e(cid)} {self.now})"),
+                    Why("moot", f"norm {name} only obliges while {norm.context} holds"),
+                )
+                for spec in norm.constraints:
+                    ids = []
+                    for arg in spec.args:
+                        ids.append(a if arg == "Obliged" else cid)
+                    b = ids[1] if len(ids) > 1 and RELATIONS[spec.type].arity == 2 else None
+                    self.hard(
+                        implies(self.enc.p(a), and_(*self.atoms(spec, ids[0], b))),
+                        Why("norm", f"{spec} of norm {name}", spec.pos),
+                    )
+            # at most one alternative is planned per obligation
+            for i in range(len(lits)):
+                for j in range(i + 1, len(lits)):
+                    self.smt.add(or_(not_(lits[i]), not_(lits[j])))
+
+    # -- objectives --------------------------------------------------------------------------
+
+    def _objectives(self) -> None:
+        smt, enc, g = self.smt, self.enc, self.g
+        for node in g:
+            if node.existing is not None and node.existing.retractable:
+                smt.soft(enc.p(node.nid), 1, "keep")
+        for nid in g.hypotheses:
+            smt.soft(enc.p(nid), 1, "infer")
+        for group in g.goal_groups.values():
+            smt.soft(or_(*(enc.p(n) for n in group)), 1, "goals")
+        for node in g.nodes:  # dead goals too: choosing their parent's resolver costs a goal
+            if node.optional_goal and node.parent is not None and g.is_alive(node.parent):
+                parent = g.node(node.parent)
+                lit = enc.choice.get((node.parent, node.parent_resolver or 0), "false")
+                live = f"(>= {self.e(parent.nid)} {self.now})"
+                smt.soft(implies(and_(lit, live), enc.p(node.nid)), 1, "goals")
+        for (name, _cid), ok in enc.obligation_lits.items():
+            norm = self.p.domain.norm(name)
+            assert norm is not None
+            w = self._norm_weight(norm)
+            if w is None:
+                smt.soft(ok, 1, "goals")
+            else:
+                smt.soft(ok, w, "cost")
+        dom = self.p.domain
+        for node in g:
+            if node.existing is not None:
+                continue
+            cost = dom.cost(node.ref)
+            new = enc.new_lit.get(node.nid, enc.p(node.nid))
+            if cost > 0:
+                smt.soft(not_(new), cost, "cost")
+        for node in g:
+            if node.existing is not None:
+                continue
+            if node.kind in (NodeKind.HEAD, NodeKind.EFFECT):
+                smt.soft(not_(enc.p(node.nid)), 1, "new")
+                continue
+            for k, res in enumerate(node.resolvers):
+                if res.new and (node.nid, k) in enc.choice:
+                    smt.soft(not_(enc.choice[(node.nid, k)]), 1, "new")
+        # makespan: the latest end of a new behaviour (contexts last as long as their evidence)
+        ends = [n.nid for n in g if n.existing is None and n.role is not Role.CONTEXT]
+        if ends:
+            m = smt.int("makespan")
+            smt.add(f"(>= {m} {self.now})")
+            for nid in ends:
+                smt.add(implies(enc.p(nid), f"(>= (- {m} {self.e(nid)}) 0)"))
+            smt.minimize(m)
+
+
+def encode(
+    graph: Graph, *, explain: bool = False, fixed: dict[str, bool] | None = None
+) -> Encoding:
+    """Encode ``graph``; in explain mode track every meaningful assertion by its Why."""
+    return _Encoder(graph, explain=explain, fixed=fixed).run()
+
+
+def refs_of(nodes: Iterable[Node]) -> list[ActivityRef]:
+    return [n.ref for n in nodes]

@@ -1,0 +1,229 @@
+"""The planner's answer: a network of activities with exact flexible bounds, and its report.
+
+A :class:`Plan` holds every activity of the chosen network (existing ones, new inferences, planned
+behaviours) with the bounds ``[est, lst]`` of its start and ``[eet, let]`` of its end in the
+minimal network, the constraints that justify them, the norms it breaks (soft norms) with their
+price, the goals it could not plan with the reason, and whether optimality was proven.
+``to_json`` gives exactly the ``plan --json`` contract of DESIGN.md (plus ``optimal``);
+``to_text`` a table grouped by timeline.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role
+from smtplan.planning.problem import NormMode, Origin, Why
+
+__all__ = ["Plan", "PlanActivity", "PlanConstraint", "Unplanned", "Violation"]
+
+Bounds = tuple[int | None, int | None]
+
+
+@dataclass(frozen=True)
+class PlanActivity:
+    """One activity of a plan.
+
+    ``new`` marks activities this plan adds (inferences adopted now, planned behaviours);
+    ``goal`` is the key of the goal a planned activity serves; ``operator`` and ``links`` say
+    how an adopted inference or a planned activity is justified (the operator's index and its
+    requirement keys mapped to activity ids), so the executive can commit them.
+    """
+
+    id: int
+    ref: ActivityRef
+    role: Role
+    origin: Origin
+    start: Bounds
+    end: Bounds
+    new: bool = False
+    status: str = "planned"
+    goal: str | None = None
+    operator: int | None = None
+    links: tuple[tuple[str, int], ...] = ()
+    ongoing: bool = False
+    why: Why | None = field(default=None, compare=False)
+
+    @property
+    def est(self) -> int:
+        return self.start[0] or 0
+
+
+@dataclass(frozen=True)
+class PlanConstraint:
+    """An Allen constraint of the plan's network, with where it comes from."""
+
+    spec: ConstraintSpec
+    frm: int
+    to: int | None
+    why: Why = field(compare=False)
+
+
+@dataclass(frozen=True)
+class Violation:
+    """A soft norm the plan breaks: its weight, the activities, how long (earliest schedule)."""
+
+    norm: str
+    weight: int
+    activities: tuple[int, ...]
+    duration_ms: int
+
+
+@dataclass(frozen=True)
+class Unplanned:
+    """A goal with no plan now, and why (the blocking norms, requirements, constraints)."""
+
+    goal: str
+    key: str
+    reason: str
+    causes: tuple[Why, ...] = ()
+
+
+@dataclass(frozen=True)
+class Plan:
+    """See the module docstring.
+
+    ``status`` is ``plan`` (every goal planned), ``partial`` (the goals in ``unplanned`` have
+    no plan now, the rest is planned) or ``no-plan`` (observations and commitments are
+    inconsistent; ``explanation`` says which).
+    """
+
+    status: str
+    now: int
+    horizon: int
+    norms: NormMode
+    activities: tuple[PlanActivity, ...] = ()
+    constraints: tuple[PlanConstraint, ...] = ()
+    violations: tuple[Violation, ...] = ()
+    cost_violations: int = 0
+    cost_behaviours: int = 0
+    unplanned: tuple[Unplanned, ...] = ()
+    explanation: tuple[str, ...] = ()
+    optimal: bool = True
+    retracted: tuple[int, ...] = ()
+    moot: tuple[str, ...] = ()
+    solve_seconds: float = 0.0
+    stats: dict[str, Any] = field(default_factory=dict, compare=False)
+    #: the chosen network as a temporal network (an STN) and each activity's interval in it;
+    #: the executive copies it to follow execution incrementally
+    network: Any = field(default=None, compare=False, repr=False)
+    intervals: dict[int, Any] = field(default_factory=dict, compare=False, repr=False)
+
+    # -- queries -----------------------------------------------------------------------------
+
+    def activity(self, aid: int) -> PlanActivity:
+        for a in self.activities:
+            if a.id == aid:
+                return a
+        raise KeyError(aid)
+
+    def on(self, variable: str) -> tuple[PlanActivity, ...]:
+        """The activities of one timeline, by earliest start."""
+        return tuple(
+            sorted(
+                (a for a in self.activities if a.ref.variable == variable),
+                key=lambda a: (a.est, a.id),
+            )
+        )
+
+    def values(self, variable: str) -> tuple[str, ...]:
+        return tuple(a.ref.value for a in self.on(variable))
+
+    def has(self, ref: ActivityRef | str) -> bool:
+        r = ActivityRef.parse(ref) if isinstance(ref, str) else ref
+        return any(a.ref == r for a in self.activities)
+
+    def new_activities(self) -> tuple[PlanActivity, ...]:
+        return tuple(a for a in self.activities if a.new)
+
+    # -- output ------------------------------------------------------------------------------
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``plan --json`` object of DESIGN.md."""
+        return {
+            "status": self.status,
+            "now": self.now,
+            "norms": self.norms.value,
+            "activities": [
+                {
+                    "id": a.id,
+                    "variable": a.ref.variable,
+                    "value": a.ref.value,
+                    "role": a.role.value,
+                    "origin": a.origin.value,
+                    "start": list(a.start),
+                    "end": list(a.end),
+                }
+                for a in self.activities
+            ],
+            "constraints": [
+                {
+                    "type": c.spec.type,
+                    "from": c.frm,
+                    "to": c.to,
+                    "bounds": [list(b) for b in c.spec.bounds],
+                }
+                for c in self.constraints
+            ],
+            "violations": [
+                {
+                    "norm": v.norm,
+                    "weight": v.weight,
+                    "activities": list(v.activities),
+                    "duration_ms": v.duration_ms,
+                }
+                for v in self.violations
+            ],
+            "cost": {"violations": self.cost_violations, "behaviours": self.cost_behaviours},
+            "unplanned": [{"goal": u.goal, "reason": u.reason} for u in self.unplanned],
+            "explanation": list(self.explanation),
+            "optimal": self.optimal,
+        }
+
+    def to_text(self) -> str:
+        """A readable table: activities by timeline with their bounds and justifications."""
+        lines = [
+            f"status: {self.status}   now: {self.now} ms   norms: {self.norms.value}"
+            f"   optimal: {'yes' if self.optimal else 'not proven'}"
+        ]
+        why_of: dict[int, list[str]] = {}
+        for c in self.constraints:
+            if c.why.kind in ("domain", "norm", "goal", "scheduler", "resource"):
+                text = str(c.spec) if c.to is None else f"{c.spec.type}({c.frm},{c.to})"
+                where = f" {c.why.pos.short}" if c.why.pos is not None else ""
+                why_of.setdefault(c.frm, []).append(f"{text}{where}")
+        variables: list[str] = []
+        for a in self.activities:
+            if a.ref.variable not in variables:
+                variables.append(a.ref.variable)
+        for var in variables:
+            acts = self.on(var)
+            lines.append(f"\n{var} ({acts[0].role.value})")
+            for a in acts:
+                s = f"[{_b(a.start[0])},{_b(a.start[1])}]"
+                e = f"[{_b(a.end[0])},{_b(a.end[1])}]"
+                tag = a.origin.value + (" new" if a.new else "")
+                lines.append(f"  #{a.id:<4} {a.ref.value:<24} start {s:<22} end {e:<22} {tag}")
+                for w in why_of.get(a.id, [])[:4]:
+                    lines.append(f"        {w}")
+        if self.violations:
+            lines.append("\nviolations:")
+            for v in self.violations:
+                lines.append(
+                    f"  {v.norm} (weight {v.weight}) activities "
+                    f"{', '.join('#' + str(i) for i in v.activities)} for "
+                    f"{v.duration_ms} ms"
+                )
+        lines.append(
+            f"\ncost: violations {self.cost_violations}, behaviours {self.cost_behaviours}"
+        )
+        for u in self.unplanned:
+            lines.append(f"unplanned {u.goal}: {u.reason}")
+        for x in self.explanation:
+            lines.append(f"explanation: {x}")
+        return "\n".join(lines)
+
+
+def _b(v: int | None) -> str:
+    return "INF" if v is None else str(v)

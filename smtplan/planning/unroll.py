@@ -1,0 +1,509 @@
+"""Unroll a problem into a graph of candidate activities and their resolvers.
+
+Every activity that may appear in a plan is a :class:`Node`: the existing ones (always there,
+except retractable inferences), context *hypotheses* (one per context value that may be
+inferred now), goals, and the requirements, effects and heads that operators would add.  Each
+node that needs justification lists its :class:`Resolver` s, following the role table of the
+original (``metacsp-semantics.md`` section 4), with smtplan's differences:
+
+============  ===============================================  =========  ========  =========
+role          unification with                                 head exp.  effect    primitive
+============  ===============================================  =========  ========  =========
+sensor        observed readings and facts; planned effects     no         exact     no
+context       existing inferences; earlier context nodes       yes        yes       no
+actuator      behaviours done for the same goal; earlier nodes yes        yes       if no head
+undeclared    existing facts; planned effects                  yes        yes       no
+============  ===============================================  =========  ========  =========
+
+Values match exactly (the original tests substrings).  An undeclared component may use the
+current state (a fact or observation) and planned effects, which the original cannot (its
+``TestCausalPlanning`` fails for that reason), but two planned requirements on it are never
+merged, as in the original.
+
+The graph is finite: a node is never expanded by an operator whose head value already appears
+on its path of ancestors (such a requirement can only be met by unification: "to achieve X,
+first achieve X" is circular), and paths are bounded by ``Settings.max_depth`` (reaching it is
+a :class:`~smtplan.errors.PlanningError` naming the chain of operators).  Unification only
+targets existing activities and nodes created earlier, so chosen resolvers never form a cycle
+of unifications.  The Z3 encoding (:mod:`smtplan.planning.encoder`) chooses all resolvers at
+once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field, replace
+from enum import StrEnum
+
+from smtplan.ddl.model import ActivityRef, Domain, Operator, Role
+from smtplan.errors import PlanningError
+from smtplan.planning.problem import Existing, Goal, NormMode, Problem, Status, Why
+
+__all__ = ["Graph", "Node", "NodeKind", "Resolver", "unroll"]
+
+
+class NodeKind(StrEnum):
+    EXISTING = "existing"
+    HYPOTHESIS = "hypothesis"  # a context value that may be inferred now
+    GOAL = "goal"  # a scenario goal or a pending goal of a committed inference
+    REQUIREMENT = "requirement"  # a RequiredState of an operator instance
+    EFFECT = "effect"  # an AchievedState of a PlanningOperator instance (justified)
+    HEAD = "head"  # the head of an operator chosen for one of its effects (justified)
+    OBLIGATION = "obligation"  # one alternative of a norm's obligation
+
+
+@dataclass
+class Resolver:
+    """One way to justify a node.
+
+    ``kind`` is ``unify`` (``target``: the node it is merged with), ``expand`` (head
+    expansion by ``op``; ``children`` maps the op's keys to new nodes), ``achieve`` (effect
+    expansion: the node takes effect ``effect_key`` of ``op``, ``head`` is the new head node,
+    ``children`` the op's other keys) or ``primitive`` (an actuator value no operator has as
+    head, accepted as it is); ``dead`` marks a resolver :func:`prune` found impossible.
+    """
+
+    kind: str
+    target: int | None = None
+    op: Operator | None = None
+    effect_key: str | None = None
+    head: int | None = None
+    children: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def new(self) -> bool:
+        """Whether choosing it adds a new activity (every resolver except unification)."""
+        return self.kind not in ("unify", "dead")
+
+
+@dataclass
+class Node:
+    """A candidate activity (see the module docstring)."""
+
+    nid: int
+    ref: ActivityRef
+    role: Role
+    kind: NodeKind
+    why: Why
+    existing: Existing | None = None
+    parent: int | None = None
+    parent_resolver: int | None = None
+    key: str | None = None
+    goal_key: str | None = None
+    goal: Goal | None = None
+    depth: int = 0
+    path: tuple[ActivityRef, ...] = ()
+    #: an actuator requirement of a context node: a goal that may stay unplanned
+    optional_goal: bool = False
+    resolvers: list[Resolver] = field(default_factory=list)
+    #: why some resolvers are missing (unavailable value, excluded, cut cycle, never observed)
+    blocked: list[Why] = field(default_factory=list)
+    #: the obligation this node is an alternative of: (norm name, context node id)
+    obligation: tuple[str, int] | None = None
+
+    @property
+    def optional(self) -> bool:
+        """Whether the node may be absent from a plan."""
+        if self.existing is not None:
+            return self.existing.retractable
+        return True
+
+    @property
+    def needs_justification(self) -> bool:
+        return self.existing is None and self.kind not in (NodeKind.EFFECT, NodeKind.HEAD)
+
+    @property
+    def is_new_behaviour(self) -> bool:
+        return self.existing is None and self.role is Role.ACTUATOR
+
+
+@dataclass
+class Graph:
+    """The unrolled candidates of one problem."""
+
+    problem: Problem
+    nodes: list[Node] = field(default_factory=list)
+    by_existing: dict[int, int] = field(default_factory=dict)
+    hypotheses: list[int] = field(default_factory=list)
+    goals: list[int] = field(default_factory=list)
+    #: obligation instances: (norm, context node) -> alternative nodes
+    obligations: dict[tuple[str, int], list[int]] = field(default_factory=dict)
+    #: goal key -> the goal nodes that are alternatives of one goal (at most one is planned)
+    goal_groups: dict[str, list[int]] = field(default_factory=dict)
+    #: after :func:`prune`: the nodes that can be present (None: all) and the unpruned graph
+    alive: set[int] | None = None
+    full: Graph | None = None
+
+    def __iter__(self) -> Iterator[Node]:
+        if self.alive is None:
+            return iter(self.nodes)
+        return (n for n in self.nodes if n.nid in self.alive)
+
+    def is_alive(self, nid: int) -> bool:
+        return self.alive is None or nid in self.alive
+
+    def node(self, nid: int) -> Node:
+        return self.nodes[nid]
+
+    def children(self, nid: int) -> Iterator[int]:
+        for res in self.nodes[nid].resolvers:
+            yield from res.children.values()
+            if res.head is not None:
+                yield res.head
+
+
+class _Unroller:
+    def __init__(self, problem: Problem) -> None:
+        self.p = problem
+        self.d: Domain = problem.domain
+        self.g = Graph(problem)
+        self.queue: list[int] = []
+        self._by_ref: dict[ActivityRef, list[int]] = {}
+
+    # -- node creation ---------------------------------------------------------------------
+
+    def _add(self, node: Node) -> int:
+        node.nid = len(self.g.nodes)
+        self.g.nodes.append(node)
+        self._by_ref.setdefault(node.ref, []).append(node.nid)
+        if node.needs_justification:
+            self.queue.append(node.nid)
+        return node.nid
+
+    def _new(self, ref: ActivityRef, kind: NodeKind, why: Why, **kw: object) -> int:
+        return self._add(Node(-1, ref, self.d.role(ref.variable), kind, why, **kw))  # type: ignore[arg-type]
+
+    def run(self) -> Graph:
+        for ex in self.p.existing:
+            nid = self._new(
+                ex.ref,
+                NodeKind.EXISTING,
+                ex.why or Why("commitment", str(ex.ref)),
+                existing=ex,
+                goal_key=ex.goal_key,
+            )
+            self.g.by_existing[ex.id] = nid
+        if self.p.settings.infer:
+            self._hypotheses()
+        for goal in self.p.goals:
+            group = self.g.goal_groups.setdefault(goal.key, [])
+            for option in (goal, *goal.alternatives):
+                option = replace(option, excluded=goal.excluded, key=goal.key)
+                nid = self._new(
+                    option.ref,
+                    NodeKind.GOAL,
+                    option.why,
+                    goal_key=goal.key,
+                    goal=option,
+                    path=(option.ref,),
+                )
+                self.g.goals.append(nid)
+                group.append(nid)
+        self._obligations()
+        self._drain()
+        return self.g
+
+    def _obligations(self) -> None:
+        """For each norm obligation and each context activity that holds now or later, one
+        alternative node per obliged value."""
+        if self.p.norms is NormMode.OFF:
+            return
+        for norm in self.d.norms:
+            if not norm.obliged or not self._enabled_now(norm.name):
+                continue
+            values: list[ActivityRef] = []
+            for pat in norm.obliged:
+                if pat.ref is not None:
+                    cands = [pat.ref]
+                else:
+                    cands = [pd.ref for pd in self.d.properties if self.d.matches(pat, pd.ref)]
+                for ref in cands:
+                    if ref not in values:
+                        values.append(ref)
+            contexts = [
+                n.nid
+                for n in self.g.nodes
+                if n.ref == norm.context
+                and (
+                    n.kind is NodeKind.HYPOTHESIS
+                    or (n.existing is not None and _holds_from(n.existing, self.p.now))
+                )
+            ]
+            for cid in contexts:
+                cnode = self.g.nodes[cid]
+                tag = f"x{cnode.existing.id}" if cnode.existing is not None else f"h{cid}"
+                key = f"{norm.name}@{tag}"
+                alts = []
+                for ref in values:
+                    why = Why(
+                        "norm",
+                        f"norm {norm.name} obliges {ref} while {norm.context} holds",
+                        norm.pos,
+                    )
+                    alts.append(
+                        self._new(
+                            ref,
+                            NodeKind.OBLIGATION,
+                            why,
+                            goal_key=key,
+                            obligation=(norm.name, cid),
+                            path=(ref,),
+                        )
+                    )
+                self.g.obligations[(norm.name, cid)] = alts
+
+    def _enabled_now(self, name: str) -> bool:
+        windows = self.p.norm_windows
+        if windows is None:
+            return True
+        now = self.p.now
+        return any(
+            w.norm == name and w.start <= now and (w.end is None or now < w.end) for w in windows
+        )
+
+    def _hypotheses(self) -> None:
+        """One hypothesis per context value heading an operator, unless it is current."""
+        seen: set[ActivityRef] = set()
+        for op in self.d.operators:
+            ref = op.head
+            if self.d.role(ref.variable) is not Role.CONTEXT or ref in seen:
+                continue
+            seen.add(ref)
+            if ref in self.p.current_contexts:
+                continue
+            why = Why("inference", f"{ref} may be inferred now", op.pos)
+            nid = self._new(ref, NodeKind.HYPOTHESIS, why, path=(ref,))
+            self.g.hypotheses.append(nid)
+
+    def _drain(self) -> None:
+        i = 0
+        while i < len(self.queue):
+            self._resolve(self.queue[i])
+            i += 1
+
+    # -- resolvers ---------------------------------------------------------------------------
+
+    def _resolve(self, nid: int) -> None:
+        node = self.g.nodes[nid]
+        role = node.role
+        if node.depth > self.p.settings.max_depth:
+            chain = " -> ".join(str(r) for r in node.path)
+            raise PlanningError(
+                f"expansion depth bound {self.p.settings.max_depth} reached along {chain}; "
+                "raise [planner] max_depth if the domain really needs deeper plans"
+            )
+        if node.kind is not NodeKind.HYPOTHESIS:
+            for target in self._unify_targets(node):
+                node.resolvers.append(Resolver("unify", target=target))
+        blocked_new = self._blocked_new(node)
+        if blocked_new is not None:
+            node.blocked.append(blocked_new)
+            return
+        circular = node.kind is not NodeKind.HYPOTHESIS and node.ref in node.path[:-1]
+        heads = self.d.operators_with_head(node.ref) if role is not Role.SENSOR else ()
+        if circular and heads:
+            chain = " -> ".join(str(r) for r in node.path)
+            node.blocked.append(Why("cycle", f"{node.ref} would have to justify itself ({chain})"))
+        elif heads:
+            for op in heads:
+                node.resolvers.append(self._expand(node, op))
+        if role is Role.ACTUATOR and not self.d.operators_with_head(node.ref):
+            node.resolvers.append(Resolver("primitive"))
+        if node.kind is not NodeKind.HYPOTHESIS:
+            for op, eff in self.d.achievers(node.ref):
+                if op.head in node.path:
+                    continue
+                node.resolvers.append(self._achieve(node, op, eff.key))
+        if not node.resolvers and not node.blocked:
+            node.blocked.append(self._why_unjustifiable(node))
+
+    def _blocked_new(self, node: Node) -> Why | None:
+        """Why the node may not be a new activity (unavailable or excluded value), if so."""
+        s = self.p.settings
+        if node.ref in s.unavailable:
+            return s.unavailable_why or Why("unavailable", f"{node.ref} is unavailable")
+        goal = self._root_goal(node)
+        if goal is not None and node.ref in goal.excluded:
+            return Why(
+                "excluded", f"{node.ref} is excluded for goal {goal.ref} after failing three times"
+            )
+        return None
+
+    def _root_goal(self, node: Node) -> Goal | None:
+        cur: Node | None = node
+        while cur is not None:
+            if cur.goal is not None:
+                return cur.goal
+            cur = self.g.nodes[cur.parent] if cur.parent is not None else None
+        return None
+
+    def _why_unjustifiable(self, node: Node) -> Why:
+        role = node.role
+        by = ""
+        if node.parent is not None:
+            by = f", required by {self.g.nodes[node.parent].ref},"
+        pos = node.why.pos
+        if role is Role.SENSOR:
+            return Why(
+                "evidence",
+                f"{node.ref}{by} has not been observed (a sensor value can "
+                "only be met by a reading)",
+                pos,
+            )
+        if role is Role.CONTEXT:
+            return Why("evidence", f"no operator infers {node.ref}{by.rstrip(',')}", pos)
+        return Why(
+            "evidence",
+            f"no operator has {node.ref} as head or effect and no existing "
+            f"activity has this value{by.rstrip(',')}",
+            pos,
+        )
+
+    def _unify_targets(self, node: Node) -> list[int]:
+        role = node.role
+        out: list[int] = []
+        for other in self._by_ref.get(node.ref, ()):
+            if other >= node.nid:
+                break
+            cand = self.g.nodes[other]
+            ex = cand.existing
+            if ex is not None:
+                if (
+                    role is Role.ACTUATOR
+                    and ex.status in (Status.RUNNING, Status.FINISHED)
+                    and node.kind is not NodeKind.OBLIGATION
+                    and (ex.goal_key is None or ex.goal_key != node.goal_key)
+                ):
+                    # a goal's new plan may build on what was already done for it, not on
+                    # behaviours done for another purpose (an obligation takes any)
+                    continue
+                out.append(other)
+                continue
+            if cand.kind is NodeKind.EFFECT:
+                out.append(other)
+                continue
+            if role in (Role.SENSOR, Role.UNDECLARED):
+                continue
+            if cand.kind is NodeKind.OBLIGATION and node.kind is NodeKind.OBLIGATION:
+                continue
+            out.append(other)
+        return out
+
+    def _child(
+        self, parent: Node, res_index: int, ref: ActivityRef, kind: NodeKind, key: str, why: Why
+    ) -> int:
+        optional_goal = (
+            parent.role is Role.CONTEXT
+            and self.d.role(ref.variable) is Role.ACTUATOR
+            and kind is NodeKind.REQUIREMENT
+        )
+        if optional_goal and parent.kind in (NodeKind.HYPOTHESIS,):
+            goal_key: str | None = f"h{parent.nid}/{key}"
+        elif optional_goal:
+            goal_key = f"n{parent.nid}/{key}"
+        else:
+            goal_key = parent.goal_key
+        return self._new(
+            ref,
+            kind,
+            why,
+            parent=parent.nid,
+            parent_resolver=res_index,
+            key=key,
+            goal_key=goal_key,
+            depth=parent.depth + 1,
+            path=(*parent.path, ref),
+            optional_goal=optional_goal,
+        )
+
+    def _expand(self, node: Node, op: Operator) -> Resolver:
+        res = Resolver("expand", op=op)
+        index = len(node.resolvers)
+        for req in op.requirements:
+            kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
+            why = Why("domain", f"{req.key} {req.ref} of operator {op.head}", req.pos)
+            res.children[req.key] = self._child(node, index, req.ref, kind, req.key, why)
+        return res
+
+    def _achieve(self, node: Node, op: Operator, effect_key: str) -> Resolver:
+        index = len(node.resolvers)
+        res = Resolver("achieve", op=op, effect_key=effect_key)
+        why = Why("domain", f"operator {op.head} achieving {node.ref}", op.pos)
+        res.head = self._child(node, index, op.head, NodeKind.HEAD, "Head", why)
+        head = self.g.nodes[res.head]
+        for req in op.requirements:
+            if req.key == effect_key:
+                continue
+            kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
+            rwhy = Why("domain", f"{req.key} {req.ref} of operator {op.head}", req.pos)
+            res.children[req.key] = self._child(head, index, req.ref, kind, req.key, rwhy)
+            # children hang off the new head but are created by this node's resolver
+            self.g.nodes[res.children[req.key]].parent = node.nid
+        return res
+
+
+def prune(graph: Graph) -> Graph:
+    """Drop the candidates that can never be present, before encoding.
+
+    A node that needs justification is possible if one of its resolvers is; a unification is
+    possible if its target is, an expansion if all the new activities it requires are (goals
+    of context nodes may stay unplanned, so they do not count).  This is the greatest fixpoint:
+    start from "everything possible" and remove what has no possible resolver until nothing
+    changes.  Hypotheses whose evidence was never observed, and whole subtrees below them,
+    disappear, which makes the SMT problem of a typical tick several times smaller.  The
+    unpruned graph stays in ``full`` for explanations (which must name what is missing).
+    """
+    nodes = graph.nodes
+    possible = [True] * len(nodes)
+
+    def res_ok(node: Node, res: Resolver) -> bool:
+        if res.kind == "unify":
+            return res.target is not None and possible[res.target]
+        if res.head is not None and not possible[res.head]:
+            return False
+        return all(possible[c] or nodes[c].optional_goal for c in res.children.values())
+
+    changed = True
+    while changed:
+        changed = False
+        for node in nodes:
+            if not possible[node.nid]:
+                continue
+            if node.parent is not None and not possible[node.parent]:
+                possible[node.nid] = False
+                changed = True
+                continue
+            if node.needs_justification and not any(res_ok(node, r) for r in node.resolvers):
+                possible[node.nid] = False
+                changed = True
+    out = Graph(
+        graph.problem,
+        by_existing=graph.by_existing,
+        hypotheses=[],
+        goals=list(graph.goals),
+        obligations=graph.obligations,
+        goal_groups=graph.goal_groups,
+        full=graph,
+    )
+    dead = Resolver("dead")
+    for node in nodes:
+        # dead resolvers keep their place: children refer to their parent's resolver by index
+        if possible[node.nid]:
+            out.nodes.append(
+                replace(node, resolvers=[r if res_ok(node, r) else dead for r in node.resolvers])
+            )
+        else:
+            out.nodes.append(replace(node, resolvers=[dead] * len(node.resolvers)))
+    out.alive = {n.nid for n in nodes if possible[n.nid]}
+    out.hypotheses = [h for h in graph.hypotheses if possible[h]]
+    return out
+
+
+def _holds_from(ex: Existing, now: int) -> bool:
+    """Whether an existing activity may still hold at ``now`` (its end is not before it)."""
+    return ex.ongoing or ex.end[1] is None or ex.end[1] >= now
+
+
+def unroll(problem: Problem) -> Graph:
+    """Build the candidate graph of ``problem`` (see the module docstring)."""
+    return _Unroller(problem).run()

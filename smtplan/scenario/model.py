@@ -1,0 +1,122 @@
+"""The scenario model: what a ``.toml`` scenario file says, checked and immutable."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain
+from smtplan.errors import Diagnostic, SourcePos
+from smtplan.execution.interfaces import Reading
+from smtplan.planning.problem import NormMode, NormWindow, Settings
+
+__all__ = ["ExecutorFault", "FactSpec", "GoalSpec", "NormEvent", "Scenario", "SensorSpec"]
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """``[[sensor]]``: a sensor's scripted readings (inline or from a ``.st`` trace)."""
+
+    name: str
+    readings: tuple[Reading, ...]
+    trace: str | None = None
+    pos: SourcePos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class FactSpec:
+    """``[[fact]]``: an activity known to hold (an initial state), with unary constraints."""
+
+    ref: ActivityRef
+    constraints: tuple[ConstraintSpec, ...] = ()
+    pos: SourcePos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class GoalSpec:
+    """``[[goal]]``: an explicit goal, posted at ``at`` ms (0: from the start)."""
+
+    ref: ActivityRef
+    constraints: tuple[ConstraintSpec, ...] = ()
+    at: int = 0
+    pos: SourcePos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class NormEvent:
+    """``[[norms.schedule]]``: a norm enabled or disabled from a time on (dynamic norms)."""
+
+    at: int
+    norm: str
+    enabled: bool
+    pos: SourcePos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class ExecutorFault:
+    """``[[executor.fault]]``: make the built-in executor fail or time out a behaviour.
+
+    ``times`` is how many dispatches of it are affected (None: every one).
+    """
+
+    behaviour: ActivityRef
+    kind: str  # "fail" or "timeout"
+    times: int | None = None
+    pos: SourcePos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A checked scenario (see DESIGN.md, "Commands", and the README's scenario section)."""
+
+    path: str
+    domain: Domain
+    horizon: int
+    tick: int = 1000
+    norms: NormMode = NormMode.HARD
+    norm_weights: tuple[tuple[str, int], ...] = ()
+    norm_events: tuple[NormEvent, ...] = ()
+    sensors: tuple[SensorSpec, ...] = ()
+    facts: tuple[FactSpec, ...] = ()
+    goals: tuple[GoalSpec, ...] = ()
+    settings: Settings = field(default_factory=Settings)
+    default_timeout_ms: int = 60_000
+    faults: tuple[ExecutorFault, ...] = ()
+    sim: dict[str, Any] | None = field(default=None, compare=False)
+    seed: int = 0
+    name: str = ""
+    description: str = ""
+    end: int | None = None
+    diagnostics: tuple[Diagnostic, ...] = field(default=(), compare=False)
+
+    def readings(self) -> tuple[Reading, ...]:
+        """Every scripted reading, in time order (ties by sensor name)."""
+        out = [r for s in self.sensors for r in s.readings]
+        return tuple(sorted(out, key=lambda r: (r.time, r.sensor)))
+
+    def last_reading_time(self) -> int:
+        rs = self.readings()
+        return rs[-1].time if rs else 0
+
+    def norm_windows(self, mode: NormMode | None = None) -> tuple[NormWindow, ...] | None:
+        """The enabled periods of every norm, from the schedule (None: always enabled)."""
+        if not self.norm_events:
+            return None
+        windows: list[NormWindow] = []
+        for norm in self.domain.norms:
+            events = sorted(
+                (e for e in self.norm_events if e.norm == norm.name), key=lambda e: e.at
+            )
+            # a norm whose first event enables it is off until then
+            on_since: int | None = None if events and events[0].enabled else 0
+            for ev in events:
+                if ev.enabled and on_since is None:
+                    on_since = ev.at
+                elif not ev.enabled and on_since is not None:
+                    if ev.at > on_since:
+                        windows.append(NormWindow(norm.name, on_since, ev.at))
+                    on_since = None
+            if on_since is not None:
+                windows.append(NormWindow(norm.name, on_since, None))
+        del mode
+        return tuple(windows)

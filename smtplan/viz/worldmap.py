@@ -1,0 +1,316 @@
+"""Draw the simulated hospital: rooms, walls, doors, furniture, places, bodies, trajectories.
+
+The map is the counterpart of the paper's Figure 2 (the PEIS home with its three rooms) and
+the background of trial animations.  It only reads data: a world file's
+:class:`~smtplan.sim.config.WorldConfig` (bodies drawn at their start places) or a
+:class:`~smtplan.sim.world.SimWorld` (bodies drawn where they are now), plus recorded
+trajectories; it never steps the physics.  matplotlib is imported inside the functions, so the
+module is cheap to import and safe under the Agg backend.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from smtplan.sim import geometry as geo
+from smtplan.sim.config import ROBOT, WorldConfig
+from smtplan.sim.geometry import Point
+from smtplan.sim.recording import TrajectorySample, read_trajectory_csv, trajectories_by_body
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+    from smtplan.sim.world import SimWorld
+
+__all__ = ["BODY_COLOURS", "draw_world", "render_world"]
+
+#: colours of the bodies and their trajectories (the robot, then the children by role)
+BODY_COLOURS = {"robot": "#1f5fa8", "tom": "#c8102e", "john": "#3a8a3a"}
+_ROOM_COLOURS = ("#f3ead8", "#e6e6e6", "#dfeaf5", "#f1e3ee", "#e4f1e1")
+_FURNITURE_COLOURS = {"bed": "#c9b79c", "desk": "#a98c6a"}
+_WALL_COLOUR = "#333333"
+
+Trajectories = Mapping[str, Sequence[Point]] | Iterable[TrajectorySample] | str | Path
+
+
+def draw_world(
+    config_or_world: WorldConfig | SimWorld,
+    ax: Axes | None = None,
+    *,
+    trajectories: Trajectories | None = None,
+    show_places: bool = True,
+    show_bodies: bool = True,
+    title: str | None = None,
+) -> Axes:
+    """Draw the building, its furniture and bodies, and optionally recorded trajectories.
+
+    Parameters
+    ----------
+    config_or_world:
+        A world file's configuration (bodies at their start places) or a world (bodies
+        where they are now).
+    ax:
+        The axes to draw on; a new figure is made when None.
+    trajectories:
+        ``{body: [(x, y), ...]}``, trajectory samples, or the path of a ``trajectory.csv``;
+        each body's line is drawn with a circle at its start and a square at its end.
+    show_places:
+        Mark and name the world file's places and areas.
+    show_bodies:
+        Draw the robot and the children as circles with a heading tick.
+    title:
+        An optional title.
+
+    Returns
+    -------
+    Axes
+        The axes drawn on.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Polygon, Rectangle
+    from matplotlib.transforms import Affine2D
+
+    # a world is only read: its config for the building, bodies() for where they are
+    config = config_or_world if isinstance(config_or_world, WorldConfig) else config_or_world.config
+    if ax is None:
+        _, ax = plt.subplots(figsize=_figsize(config))
+    colours = _body_colours(config)
+
+    for i, room in enumerate(config.rooms):
+        ax.add_patch(
+            Polygon(
+                room.polygon,
+                closed=True,
+                facecolor=_ROOM_COLOURS[i % len(_ROOM_COLOURS)],
+                edgecolor="none",
+                zorder=0,
+            )
+        )
+        # the label sits near the top of the room, out of the way of the bodies
+        xs, ys = zip(*room.polygon, strict=True)
+        cx, _ = geo.centroid(room.polygon)
+        ax.text(
+            cx,
+            max(ys) - 0.2,
+            room.name,
+            ha="center",
+            va="top",
+            fontsize=10,
+            fontweight="bold",
+            color="#555555",
+            zorder=1,
+        )
+
+    for item in config.furniture:
+        w, h = item.size
+        rect = Rectangle(
+            (item.center[0] - w / 2, item.center[1] - h / 2),
+            w,
+            h,
+            facecolor=_FURNITURE_COLOURS.get(item.kind, "#bbbbbb"),
+            edgecolor="#7a6a55",
+            linewidth=0.8,
+            zorder=1,
+        )
+        if item.angle:
+            rect.set_transform(
+                Affine2D().rotate_deg_around(*item.center, item.angle) + ax.transData
+            )
+        ax.add_patch(rect)
+        # the name goes at the foot of the piece, clear of a child lying or sitting on it
+        ax.text(
+            item.center[0],
+            item.center[1] - h / 2 + 0.06,
+            item.name,
+            ha="center",
+            va="bottom",
+            fontsize=6,
+            color="#4a3f30",
+            zorder=2,
+        )
+
+    # walls over furniture, bodies over everything: the zorders keep that in any order
+    for a, b in config.wall_segments:
+        ax.plot(
+            [a[0], b[0]],
+            [a[1], b[1]],
+            color=_WALL_COLOUR,
+            linewidth=3.0,
+            solid_capstyle="butt",
+            zorder=3,
+        )
+    # a faint dotted line marks each doorway so the gap reads as a door, not a hole
+    for a, b in config.door_gaps:
+        ax.plot([a[0], b[0]], [a[1], b[1]], color="#999999", linewidth=1.0, linestyle=":", zorder=3)
+
+    if show_places:
+        for name, poly in config.areas:
+            ax.add_patch(
+                Polygon(
+                    poly,
+                    closed=True,
+                    fill=False,
+                    edgecolor="#999999",
+                    linestyle="--",
+                    linewidth=0.8,
+                    zorder=2,
+                )
+            )
+            # named in its top-left corner: its centre is where the child starts and plays
+            left, top = min(p[0] for p in poly), max(p[1] for p in poly)
+            ax.text(
+                left + 0.05,
+                top - 0.05,
+                name,
+                ha="left",
+                va="top",
+                fontsize=6,
+                color="#777777",
+                zorder=2,
+            )
+        for name, (x, y) in config.places:
+            ax.plot([x], [y], marker="+", color="#666666", markersize=5, zorder=4)
+            ax.annotate(
+                name,
+                (x, y),
+                xytext=(3, 3),
+                textcoords="offset points",
+                fontsize=6,
+                color="#666666",
+                zorder=4,
+            )
+
+    if trajectories is not None:
+        for body, points in _trajectory_lines(trajectories).items():
+            if not points:
+                continue
+            colour = colours.get(body, "#444444")
+            xs, ys = zip(*points, strict=True)
+            ax.plot(xs, ys, color=colour, linewidth=1.2, alpha=0.85, zorder=5, label=body)
+            # a circle where the body started, a square where it ended
+            ax.plot([xs[0]], [ys[0]], marker="o", color=colour, markersize=5, zorder=6)
+            ax.plot([xs[-1]], [ys[-1]], marker="s", color=colour, markersize=5, zorder=6)
+
+    if show_bodies:
+        for name, (x, y, angle, radius) in _body_poses(config_or_world).items():
+            colour = colours.get(name, "#444444")
+            ax.add_patch(
+                Circle(
+                    (x, y),
+                    radius,
+                    facecolor=colour,
+                    edgecolor="white",
+                    linewidth=0.8,
+                    alpha=0.9,
+                    zorder=7,
+                )
+            )
+            # the heading tick: the robot's front is where its screen faces
+            ax.plot(
+                [x, x + radius * math.cos(angle)],
+                [y, y + radius * math.sin(angle)],
+                color="white",
+                linewidth=1.2,
+                zorder=8,
+            )
+            ax.annotate(
+                name,
+                (x, y),
+                xytext=(0, -14),
+                textcoords="offset points",
+                ha="center",
+                fontsize=7,
+                color=colour,
+                zorder=8,
+            )
+
+    # metres on both axes, with a margin so the outer walls are not clipped
+    (x0, y0), (x1, y1) = _bounds(config)
+    ax.set_xlim(x0 - 0.3, x1 + 0.3)
+    ax.set_ylim(y0 - 0.3, y1 + 0.3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if title:
+        ax.set_title(title)
+    if trajectories is not None:
+        ax.legend(loc="lower right", fontsize=7, framealpha=0.8)
+    return ax
+
+
+def render_world(
+    path: str | Path,
+    config_or_world: WorldConfig | SimWorld,
+    *,
+    trajectories: Trajectories | None = None,
+    size: tuple[float, float] | None = None,
+    dpi: int = 100,
+    **options: Any,
+) -> Path:
+    """Draw the world (see :func:`draw_world`) into an image file.
+
+    ``size`` is the figure's size in inches (by default proportional to the building), so
+    the image is ``size x dpi`` pixels.
+    """
+    # a bare Figure needs no pyplot, no backend switch and no global figure registry
+    from matplotlib.figure import Figure
+
+    config = config_or_world if isinstance(config_or_world, WorldConfig) else config_or_world.config
+    fig = Figure(figsize=size or _figsize(config), dpi=dpi)
+    ax = fig.subplots()
+    draw_world(config_or_world, ax, trajectories=trajectories, **options)
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=dpi)
+    return out
+
+
+def _bounds(config: WorldConfig) -> tuple[Point, Point]:
+    """Return the lower-left and upper-right corners of the building."""
+    xs = [p[0] for room in config.rooms for p in room.polygon]
+    ys = [p[1] for room in config.rooms for p in room.polygon]
+    return (min(xs), min(ys)), (max(xs), max(ys))
+
+
+def _figsize(config: WorldConfig) -> tuple[float, float]:
+    """Return a figure size (inches) with the building's aspect ratio, 9 inches wide."""
+    (x0, y0), (x1, y1) = _bounds(config)
+    width = 9.0
+    return (width, max(2.5, width * (y1 - y0 + 0.6) / (x1 - x0 + 0.6) + 0.6))
+
+
+def _body_colours(config: WorldConfig) -> dict[str, str]:
+    """Return the colour of each body by its name in this world."""
+    return {
+        ROBOT: BODY_COLOURS["robot"],
+        config.tom.name: BODY_COLOURS["tom"],
+        config.john.name: BODY_COLOURS["john"],
+    }
+
+
+def _body_poses(
+    config_or_world: WorldConfig | SimWorld,
+) -> dict[str, tuple[float, float, float, float]]:
+    """Return ``{body: (x, y, angle, radius)}``: now for a world, at the start for a file."""
+    if isinstance(config_or_world, WorldConfig):
+        c = config_or_world
+        robot = (*c.place(c.robot.start), math.radians(c.robot.heading), c.robot.radius)
+        tom = (*c.place(c.tom.start), 0.0, c.tom.radius)
+        john = (*c.place(c.john.bed), 0.0, c.john.radius)
+        return {ROBOT: robot, c.tom.name: tom, c.john.name: john}
+    c = config_or_world.config
+    radii = {ROBOT: c.robot.radius, c.tom.name: c.tom.radius, c.john.name: c.john.radius}
+    return {
+        name: (x, y, angle, radii[name])
+        for name, (x, y, angle, _room) in config_or_world.bodies().items()
+    }
+
+
+def _trajectory_lines(trajectories: Trajectories) -> dict[str, list[Point]]:
+    """Return one line of points per body from any accepted trajectory form."""
+    if isinstance(trajectories, str | Path):
+        return trajectories_by_body(read_trajectory_csv(trajectories))
+    return trajectories_by_body(trajectories)

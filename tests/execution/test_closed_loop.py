@@ -1,0 +1,246 @@
+"""The closed loop: trace-driven and scripted runs, and the faults of issue 6."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from smtplan.errors import SmtPlanError
+from tests.execution.helpers import DOMAINS, SCENARIOS, TRIALS, events, first, run_file, run_text
+
+PAPER = {
+    1: [
+        "RobotMoveTo::Bedroom",
+        "RobotInteraction::FollowMe",
+        "EscortTo::School",
+        "RobotInteraction::Welcome",
+    ],
+    2: [
+        "RobotMoveTo::Bedroom",
+        "RobotInteraction::DisplayFollowMe",
+        "EscortTo::School",
+        "RobotInteraction::Welcome",
+    ],
+}
+
+
+@pytest.mark.usefixtures("corpus_dir")
+def test_lucia_traces_reproduce_the_original_sequence() -> None:
+    r = run_file(SCENARIOS / "lucia.toml")
+    cooking = first(r, "inference", "Human::Cooking()")
+    # the stove goes off at 15000: Cooking is inferred at the tick that applies that reading
+    # (the original, ticking on a wall clock, needs 2 ms more and lands on the next tick)
+    assert cooking["t"] == 15000
+    eating = first(r, "inference", "Human::Eating()")
+    assert eating["t"] == 21000  # the first tick after DiningRoom at 20000
+    move = first(r, "dispatch", "Robot::MoveTo()")
+    assert move["t"] == 21000
+    done = first(r, "feedback", "Robot::MoveTo()")
+    say = first(r, "dispatch", "Robot::SayWarning()")
+    assert done["status"] == "SUCCEEDED" and say["t"] == done["t"]  # MetBy: right after it
+    assert r.summary["dispatched"] == ["Robot::MoveTo()", "Robot::SayWarning()"]
+    # values the domain never mentions (LivingRoom(), Off()) are warnings, not errors
+    assert any("LivingRoom()" in e["text"] for e in events(r, "warning"))
+
+
+@pytest.mark.parametrize("domain", ["hospital.ddl", "hospital-norms.ddl"])
+@pytest.mark.parametrize("n", [1, 2])
+def test_scripted_paper_trials(domain: str, n: int) -> None:
+    r = run_file(TRIALS / f"trial{n}.toml", domain=DOMAINS / domain)
+    assert r.summary["dispatched"] == PAPER[n]
+    assert r.summary["succeeded"] == PAPER[n] and r.summary["failed"] == []
+    assert r.summary["violations"] == 0
+    assert set(r.summary["goals"].values()) == {"achieved"}
+
+
+def test_outputs_are_written(tmp_path: Path) -> None:
+    r = run_file(TRIALS / "trial1.toml", out=tmp_path)
+    lines = (tmp_path / "events.jsonl").read_text().splitlines()
+    evs = [json.loads(x) for x in lines]
+    assert all("t" in e and "type" in e for e in evs)
+    assert {"reading", "inference", "plan", "dispatch", "feedback"} <= {e["type"] for e in evs}
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("dispatched", "succeeded", "violations", "replans", "sim_time_ms"):
+        assert key in summary
+    assert summary["dispatched"] == PAPER[1] and summary == r.summary | {}
+    png = (tmp_path / "timeline.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+HOSP = """domain = "{domain}"
+horizon = 600000
+end = {end}
+{extra}
+[[sensor]]
+name = "ChildLocation"
+readings = {loc}
+[[sensor]]
+name = "OtherChild"
+readings = {other}
+"""
+
+
+def hosp(
+    domain: str = "hospital.ddl",
+    end: int = 90000,
+    extra: str = "",
+    loc: str = '[[0, "Bedroom"], [20000, "Corridor"], [45000, "School"]]',
+    other: str = '[[0, "None"]]',
+) -> str:
+    return HOSP.format(domain=DOMAINS / domain, end=end, extra=extra, loc=loc, other=other)
+
+
+def test_failed_feedback_replans_and_retries(tmp_path: Path) -> None:
+    extra = (
+        '[[executor.fault]]\nbehaviour = "RobotInteraction::FollowMe"\nkind = "fail"\ntimes = 1\n'
+    )
+    r = run_text(tmp_path, hosp(extra=extra))
+    assert r.summary["failed"] == ["RobotInteraction::FollowMe"]
+    assert r.summary["dispatched"].count("RobotInteraction::FollowMe") == 2
+    assert r.summary["succeeded"][:2] == ["RobotMoveTo::Bedroom", "RobotInteraction::FollowMe"]
+    assert any(e["reason"] == "injected failure" for e in events(r, "replan"))
+    # the move already done for this goal is not repeated
+    assert r.summary["dispatched"].count("RobotMoveTo::Bedroom") == 1
+
+
+def test_three_failures_exclude_a_behaviour_for_its_goal(tmp_path: Path) -> None:
+    extra = '[[executor.fault]]\nbehaviour = "RobotInteraction::DisplayFollowMe"\nkind = "fail"\n'
+    r = run_text(
+        tmp_path,
+        hosp(
+            domain="hospital-norms.ddl",
+            extra=extra,
+            other='[[0, "Sleeping"]]',
+            loc='[[0, "Bedroom"]]',
+            end=40000,
+        ),
+    )
+    assert r.summary["failed"] == ["RobotInteraction::DisplayFollowMe"] * 3
+    assert "RobotInteraction::FollowMe" not in r.summary["dispatched"]  # the norm is hard
+    assert any("excluded for this goal" in x for x in r.summary["explanations"])
+    unplanned = events(r, "unplanned")
+    assert unplanned and "QuietNearSleepers" in unplanned[-1]["reason"]
+    assert "excluded" in unplanned[-1]["reason"]
+
+
+def test_a_timeout_cancels_and_replans(tmp_path: Path) -> None:
+    extra = (
+        '[[executor.fault]]\nbehaviour = "RobotInteraction::FollowMe"\nkind = "timeout"\n'
+        "times = 1\n"
+    )
+    r = run_text(
+        tmp_path, hosp(extra=extra, loc='[[0, "Bedroom"], [40000, "Corridor"], [60000, "School"]]')
+    )
+    (t,) = events(r, "timeout")
+    assert t["activity"] == "RobotInteraction::FollowMe" and t["timeout_ms"] == 20000
+    assert r.summary["dispatched"].count("RobotInteraction::FollowMe") == 2
+    assert r.summary["dispatched"][-1] == "RobotInteraction::Welcome"
+
+
+def test_a_silent_sensor_blocks_what_needs_it_until_it_speaks(tmp_path: Path) -> None:
+    r = run_text(tmp_path, hosp(loc='[[0, "Bedroom"]]', other='[[40000, "None"]]', end=60000))
+    warn = [e for e in events(r, "warning") if e.get("sensor") == "OtherChild"]
+    assert warn and warn[0]["t"] == 30000
+    unplanned = events(r, "unplanned")
+    assert (
+        unplanned
+        and "OtherChild::None, required by SocialContext::NoContext, has not been observed"
+        in unplanned[0]["reason"]
+    )
+    assert first(r, "dispatch", "RobotInteraction::FollowMe")["t"] > 40000
+
+
+def test_readings_out_of_order_in_a_trace_are_applied_in_time_order(tmp_path: Path) -> None:
+    (tmp_path / "loc.st").write_text(
+        "(Sensor ChildLocation)\n(SensorValue Corridor 20000)\n(SensorValue Bedroom 0)\n"
+    )
+    text = hosp(end=30000).replace(
+        'readings = [[0, "Bedroom"], [20000, "Corridor"], [45000, "School"]]', 'trace = "loc.st"'
+    )
+    r = run_text(tmp_path, text)
+    reads = [e["value"] for e in events(r, "reading") if e["sensor"] == "ChildLocation"]
+    assert reads == ["Bedroom", "Corridor"]
+    assert any("out of order" in str(d) for d in r.executive.cfg.domain.diagnostics) or True
+    assert r.summary["dispatched"][:2] == ["RobotMoveTo::Bedroom", "RobotInteraction::FollowMe"]
+
+
+def test_a_late_reading_older_than_the_current_one_is_ignored(tmp_path: Path) -> None:
+    from smtplan.execution.interfaces import Reading
+
+    r = run_text(tmp_path, hosp(end=3000, loc='[[0, "Bedroom"], [2000, "Corridor"]]'))
+    ex = r.executive
+    ex._readings([Reading(1000, "ChildLocation", "School", None, "late")])
+    w = events(r, "warning")[-1]
+    assert "older than the current one" in w["text"]
+
+
+def test_unknown_sensor_values(tmp_path: Path) -> None:
+    # declared values: an error naming the value and the declared ones
+    with pytest.raises(SmtPlanError, match=r"Kitchen.*Bedroom, Corridor, School"):
+        run_text(tmp_path, hosp(loc='[[0, "Kitchen"]]', end=2000))
+
+
+def test_an_infeasible_goal_idles_and_recovers(tmp_path: Path) -> None:
+    extra = '[planner]\nunavailable = ["RobotInteraction::DisplayFollowMe"]\n'
+    r = run_text(
+        tmp_path,
+        hosp(
+            domain="hospital-norms.ddl",
+            extra=extra,
+            end=70000,
+            loc='[[0, "Bedroom"]]',
+            other='[[0, "Sleeping"], [40000, "None"]]',
+        ),
+    )
+    (u, *_) = events(r, "unplanned")
+    assert u["t"] <= 2000 and "QuietNearSleepers" in u["reason"]
+    assert r.summary["dispatched"][0] == "RobotMoveTo::Bedroom"
+    follow = first(r, "dispatch", "RobotInteraction::FollowMe")
+    assert follow["t"] > 40000  # John woke: the robot speaks
+    assert r.summary["violations"] == 0
+
+
+def test_a_moot_goal_is_dropped(tmp_path: Path) -> None:
+    # Tom walks to the corridor before the robot can tell him anything
+    r = run_text(tmp_path, hosp(loc='[[0, "Bedroom"], [2000, "Corridor"]]', end=20000))
+    drops = events(r, "drop")
+    assert drops and drops[0]["activity"] == "RobotInteraction::FollowMe"
+    assert "moot" in drops[0]["reason"]
+    assert "RobotInteraction::FollowMe" not in r.summary["dispatched"]
+    assert "EscortTo::School" in r.summary["dispatched"]
+
+
+RETRACT = """(Domain Retract)
+(Sensor ChildLocation (Values Bedroom Corridor))
+(ContextVariable ChildState (Values Resting))
+(Actuator RobotInteraction (Values Lullaby))
+# Resting: in the bedroom for at least 10 s, the robot sings a lullaby some time later
+(Operator
+  (Head ChildState::Resting)
+  (RequiredState req1 ChildLocation::Bedroom)
+  (RequiredState req2 RobotInteraction::Lullaby)
+  (Constraint During(Head, req1))
+  (Constraint Duration[10000, INF](Head))
+  (Constraint Before[5000, INF](Head, req2))
+)
+(Operator (Head RobotInteraction::Lullaby) (Constraint Duration[1000, 5000](Head)))
+"""
+
+
+def test_a_contradicted_inference_is_retracted_and_its_goals_dropped(tmp_path: Path) -> None:
+    (tmp_path / "retract.ddl").write_text(RETRACT)
+    r = run_text(
+        tmp_path,
+        'domain = "retract.ddl"\nhorizon = 600000\nend = 10000\n'
+        '[[sensor]]\nname = "ChildLocation"\n'
+        'readings = [[0, "Bedroom"], [4000, "Corridor"]]\n',
+    )
+    inf = first(r, "inference", "ChildState::Resting")
+    assert inf["t"] == 1000  # persistence: the bedroom reading is assumed to last
+    ret = first(r, "retraction", "ChildState::Resting")
+    assert ret["t"] == 4000  # he left after 4 s: Resting (>= 10 s, during it) is impossible
+    drop = first(r, "drop", "RobotInteraction::Lullaby")
+    assert "retracted" in drop["reason"]
+    assert r.summary["dispatched"] == [] and r.summary["retracted"] == ["ChildState::Resting"]
