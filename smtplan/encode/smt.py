@@ -23,7 +23,18 @@ from typing import Any
 
 import z3
 
-__all__ = ["SmtProblem", "SmtResult", "and_", "diff_le", "implies", "not_", "num", "or_"]
+__all__ = [
+    "Session",
+    "SmtProblem",
+    "SmtResult",
+    "and_",
+    "at_most_one",
+    "diff_le",
+    "implies",
+    "not_",
+    "num",
+    "or_",
+]
 
 
 def num(c: int) -> str:
@@ -60,6 +71,16 @@ def not_(p: str) -> str:
     if p == "false":
         return "true"
     return f"(not {p})"
+
+
+def at_most_one(lits: Sequence[str]) -> str:
+    """At most one of the literals holds (Z3's cardinality constraint, linear in size)."""
+    lits = [x for x in lits if x != "false"]
+    if len(lits) <= 1:
+        return "true"
+    if len(lits) == 2:
+        return or_(not_(lits[0]), not_(lits[1]))
+    return f"((_ at-most 1) {' '.join(lits)})"
 
 
 def implies(a: str, b: str) -> str:
@@ -326,36 +347,45 @@ class Session:
             lit = self._lits[name] = z3.Bool(name)
         return lit
 
-    def minimize_groups(self, order: Sequence[str] | None = None) -> bool:
+    def minimize_groups(
+        self, order: Sequence[str] | None = None, dense: Iterable[str] = ()
+    ) -> bool:
         """Optimise every soft group lexicographically; return whether all were proven.
 
         A group is first asked for at once with all its terms kept (one check with
-        assumptions, which usually succeeds for every group but the count of new
-        activities); only when that fails does the linear search run.
+        assumptions, which usually succeeds for every group that is not ``dense``, such as a
+        count of new activities); only when that fails does the linear search run.  A model
+        from :meth:`start` is not needed: the first successful check provides one.
         """
         groups = list(order) if order is not None else list(self.problem._soft_groups)
         groups += [g for g in self.problem._soft_groups if g not in groups]
+        dense = set(dense)
         self.solver.push()  # the levels' bounds: :meth:`relax` takes them back
         self._levels = True
-        fresh = True  # self.model satisfies the levels fixed so far
+        fresh = self.model is not None  # self.model satisfies the levels fixed so far
         for group in groups:
             terms = self.groups.get(group, [])
             if not terms:
                 continue
-            keep_all = [z3.Not(self._lit(n)) for _, n in terms]
-            answer = self._check(keep_all)
-            if answer == z3.sat:
-                self.solver.from_string(_pb_le(terms, 0))
-                fresh = False
-                continue
-            if answer == z3.unknown:
-                self.optimal = False
-                return False
-            if not fresh:
-                if self._check() != z3.sat:
+            if group not in dense or not fresh:
+                keep_all = [z3.Not(self._lit(n)) for _, n in terms]
+                answer = self._check(() if group in dense else keep_all)
+                if answer == z3.unknown:
                     self.optimal = False
                     return False
-                self.model = self.solver.model()
+                if answer == z3.sat and group not in dense:
+                    self.solver.from_string(_pb_le(terms, 0))
+                    fresh = False
+                    continue
+                if answer == z3.sat:
+                    self.model = self.solver.model()
+                    fresh = True
+                elif not fresh:
+                    if self._check() != z3.sat:
+                        self.optimal = False
+                        return False
+                    self.model = self.solver.model()
+                    fresh = True
             cost = self._cost(terms)
             while cost > 0:
                 self.solver.push()

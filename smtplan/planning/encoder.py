@@ -32,7 +32,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role, SocialNorm
-from smtplan.encode.smt import SmtProblem, and_, implies, not_, num, or_
+from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
 from smtplan.planning.problem import NormMode, Problem, Status, Why
 from smtplan.planning.unroll import Graph, Node, NodeKind
 from smtplan.temporal.relations import RELATIONS
@@ -40,6 +40,11 @@ from smtplan.temporal.relations import RELATIONS
 __all__ = ["Encoding", "NormInstance", "encode", "relation_atoms"]
 
 GROUPS = ("keep", "infer", "goals", "cost", "new")
+#: groups whose terms cannot all hold in any useful plan (every new activity breaks one)
+DENSE = ("new",)
+
+#: above this many conflicting pairs of users, a resource's pairs are added lazily
+EAGER_RESOURCE_PAIRS = 200
 
 
 @dataclass(frozen=True)
@@ -69,6 +74,7 @@ class Encoding:
     exclusive_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_users: dict[str, list[tuple[int, int, str]]] = field(default_factory=dict)
+    lazy_resources: set[str] = field(default_factory=set)
 
     def p(self, nid: int) -> str:
         """The presence literal of a node (``true`` for nodes that are always there,
@@ -197,9 +203,7 @@ class _Encoder:
         for nid in g.goals:
             self._goal(g.node(nid))
         for group in g.goal_groups.values():
-            for i, a in enumerate(group):
-                for b in group[i + 1 :]:
-                    self.smt.add(or_(not_(self.enc.p(a)), not_(self.enc.p(b))))
+            self.smt.add(at_most_one([self.enc.p(a) for a in group]))
         self._persistence()
         self._exclusivity()
         self._resources()
@@ -280,9 +284,7 @@ class _Encoder:
             for c in cutters:
                 options.append(and_(self.enc.p(c), f"(= {self.e(node.nid)} {self.s(c)})"))
             self.hard(implies(self.enc.p(node.nid), or_(*options)), why)
-            self.hard(
-                implies(self.enc.p(node.nid), f"(>= {self.e(node.nid)} {self.now})"), why
-            )
+            self.hard(implies(self.enc.p(node.nid), f"(>= {self.e(node.nid)} {self.now})"), why)
 
     # -- justification ---------------------------------------------------------------------
 
@@ -304,9 +306,7 @@ class _Encoder:
             blocked_lits.append(lit)
             self.hard(not_(lit), why)
         self.smt.add(implies(p, or_(*lits, *blocked_lits)))
-        for i in range(len(lits)):
-            for j in range(i + 1, len(lits)):
-                self.smt.add(or_(not_(lits[i]), not_(lits[j])))
+        self.smt.add(at_most_one(lits))
         live = [res for res in node.resolvers if res.kind != "dead"]
         new = [lit for lit, res in zip(lits, live, strict=True) if res.new]
         self.enc.new_lit[nid] = or_(*new)
@@ -486,7 +486,12 @@ class _Encoder:
                     self.hard(implies(guard, sep), why)
 
     def _resources(self) -> None:
-        """Reusable resources: single over-consumers are impossible, pairs are separated."""
+        """Reusable resources: single over-consumers are impossible, pairs are separated.
+
+        Pairs are encoded eagerly when there are few of them; otherwise (many optional users,
+        most of which no plan will use) conflicts are added lazily by the solve loop, like the
+        peaks of three or more users.
+        """
         dom = self.p.domain
         users: dict[str, list[tuple[int, int, str]]] = {}
         for node in self.g:
@@ -504,6 +509,7 @@ class _Encoder:
             if r is None:
                 continue
             why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
+            fitting = []
             for holder, amount, lit in us:
                 if amount > r.capacity:
                     hnode = self.g.node(holder)
@@ -516,13 +522,21 @@ class _Encoder:
                             r.pos,
                         ),
                     )
-            for i, (ha, am_a, la) in enumerate(us):
-                for hb, am_b, lb in us[i + 1 :]:
-                    if am_a + am_b <= r.capacity or am_a > r.capacity or am_b > r.capacity:
-                        continue
-                    self.enc.resource_pairs.append((ha, hb, why))
-                    sep = or_(f"(<= {self.e(ha)} {self.s(hb)})", f"(<= {self.e(hb)} {self.s(ha)})")
-                    self.hard(implies(and_(la, lb), sep), why)
+                else:
+                    fitting.append((holder, amount, lit))
+            pairs = [
+                (a, b)
+                for i, a in enumerate(fitting)
+                for b in fitting[i + 1 :]
+                if a[1] + b[1] > r.capacity
+            ]
+            if len(pairs) > EAGER_RESOURCE_PAIRS and not self.explain:
+                self.enc.lazy_resources.add(name)
+                continue
+            for (ha, _, la), (hb, _, lb) in pairs:
+                self.enc.resource_pairs.append((ha, hb, why))
+                sep = or_(f"(<= {self.e(ha)} {self.s(hb)})", f"(<= {self.e(hb)} {self.s(ha)})")
+                self.hard(implies(and_(la, lb), sep), why)
 
     def add_critical_set(self, members: Sequence[tuple[int, str]], why: Why) -> None:
         """Forbid a set of resource users (holder, choice literal) from all overlapping."""
@@ -649,9 +663,7 @@ class _Encoder:
                         Why("norm", f"{spec} of norm {name}", spec.pos),
                     )
             # at most one alternative is planned per obligation
-            for i in range(len(lits)):
-                for j in range(i + 1, len(lits)):
-                    self.smt.add(or_(not_(lits[i]), not_(lits[j])))
+            self.smt.add(at_most_one(lits))
 
     # -- objectives --------------------------------------------------------------------------
 
@@ -692,9 +704,10 @@ class _Encoder:
             if node.kind in (NodeKind.HEAD, NodeKind.EFFECT):
                 smt.soft(not_(enc.p(node.nid)), 1, "new")
                 continue
-            for k, res in enumerate(node.resolvers):
-                if res.new and (node.nid, k) in enc.choice:
-                    smt.soft(not_(enc.choice[(node.nid, k)]), 1, "new")
+            # one term per node: at most one resolver is chosen, so this counts new activities
+            new = enc.new_lit.get(node.nid, "false")
+            if new != "false":
+                smt.soft(not_(new), 1, "new")
         # makespan: the latest end of a new behaviour (contexts last as long as their evidence)
         ends = [n.nid for n in g if n.existing is None and n.role is not Role.CONTEXT]
         if ends:

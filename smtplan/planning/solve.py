@@ -20,13 +20,14 @@ The steps of :func:`plan`:
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from smtplan.ddl.model import ConstraintSpec, Role
 from smtplan.encode.smt import SmtResult, and_, implies, or_
-from smtplan.planning.encoder import GROUPS, Encoding, encode
+from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
 from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
 from smtplan.planning.problem import Origin, Problem, Status, Why
 from smtplan.planning.unroll import Graph, Node, NodeKind, prune, unroll
@@ -84,12 +85,11 @@ def plan(problem: Problem) -> Plan:
     graph = prune(unroll(problem))
     enc = encode(graph)
     sess = enc.smt.session(problem.settings.timeout_ms)
-    answer = sess.start()
-    if answer == "unsat":
+    # the first group's check finds out whether the hard part is satisfiable at all
+    if not sess.minimize_groups(GROUPS, dense=DENSE) and sess.model is None:
+        if sess.timed_out:
+            return _timed_out(graph, time.perf_counter() - t0)
         return _no_plan(graph, time.perf_counter() - t0)
-    if answer != "sat":
-        return _timed_out(graph, time.perf_counter() - t0)
-    sess.minimize_groups(GROUPS)
     res = sess.result()
     # resource peaks of three or more users are forbidden lazily, then the levels re-optimised
     for _ in range(50):
@@ -99,9 +99,10 @@ def plan(problem: Problem) -> Plan:
         sess.relax()
         for members in crit:
             sess.add(_together_forbidden(members))
-        if sess.start() != "sat":
+        sess.model = None
+        sess.minimize_groups(GROUPS, dense=DENSE)
+        if sess.model is None:
             return _timed_out(graph, time.perf_counter() - t0)
-        sess.minimize_groups(GROUPS)
         res = sess.result()
     model = _Model(enc, res)
     built = _build(graph, model, True)
@@ -163,18 +164,20 @@ def plan(problem: Problem) -> Plan:
 
 
 def _critical_sets(graph: Graph, m: _Model) -> list[list[tuple[int, str]]]:
-    """Resource peaks of the model that exceed a capacity with three or more users."""
+    """Resource peaks of the model above a capacity that the encoding did not forbid: sets of
+    three or more users, or pairs of a resource whose pairs are added lazily."""
     dom = graph.problem.domain
     out: list[list[tuple[int, str]]] = []
     for name, users in m.enc.resource_users.items():
         r = dom.resource(name)
         if r is None:
             continue
+        smallest = 2 if name in m.enc.lazy_resources else 3
         active = [(h, a, lit) for h, a, lit in users if m.true(lit) and a <= r.capacity]
         for h, _, _ in active:
             t = m.s(h)
             peak = [(h2, a2, l2) for h2, a2, l2 in active if m.s(h2) <= t < m.e(h2) or h2 == h]
-            if len(peak) >= 3 and sum(a for _, a, _ in peak) > r.capacity:
+            if len(peak) >= smallest and sum(a for _, a, _ in peak) > r.capacity:
                 out.append([(h2, l2) for h2, _, l2 in peak])
                 break
     return out
@@ -398,9 +401,10 @@ def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
                     Why("norm", f"{spec} of norm {name}", spec.pos),
                 )
     # the model's choices for every disjunction
-    for x, y, why in m.enc.exclusive_pairs + m.enc.resource_pairs:
+    for x, y, why in m.enc.exclusive_pairs:
         if m.present(x) and m.present(y) and b.representative(x) != b.representative(y):
             b.order(x, y, why)
+    _resource_orders(b, m)
     violations: list[Violation] = []
     for inst in m.enc.norm_instances:
         f, c, sc = inst.forbidden, inst.context, inst.scope
@@ -465,6 +469,35 @@ def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
         stn,
         intervals,
     )
+
+
+def _resource_orders(b: _Builder, m: _Model) -> None:
+    """Separate, as the model does, one pair of every minimal set of present users of a resource
+    that together exceed its capacity, so that no schedule of the plan overloads it.
+
+    In the model every such set has two users apart (intervals that pairwise overlap share a
+    point, which would be a peak above the capacity), and that pair's order is posted.
+    """
+    dom = b.p.domain
+    for name, users in m.enc.resource_users.items():
+        r = dom.resource(name)
+        if r is None:
+            continue
+        why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
+        present = sorted({(h, a) for h, a, lit in users if m.true(lit) and a <= r.capacity})
+        for size in range(2, min(len(present), 5) + 1):
+            for group in itertools.combinations(present, size):
+                if sum(a for _, a in group) <= r.capacity:
+                    continue
+                if any(
+                    sum(a for _, a in sub) > r.capacity
+                    for sub in itertools.combinations(group, size - 1)
+                ):
+                    continue  # not minimal: a smaller set already covers it
+                for (x, _), (y, _) in itertools.combinations(group, 2):
+                    if m.e(x) <= m.s(y) or m.e(y) <= m.s(x):
+                        b.order(x, y, why)
+                        break
 
 
 def _goal_parent_constraints(b: _Builder, node: Node) -> None:

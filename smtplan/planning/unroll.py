@@ -42,6 +42,11 @@ from smtplan.planning.problem import Existing, Goal, NormMode, Problem, Status, 
 __all__ = ["Graph", "Node", "NodeKind", "Resolver", "unroll"]
 
 
+#: how many of the earliest and of the nearest earlier nodes of one value a node may unify with
+UNIFY_FIRST = 2
+UNIFY_NEAR = 2
+
+
 class NodeKind(StrEnum):
     EXISTING = "existing"
     HYPOTHESIS = "hypothesis"  # a context value that may be inferred now
@@ -360,8 +365,17 @@ class _Unroller:
         )
 
     def _unify_targets(self, node: Node) -> list[int]:
+        """Existing activities and earlier nodes this node may be merged with.
+
+        Every existing candidate is offered; among the other candidates of the same value only
+        the first :data:`UNIFY_FIRST` and the nearest :data:`UNIFY_NEAR` earlier ones, so the
+        encoding stays linear in the number of nodes (a value needed by a thousand robots is
+        not offered a million pairs).  A merge is transitive, so the first nodes of a value
+        act as its shared representatives.
+        """
         role = node.role
         out: list[int] = []
+        optional: list[int] = []
         for other in self._by_ref.get(node.ref, ()):
             if other >= node.nid:
                 break
@@ -380,14 +394,16 @@ class _Unroller:
                 out.append(other)
                 continue
             if cand.kind is NodeKind.EFFECT:
-                out.append(other)
+                optional.append(other)
                 continue
             if role in (Role.SENSOR, Role.UNDECLARED):
                 continue
             if cand.kind is NodeKind.OBLIGATION and node.kind is NodeKind.OBLIGATION:
                 continue
-            out.append(other)
-        return out
+            optional.append(other)
+        if len(optional) > UNIFY_FIRST + UNIFY_NEAR:
+            optional = optional[:UNIFY_FIRST] + optional[-UNIFY_NEAR:]
+        return out + optional
 
     def _child(
         self, parent: Node, res_index: int, ref: ActivityRef, kind: NodeKind, key: str, why: Why
