@@ -7,8 +7,9 @@
 #   - QuietNearSleepers forbids every sound while the other child sleeps, where the child the
 #     robot talks to is (the bedroom): hard under --norms hard, soft (weight 10) under
 #     --norms soft, absent under --norms off;
-#   - WelcomeAtSchool obliges the robot to welcome the child in the school.  Welcome is a sound
-#     too, allowed there because nobody sleeps in the schoolroom (the norm's Scope).
+#   - WelcomeAtSchool obliges the robot to welcome the child while he is in the school (the
+#     welcome InTheSchool asks for must come during it).  Welcome is a sound too, allowed there
+#     because nobody sleeps in the schoolroom (QuietNearSleepers' Scope is the bedroom).
 
 (Domain HospitalNorms)
 
@@ -70,10 +71,10 @@
   (Constraint Finishes(Head, req1))
 )
 
-# The Welcome goal comes from the WelcomeAtSchool obligation, not from this operator.
 (Operator
   (Head ChildState::InTheSchool)
   (RequiredState req1 ChildLocation::School)
+  (RequiredState req2 RobotInteraction::Welcome)
   (Constraint Finishes(Head, req1))
 )
 

@@ -90,6 +90,8 @@ class ActivityRecord:
     links: tuple[tuple[str, int], ...] = ()
     why: Why | None = None
     created: int = 0
+    #: every goal it serves (``goal`` is the first)
+    goals: tuple[str, ...] = ()
 
     @property
     def label(self) -> str:
@@ -320,8 +322,10 @@ class Executive:
         rec.status = "failed"
         rec.end = (self.now, self.now)
         self.failed.append(rec.label)
-        goal = self.goals.get(rec.goal) if rec.goal is not None else None
-        if goal is not None:
+        for key in self._goal_keys(rec):
+            goal = self.goals.get(key)
+            if goal is None:
+                continue
             goal.failures[rec.ref] += 1
             if goal.failures[rec.ref] >= MAX_FAILURES and rec.ref not in goal.goal.excluded:
                 goal.goal = replace(goal.goal, excluded=goal.goal.excluded | {rec.ref})
@@ -348,14 +352,21 @@ class Executive:
                 changed = True
         return changed
 
+    def _goal_keys(self, rec: ActivityRecord) -> list[str]:
+        keys = list(rec.goals)
+        if rec.goal is not None and rec.goal not in keys:
+            keys.insert(0, rec.goal)
+        return keys
+
     def _goal_progress(self, rec: ActivityRecord) -> None:
-        if rec.goal is None:
-            return
-        goal = self.goals.get(rec.goal)
-        refs = {goal.goal.ref, *(a.ref for a in goal.goal.alternatives)} if goal else set()
-        if goal is not None and goal.status == "pending" and rec.ref in refs:
-            goal.status = "achieved"
-            self.log.emit(self.now, "goal", activity=rec.label, key=rec.goal, status="achieved")
+        for key in self._goal_keys(rec):
+            goal = self.goals.get(key)
+            if goal is None or goal.status != "pending":
+                continue
+            refs = {goal.goal.ref, *(a.ref for a in goal.goal.alternatives)}
+            if rec.ref in refs:
+                goal.status = "achieved"
+                self.log.emit(self.now, "goal", activity=rec.label, key=key, status="achieved")
 
     # -- readings ------------------------------------------------------------------------------
 
@@ -498,7 +509,8 @@ class Executive:
                 if recent or rec.ongoing:
                     keep.add(rec.id)
             elif rec.status == "running" or (
-                rec.status == "finished" and (rec.goal in pending_goals or recent)
+                rec.status == "finished"
+                and (recent or any(k in pending_goals for k in self._goal_keys(rec)))
             ):
                 keep.add(rec.id)
         for rec in last_inf.values():
@@ -549,6 +561,7 @@ class Executive:
                     ongoing=rec.ongoing,
                     expected_end=rec.expected_end,
                     goal_key=rec.goal,
+                    goal_keys=frozenset(self._goal_keys(rec)),
                     operator=rec.operator,
                     links=rec.links,
                     retractable=rec.status == "inferred",
@@ -728,6 +741,7 @@ class Executive:
                 a.start,
                 a.end,
                 goal=a.goal,
+                goals=a.goals,
                 operator=a.operator,
                 links=a.links,
                 why=a.why,
@@ -878,22 +892,22 @@ class Executive:
             ):
                 continue
             for c in self._held(norm.context, s, e):
-                lo, hi = max(s, c[0]), min(e, c[1])
-                if norm.scope is not None:
-                    spans = [(max(lo, a), min(hi, b)) for a, b in self._held(norm.scope, lo, hi)]
-                else:
-                    spans = [(lo, hi)]
-                for a, b in spans:
-                    if b > a:
-                        v = {
-                            "norm": norm.name,
-                            "activity": rec.label,
-                            "duration_ms": b - a,
-                            "weight": norm.weight,
-                            "mode": self.cfg.norms.value,
-                        }
-                        self.violations.append(v)
-                        self.log.emit(self.now, "violation", **v)
+                scopes = self._held(norm.scope, s, e) if norm.scope is not None else [c]
+                for sc in scopes:
+                    lo, hi = max(c[0], sc[0]), min(c[1], sc[1])
+                    # it breaks the norm if it overlaps the norm's period, or starts in it: a
+                    # sound that wakes John ends the context at the very moment it starts
+                    if lo > hi or not (s <= hi and lo < e):
+                        continue
+                    v = {
+                        "norm": norm.name,
+                        "activity": rec.label,
+                        "duration_ms": max(0, min(e, hi) - max(s, lo)),
+                        "weight": norm.weight,
+                        "mode": self.cfg.norms.value,
+                    }
+                    self.violations.append(v)
+                    self.log.emit(self.now, "violation", **v)
 
     def _held(self, ref: ActivityRef, s: int, e: int) -> list[tuple[int, int]]:
         out = []
@@ -904,7 +918,7 @@ class Executive:
             b = self.now if (r.ongoing or r.end[0] is None) else r.end[0]
             if r.status == "inferred" and r.end[1] is not None and r.end[1] >= self.cfg.horizon:
                 b = self.now
-            if a < e and s < b:
+            if a < e and s <= b:
                 out.append((a, b))
         return out
 

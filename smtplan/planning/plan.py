@@ -43,6 +43,8 @@ class PlanActivity:
     operator: int | None = None
     links: tuple[tuple[str, int], ...] = ()
     ongoing: bool = False
+    #: every goal it serves (``goal`` is the first)
+    goals: tuple[str, ...] = ()
     why: Why | None = field(default=None, compare=False)
 
     @property

@@ -101,6 +101,9 @@ class Existing:
     operator: int | None = None
     links: tuple[tuple[str, int], ...] = ()
     retractable: bool = False
+    #: every goal it was planned for (one activity may serve several, e.g. a requirement and
+    #: an obligation); ``goal_key`` is the first
+    goal_keys: frozenset[str] = frozenset()
     why: Why | None = None
 
 

@@ -586,6 +586,14 @@ def _activities(graph: Graph, m: _Model, b: _Builder, bounds):
                 return f"{b.ids[b.representative(int(hid))]}/{rest}"
         return k
 
+    served: dict[int, list[str]] = {}
+    for node in graph:
+        if not m.present(node.nid):
+            continue
+        rep = b.representative(node.nid)
+        key = key_of(node)
+        if rep in b.ids and key is not None and key not in served.setdefault(rep, []):
+            served[rep].append(key)
     for aid in sorted(nid_of):
         nid = nid_of[aid]
         node = graph.node(nid)
@@ -636,6 +644,10 @@ def _activities(graph: Graph, m: _Model, b: _Builder, bounds):
         else:
             origin = Origin.PLANNED
         cost += dom.cost(node.ref)
+        keys = served.get(nid, [])
+        primary = key_of(node)
+        if primary is not None and primary in keys:
+            keys = [primary] + [k for k in keys if k != primary]
         out.append(
             PlanActivity(
                 aid,
@@ -645,6 +657,7 @@ def _activities(graph: Graph, m: _Model, b: _Builder, bounds):
                 sb,
                 eb,
                 new=True,
+                goals=tuple(keys),
                 status="inferred" if origin is Origin.INFERRED else "planned",
                 goal=key_of(node),
                 operator=op_index,

@@ -386,7 +386,7 @@ class _Unroller:
                     role is Role.ACTUATOR
                     and ex.status in (Status.RUNNING, Status.FINISHED)
                     and node.kind is not NodeKind.OBLIGATION
-                    and (ex.goal_key is None or ex.goal_key != node.goal_key)
+                    and node.goal_key not in (ex.goal_keys | {ex.goal_key} - {None})
                 ):
                     # a goal's new plan may build on what was already done for it, not on
                     # behaviours done for another purpose (an obligation takes any)

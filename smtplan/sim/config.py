@@ -69,7 +69,14 @@ SENSOR_KINDS: dict[str, tuple[str, ...]] = {
 }
 
 #: the keys a scenario's ``[sim]`` table may set
-OVERRIDE_KEYS = ("broken", "john_wakes_at", "tom_reaction_ms", "tom_start", "wake_probability")
+OVERRIDE_KEYS = (
+    "broken",
+    "john_wakes_at",
+    "predict_wake",
+    "tom_reaction_ms",
+    "tom_start",
+    "wake_probability",
+)
 
 #: name of the robot's body in sensors, trajectories and events
 ROBOT = "robot"
@@ -192,6 +199,8 @@ class JohnParams:
     bed: str = "john_bed"
     wake_probability: float = 0.5
     wakes_at: int | None = None
+    #: whether the sensor announces ``wakes_at`` as the Sleeping reading's expected end
+    predict_wake: bool = True
 
 
 @dataclass(frozen=True)
@@ -1087,7 +1096,9 @@ def apply_overrides(
     Keys: ``broken`` (a list of actions that fail at once, e.g. ``["display"]``),
     ``wake_probability`` (John's, per loud behaviour in his room, scaled by its loudness),
     ``john_wakes_at`` (ms: John wakes by himself then; 0 means he is awake from the start),
-    ``tom_reaction_ms`` (``[lo, hi]``, Tom's reaction delay) and ``tom_start`` (a place).
+    ``predict_wake`` (whether the OtherChild sensor announces that time as the reading's
+    expected end; default true), ``tom_reaction_ms`` (``[lo, hi]``, Tom's reaction delay) and
+    ``tom_start`` (a place).
 
     Raises
     ------
@@ -1122,6 +1133,10 @@ def apply_overrides(
             if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                 raise err(key, f"'john_wakes_at' must be a time in ms (>= 0), got {value!r}")
             john = replace(john, wakes_at=value)
+        elif key == "predict_wake":
+            if not isinstance(value, bool):
+                raise err(key, f"'predict_wake' must be true or false, got {value!r}")
+            john = replace(john, predict_wake=value)
         elif key == "tom_reaction_ms":
             ok = (
                 isinstance(value, list)

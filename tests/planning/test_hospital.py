@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.ddl import load_domain
 from smtplan.planning.problem import NormMode
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
@@ -155,7 +156,9 @@ def test_screen_broken_hard_norms_leave_the_goal_unplanned(tmp_path: Path) -> No
     (u,) = p.unplanned
     assert u.goal == "RobotInteraction::FollowMe"
     assert "norm QuietNearSleepers forbids RobotInteraction::FollowMe" in u.reason
-    assert "hospital-norms.ddl:35" in u.reason  # the norm's line
+    norm = load_domain(DOMAINS / "hospital-norms.ddl").norm("QuietNearSleepers")
+    assert norm is not None and norm.pos is not None
+    assert f"hospital-norms.ddl:{norm.pos.line}" in u.reason  # the norm's line
     assert "DisplayFollowMe unavailable in this scenario" in u.reason
 
 

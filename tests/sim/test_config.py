@@ -268,6 +268,7 @@ def test_overrides_change_the_world(hospital: WorldConfig) -> None:
         "broken",
         "wake_probability",
         "john_wakes_at",
+        "predict_wake",
         "tom_reaction_ms",
         "tom_start",
     }
@@ -279,7 +280,7 @@ def test_overrides_change_the_world(hospital: WorldConfig) -> None:
         (
             {"wake_prob": 1},
             "unknown [sim] key 'wake_prob' (expected one of: broken, john_wakes_at, "
-            "tom_reaction_ms, tom_start, wake_probability)",
+            "predict_wake, tom_reaction_ms, tom_start, wake_probability)",
         ),
         (
             {"broken": ["screen"]},
@@ -287,6 +288,7 @@ def test_overrides_change_the_world(hospital: WorldConfig) -> None:
         ),
         ({"wake_probability": 2}, "'wake_probability' must be between 0 and 1, got 2"),
         ({"john_wakes_at": -5}, "'john_wakes_at' must be a time in ms (>= 0), got -5"),
+        ({"predict_wake": 1}, "'predict_wake' must be true or false, got 1"),
         (
             {"tom_reaction_ms": [5, 1]},
             "'tom_reaction_ms' must be [lo, hi] ms with 0 <= lo <= hi, got [5, 1]",
