@@ -11,6 +11,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from smtplan import __version__
 from smtplan.errors import SmtPlanError
@@ -84,6 +85,39 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 130 if s.get("interrupted") else 0
 
 
+def _project_root() -> Path:
+    """The checkout holding ``experiments/trials`` (the current directory, else the package's)."""
+    for candidate in (Path.cwd(), Path(__file__).resolve().parent.parent):
+        if (candidate / "experiments" / "trials").is_dir():
+            return candidate
+    raise SmtPlanError(
+        "run smtplan experiments from the root of the smtplan checkout (no experiments/trials here)"
+    )
+
+
+def _cmd_experiments(args: argparse.Namespace) -> int:
+    from smtplan.experiments.runner import ExperimentConfig, run_experiments
+
+    root = _project_root()
+    out = Path(args.out) if args.out else None
+    cfg = ExperimentConfig(
+        root,
+        norms=args.norms,
+        study_n=args.study if args.study is not None else (3 if args.quick else 100),
+        results=(out / "results") if out else None,
+        figures=(out / "figures") if out else None,
+        workers=args.workers,
+        sweep=(1, 5, 10) if args.quick else (0, 1, 2, 3, 4, 5, 6, 8, 10),
+        gif_step_ms=6000 if args.quick else 2000,
+    )
+    index = run_experiments(cfg, progress=None if args.quiet else sys.stderr)
+    print(
+        f"{index['runs']} runs in {index['seconds']} s; results in {cfg.results}, "
+        f"{len(index['figures'])} figures in {cfg.figures}"
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="smtplan",
@@ -132,6 +166,32 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--end", type=int, metavar="MS", help="stop at this time")
     run.add_argument("--domain", metavar="DOMAIN.ddl", help="use this domain instead")
     run.set_defaults(func=_cmd_run)
+
+    exp = sub.add_parser(
+        "experiments",
+        help="run the paper's trials and more, write results and regenerate every figure",
+    )
+    exp.add_argument(
+        "--norms",
+        choices=["hard", "soft", "both"],
+        default="both",
+        help="the norm modes of the paper's trials (default: both)",
+    )
+    exp.add_argument(
+        "--out",
+        metavar="DIR",
+        help="write results/ and figures/ here instead of experiments/results and figures",
+    )
+    exp.add_argument(
+        "--study",
+        type=int,
+        metavar="N",
+        help="trials in the randomised study (default 100, --quick 3)",
+    )
+    exp.add_argument("--quick", action="store_true", help="a reduced configuration (for tests)")
+    exp.add_argument("--workers", type=int, help="parallel runs (default: 2 or the core count)")
+    exp.add_argument("--quiet", action="store_true", help="no progress bar")
+    exp.set_defaults(func=_cmd_experiments)
     return parser
 
 

@@ -895,15 +895,15 @@ class Executive:
                 scopes = self._held(norm.scope, s, e) if norm.scope is not None else [c]
                 for sc in scopes:
                     lo, hi = max(c[0], sc[0]), min(c[1], sc[1])
-                    # it breaks the norm if it overlaps the norm's period, or starts in it: a
-                    # sound that wakes John ends the context at the very moment it starts
-                    if lo > hi or not (s <= hi and lo < e):
+                    # periods are half-open, as in planning: starting when the context ends
+                    # is allowed (the world reports a sound's effect after the sound starts)
+                    if lo >= hi or not (s < hi and lo < e):
                         continue
                     v = {
                         "norm": norm.name,
                         "activity": rec.label,
                         "duration_ms": max(0, min(e, hi) - max(s, lo)),
-                        "weight": norm.weight,
+                        "weight": dict(self.cfg.settings.norm_weights).get(norm.name, norm.weight),
                         "mode": self.cfg.norms.value,
                     }
                     self.violations.append(v)
@@ -918,7 +918,7 @@ class Executive:
             b = self.now if (r.ongoing or r.end[0] is None) else r.end[0]
             if r.status == "inferred" and r.end[1] is not None and r.end[1] >= self.cfg.horizon:
                 b = self.now
-            if a < e and s <= b:
+            if a < e and s < b:
                 out.append((a, b))
         return out
 

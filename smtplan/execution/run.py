@@ -127,8 +127,12 @@ def run_scenario(
     faults: list[Fault] | None = None,
     sim_overrides: dict[str, Any] | None = None,
     timeline: bool = True,
+    stop: Any = None,
 ) -> RunResult:
-    """Run ``scenario`` in the closed loop; write the outputs into ``out`` if given."""
+    """Run ``scenario`` in the closed loop; write the outputs into ``out`` if given.
+
+    ``stop`` is called after every tick and ends the run early when it returns True.
+    """
     outdir = Path(out) if out is not None else None
     if outdir is not None:
         outdir.mkdir(parents=True, exist_ok=True)
@@ -180,11 +184,14 @@ def run_scenario(
     interrupted = False
     restore = _cbreak(keyboard.stream) if keyboard is not None else None
     try:
-        ex.run(
-            stop_at,
-            realtime=realtime,
-            stop=(lambda e: keyboard.quit_requested) if keyboard is not None else None,
-        )
+        if keyboard is not None:
+            kb = keyboard
+
+            def halt(e: Executive) -> bool:
+                return kb.quit_requested or (stop is not None and stop(e))
+        else:
+            halt = stop
+        ex.run(stop_at, realtime=realtime, stop=halt)
     except KeyboardInterrupt:
         interrupted = True
         log.emit(ex.now, "warning", text="interrupted")

@@ -263,6 +263,8 @@ class John:
         self.rng = rng
         # wakes_at = 0 describes a roommate who is awake from the start (no "woke" event)
         self.asleep = not (params.wakes_at is not None and params.wakes_at <= 0)
+        #: a sound that woke him: he is awake from this time on (he takes a moment to wake)
+        self._woken_at: int | None = None
 
     @property
     def position(self) -> Point:
@@ -274,8 +276,10 @@ class John:
             return []
         p = self.params.wake_probability * loudness
         # draw even when p is 0, so that a probability change does not shift later draws
-        if float(self.rng.random()) < p:
-            self.asleep = False
+        if float(self.rng.random()) < p and self._woken_at is None:
+            # the sound wakes him, not at its very first instant: he is awake a moment later,
+            # so the reading that says so comes after the sound started
+            self._woken_at = now + self.params.wake_delay_ms
             return [
                 {
                     "t": now,
@@ -288,7 +292,10 @@ class John:
         return []
 
     def step(self, now: int) -> list[Event]:
-        """Wake by himself when his time comes."""
+        """Wake by himself when his time comes (or when a sound's wake-up takes effect)."""
+        if self.asleep and self._woken_at is not None and now >= self._woken_at:
+            self.asleep = False
+            return []
         wakes_at = self.params.wakes_at
         if self.asleep and wakes_at is not None and now >= wakes_at:
             self.asleep = False

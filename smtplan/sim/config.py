@@ -201,6 +201,8 @@ class JohnParams:
     wakes_at: int | None = None
     #: whether the sensor announces ``wakes_at`` as the Sleeping reading's expected end
     predict_wake: bool = True
+    #: how long a sound takes to wake him (ms)
+    wake_delay_ms: int = 500
 
 
 @dataclass(frozen=True)

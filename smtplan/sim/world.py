@@ -487,8 +487,12 @@ class SimWorld:
             else:
                 value = spec.asleep if self.john.asleep else spec.awake
                 wakes_at = self.john.params.wakes_at
-                if (self.john.asleep and wakes_at is not None and wakes_at > self.now
-                        and self.john.params.predict_wake):
+                if (
+                    self.john.asleep
+                    and wakes_at is not None
+                    and wakes_at > self.now
+                    and self.john.params.predict_wake
+                ):
                     expected_end = wakes_at  # a scenario may predict when he wakes
             # report changes only, stamped now: the executive wants events, not samples
             if self._values.get(spec.name) != value:

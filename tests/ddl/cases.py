@@ -50,7 +50,7 @@ CORPUS_DOMAINS: tuple[DomainCounts, ...] = (
 
 HOSPITAL_DOMAINS: tuple[DomainCounts, ...] = (
     DomainCounts("hospital.ddl", "Hospital", 12, 18, 0, 16, 0, 0),
-    DomainCounts("hospital-norms.ddl", "HospitalNorms", 12, 15, 0, 16, 0, 0),
+    DomainCounts("hospital-norms.ddl", "HospitalNorms", 12, 16, 0, 16, 0, 0),
 )
 
 

@@ -59,7 +59,7 @@ def test_json_summary_of_the_norms_domain() -> None:
             "constraints": [],
             "weight": 10,
             "hard": False,
-            "line": 35,
+            "line": 36,
         },
         {
             "name": "WelcomeAtSchool",
@@ -70,14 +70,14 @@ def test_json_summary_of_the_norms_domain() -> None:
             "constraints": ["During(Obliged,Context)"],
             "weight": None,
             "hard": True,
-            "line": 42,
+            "line": 43,
         },
     ]
-    assert data["costs"] == [{"value": "RobotInteraction::DisplayFollowMe", "cost": 3, "line": 33}]
+    assert data["costs"] == [{"value": "RobotInteraction::DisplayFollowMe", "cost": 3, "line": 34}]
     assert data["properties"][0] == {
         "value": "RobotInteraction::FollowMe",
         "attributes": {"Modality": "Sound"},
-        "line": 29,
+        "line": 30,
     }
     assert data["operators"][6] == {
         "index": 6,
@@ -87,7 +87,7 @@ def test_json_summary_of_the_norms_domain() -> None:
         "effects": 0,
         "constraints": 3,
         "resources": 0,
-        "line": 94,
+        "line": 95,
     }
     text = summary_text(load_domain(DOMAINS / "hospital-norms.ddl"))
     assert (

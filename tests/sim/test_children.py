@@ -194,7 +194,8 @@ def test_loud_behaviour_in_the_bedroom_wakes_john(hospital: WorldConfig) -> None
         {"t": now, "type": "john_woke", "cause": "sound", "message": "FollowMe", "activity_id": 2}
     ]
     readings = [r for r in world.sensors.poll(world.now) if r.sensor == "OtherChild"]
-    assert readings == [Reading(now, "OtherChild", "None", None, "sim")]
+    # he is awake half a second after the sound starts (JohnParams.wake_delay_ms)
+    assert readings == [Reading(now + 500, "OtherChild", "None", None, "sim")]
 
 
 def test_loud_behaviour_in_the_bedroom_wakes_john_with_its_probability() -> None:

@@ -1,0 +1,200 @@
+"""The figures of the experiments, drawn from the runs' records (never from a solver).
+
+* ``fig1_network.png``: the paper's Figure 1, the network the planner builds in trial 1;
+* ``fig2_world.png``: the simulated hospital with the robot's and Tom's paths in trial 1;
+* ``fig3_trial1_timeline.png``, ``fig4_trial2_timeline.png``: the paper's Figures 3 and 4;
+* ``timeline_<trial>.png``: the trials beyond the paper;
+* ``weight_sweep.png``: the sleeping norm's weight against the behaviour chosen and its cost;
+* ``trial1.gif``, ``trial2.gif``: the world and the growing timeline, frame by frame;
+* ``study.png``: the randomised study by norm mode.
+
+The only exception to "from records" is Figure 1, which is the plan of one moment: it is
+computed by the planner first and then drawn.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from smtplan.viz.timeline import Bar, TimelineData, plot_timeline
+
+__all__ = [
+    "animate_trial",
+    "plot_study",
+    "plot_weight_sweep",
+    "timeline_from_json",
+    "world_figure",
+]
+
+
+def timeline_from_json(data: dict[str, Any], title: str | None = None) -> TimelineData:
+    """Rebuild the :class:`TimelineData` stored in a run's record."""
+    bars = tuple(Bar(**b) for b in data["bars"])
+    return TimelineData(
+        title if title is not None else data["title"],
+        tuple(data["rows"]),
+        tuple(data["roles"]),
+        bars,
+        data["now"],
+        data["t_max"],
+    )
+
+
+def save_timeline(record: dict[str, Any], path: Path, title: str) -> Path:
+    plot_timeline(timeline_from_json(record["timeline"], title), path=path)
+    return path
+
+
+def _paths(
+    record: dict[str, Any], until: int | None = None
+) -> dict[str, list[tuple[float, float]]]:
+    out: dict[str, list[tuple[float, float]]] = {}
+    for t, body, x, y in record.get("trajectory", []):
+        if until is not None and t > until:
+            continue
+        out.setdefault(body, []).append((x, y))
+    return out
+
+
+def world_figure(record: dict[str, Any], path: Path, title: str) -> Path:
+    """The hospital with the paths of every body in one run."""
+    from smtplan.sim import load_world_config
+    from smtplan.viz.worldmap import render_world
+
+    paths = {k: v for k, v in _paths(record).items() if k in ("robot", "Tom")}
+    render_world(path, load_world_config(), trajectories=paths, dpi=150, title=title)
+    return path
+
+
+def plot_weight_sweep(records: Sequence[dict[str, Any]], path: Path) -> Path:
+    """Weight of the sleeping norm against the behaviour chosen and the violation cost."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    rows = sorted(records, key=lambda r: r["trial"]["weights"].get("QuietNearSleepers", 0))
+    weights = [r["trial"]["weights"].get("QuietNearSleepers", 0) for r in rows]
+    spoke = [1 if r["interaction"] == "RobotInteraction::FollowMe" else 0 for r in rows]
+    cost = [r["violation_weight"] for r in rows]
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=150)
+    ax.step(weights, cost, where="mid", color="#c0392b", label="violation cost paid")
+    ax.plot(weights, cost, "o", color="#c0392b")
+    ax.axvline(3, color="#7f8c8d", linestyle="--", linewidth=1)
+    ax.text(3.1, max([*cost, 1]) * 0.9, "cost of DisplayFollowMe (3)", fontsize=8, color="#555555")
+    ax.set_xlabel("weight of QuietNearSleepers (soft norms)")
+    ax.set_ylabel("violation cost paid in the run")
+    ax2 = ax.twinx()
+    ax2.plot(weights, spoke, "s-", color="#2c7fb8", alpha=0.7, label="robot speaks (FollowMe)")
+    ax2.set_yticks([0, 1])
+    ax2.set_yticklabels(["displays", "speaks"])
+    ax2.set_ylim(-0.2, 1.2)
+    ax.set_title(
+        "Trial 2 under soft norms: speaking pays the norm's weight, displaying costs 3", fontsize=10
+    )
+    lines = ax.get_legend_handles_labels()
+    lines2 = ax2.get_legend_handles_labels()
+    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="center right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def plot_study(rows: Sequence[dict[str, Any]], path: Path) -> Path:
+    """The randomised study: success, time to school, John woken, violations, by norm mode."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    modes = [m for m in ("hard", "soft", "off") if any(r["norms"] == m for r in rows)]
+    colours = {"hard": "#2c7fb8", "soft": "#f39c12", "off": "#c0392b"}
+    fig, axes = plt.subplots(1, 4, figsize=(13, 3.6), dpi=150)
+    by = {m: [r for r in rows if r["norms"] == m] for m in modes}
+
+    def rate(rs: list[dict[str, Any]], key: str) -> float:
+        return 100.0 * sum(1 for r in rs if r[key]) / max(1, len(rs))
+
+    axes[0].bar(modes, [rate(by[m], "success") for m in modes], color=[colours[m] for m in modes])
+    axes[0].set_title("Tom reached the school (%)", fontsize=9)
+    axes[0].set_ylim(0, 105)
+    data = [[r["time_to_school_ms"] / 1000 for r in by[m] if r["time_to_school_ms"]] for m in modes]
+    axes[1].boxplot(data, tick_labels=modes)
+    axes[1].set_title("time until Tom is in the school (s)", fontsize=9)
+    axes[2].bar(
+        modes, [rate(by[m], "john_woken") for m in modes], color=[colours[m] for m in modes]
+    )
+    axes[2].set_title("the robot woke John (% of trials)", fontsize=9)
+    axes[2].set_ylim(0, 105)
+    axes[3].bar(
+        modes,
+        [sum(r["violations"] for r in by[m]) / max(1, len(by[m])) for m in modes],
+        color=[colours[m] for m in modes],
+    )
+    axes[3].set_title("norm violations per trial", fontsize=9)
+    n = max(len(v) for v in by.values()) if by else 0
+    fig.suptitle(
+        f"Randomised study: {n} seeded trials per norm mode (hospital-norms.ddl)", fontsize=10
+    )
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def animate_trial(
+    record: dict[str, Any], path: Path, title: str, *, step_ms: int = 2000, fps: int = 5
+) -> Path:
+    """A GIF of the world (paths so far, bodies) above the timeline growing with time."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from smtplan.sim import load_world_config
+    from smtplan.viz.worldmap import draw_world
+
+    config = load_world_config()
+    full = timeline_from_json(record["timeline"], title)
+    end = max(full.now, 1)
+    times = list(range(0, end + 1, step_ms))
+    if times[-1] != end:
+        times.append(end)
+    fig = plt.figure(figsize=(9, 8), dpi=80)
+    ax_world = fig.add_axes((0.05, 0.52, 0.9, 0.44))
+    ax_time = fig.add_axes((0.17, 0.06, 0.78, 0.40))
+
+    def frame(i: int) -> list[Any]:
+        t = times[i]
+        ax_world.clear()
+        ax_time.clear()
+        paths = {k: v for k, v in _paths(record, t).items()}
+        draw_world(
+            config,
+            ax_world,
+            trajectories=paths,
+            show_places=False,
+            show_bodies=False,
+            title=f"{title}: t = {t / 1000:.0f} s",
+        )
+        for body, pts in paths.items():
+            if pts:
+                x, y = pts[-1]
+                colour = {"robot": "#2c3e50", "Tom": "#e67e22", "John": "#8e44ad"}.get(body, "k")
+                ax_world.plot([x], [y], "o", color=colour, markersize=9)
+        bars = tuple(
+            Bar(b.variable, b.value, b.role, b.start, min(b.end, t), b.status, None, None, b.id)
+            for b in full.bars
+            if b.start <= t and b.status != "planned"
+        )
+        plot_timeline(TimelineData("", full.rows, full.roles, bars, t, full.t_max), ax=ax_time)
+        return []
+
+    anim = FuncAnimation(fig, frame, frames=len(times), blit=False)
+    anim.save(str(path), writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path

@@ -1,0 +1,456 @@
+"""Run every experiment, write the results and regenerate every figure (``smtplan experiments``).
+
+The experiments:
+
+* **the paper's trials** (section 4.1): trial 1 (nobody sleeps) and trial 2 (John sleeps) on
+  both encodings, ``hospital.ddl`` (the norm inside the operators, as the paper) and
+  ``hospital-norms.ddl`` (first-class norms), under the selected norm modes;
+* **beyond the paper**: the broken screen (hard and soft norms), the norm system off, and a
+  sweep of the sleeping norm's weight under soft norms;
+* **a randomised study**: N seeded trials with stochastic children (where Tom plays and when
+  he reacts, whether John sleeps and when he wakes, whether the screen works) under hard,
+  soft and off norms.
+
+Every run is written as one JSON file under ``<results>/runs/``; ``runs.csv`` aggregates them,
+``results.md`` puts the paper's trials next to what the paper reports, ``study.csv`` and
+``study.md`` summarise the study.  Runs go in parallel across the cores; each is deterministic
+for its seed, so the results do not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import statistics
+import sys
+import time
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from smtplan.experiments.trials import TrialSpec, run_trial
+
+__all__ = ["ExperimentConfig", "catalogue", "run_experiments", "study_specs"]
+
+PAPER = {"trial1": "RobotInteraction::FollowMe", "trial2": "RobotInteraction::DisplayFollowMe"}
+PROCEDURE = ["RobotMoveTo::Bedroom", None, "EscortTo::School", "RobotInteraction::Welcome"]
+SWEEP_WEIGHTS = (0, 1, 2, 3, 4, 5, 6, 8, 10)
+
+
+class ExperimentConfig:
+    """What to run: norm modes of the trials, the study's size, and output places."""
+
+    def __init__(
+        self,
+        root: Path,
+        *,
+        norms: str = "both",
+        study_n: int = 100,
+        results: Path | None = None,
+        figures: Path | None = None,
+        workers: int | None = None,
+        sweep: Sequence[int] = SWEEP_WEIGHTS,
+        gif_step_ms: int = 2000,
+        seed: int = 2026,
+    ) -> None:
+        self.root = root
+        self.modes = ["hard", "soft"] if norms == "both" else [norms]
+        self.study_n = study_n
+        self.results = results or root / "experiments" / "results"
+        self.figures = figures or root / "figures"
+        self.workers = workers or min(2, os.cpu_count() or 1)
+        self.sweep = tuple(sweep)
+        self.gif_step_ms = gif_step_ms
+        self.seed = seed
+
+
+def catalogue(cfg: ExperimentConfig) -> list[TrialSpec]:
+    """The named trials: the paper's and the ones beyond it."""
+    specs: list[TrialSpec] = []
+    for n in (1, 2):
+        for dom in ("hospital", "hospital-norms"):
+            for mode in cfg.modes:
+                specs.append(
+                    TrialSpec(
+                        name=f"trial{n}-{dom}-{mode}",
+                        scenario=f"experiments/trials/trial{n}.toml",
+                        domain=f"domains/{dom}.ddl",
+                        norms=mode,
+                        group="paper",
+                        label=f"Trial {n} ({dom}.ddl, {mode} norms)",
+                        keep_trajectory=(dom == "hospital" and mode == cfg.modes[0]),
+                    )
+                )
+    for mode in ("hard", "soft"):
+        specs.append(
+            TrialSpec(
+                name=f"screen-broken-{mode}",
+                scenario="experiments/trials/screen_broken.toml",
+                norms=mode,
+                group="beyond",
+                label=f"Screen broken, {mode} norms",
+            )
+        )
+    specs.append(
+        TrialSpec(
+            name="norms-off",
+            scenario="experiments/trials/norms_off.toml",
+            norms="off",
+            group="beyond",
+            label="Norms off: John sleeps",
+        )
+    )
+    for w in cfg.sweep:
+        specs.append(
+            TrialSpec(
+                name=f"sweep-w{w}",
+                scenario="experiments/trials/trial2.toml",
+                domain="domains/hospital-norms.ddl",
+                norms="soft",
+                weights={"QuietNearSleepers": w},
+                group="sweep",
+                label=f"Trial 2, soft norms, weight {w}",
+            )
+        )
+    return specs
+
+
+def study_specs(cfg: ExperimentConfig) -> list[TrialSpec]:
+    """N random situations (seeded), each run under hard, soft and off norms."""
+    rng = np.random.default_rng(cfg.seed)
+    specs = []
+    for i in range(cfg.study_n):
+        asleep = bool(rng.random() < 0.6)
+        wake = int(rng.integers(30_000, 300_001))
+        broken = bool(rng.random() < 0.3)
+        seed = int(rng.integers(1, 2**31 - 1))
+        sim: dict[str, Any] = {"predict_wake": False, "tom_reaction_ms": [500, 6000]}
+        if asleep:
+            sim["john_wakes_at"] = wake
+        else:
+            sim["john_wakes_at"] = 0
+        if broken:
+            sim["broken"] = ["display"]
+        for mode in ("hard", "soft", "off"):
+            specs.append(
+                TrialSpec(
+                    name=f"study-{i:03d}-{mode}",
+                    scenario="experiments/trials/study.toml",
+                    norms=mode,
+                    seed=seed,
+                    sim=sim,
+                    group="study",
+                    label=f"study {i} ({'John asleep' if asleep else 'awake'}"
+                    f"{', screen broken' if broken else ''})",
+                )
+            )
+    return specs
+
+
+def _run(args: tuple[TrialSpec, str]) -> dict[str, Any]:
+    spec, root = args
+    return run_trial(spec, Path(root))
+
+
+def _progress(done: int, total: int, started: float, stream: Any) -> None:
+    width = 30
+    filled = int(width * done / max(1, total))
+    elapsed = time.monotonic() - started
+    stream.write(
+        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs  {elapsed:5.0f} s"
+    )
+    stream.flush()
+
+
+def _run_all(
+    specs: Sequence[TrialSpec], cfg: ExperimentConfig, on_done: Callable[[int], None]
+) -> list[dict[str, Any]]:
+    jobs = [(s, str(cfg.root)) for s in specs]
+    if cfg.workers <= 1:
+        out = []
+        for i, job in enumerate(jobs):
+            out.append(_run(job))
+            on_done(i + 1)
+        return out
+    results: list[dict[str, Any]] = []
+    with ProcessPoolExecutor(max_workers=cfg.workers) as pool:
+        for i, record in enumerate(pool.map(_run, jobs, chunksize=1)):
+            results.append(record)
+            on_done(i + 1)
+    return results
+
+
+# -- tables --------------------------------------------------------------------------------------
+
+_CSV = [
+    "name",
+    "group",
+    "scenario",
+    "domain",
+    "norms",
+    "seed",
+    "interaction",
+    "success",
+    "time_to_school_ms",
+    "john_woken",
+    "violations",
+    "violation_ms",
+    "violation_weight",
+    "replans",
+    "solves",
+    "plan_ms_median",
+    "plan_ms_p95",
+    "sim_time_ms",
+    "wall_seconds",
+    "dispatched",
+]
+
+
+def _row(r: dict[str, Any]) -> dict[str, Any]:
+    t = r["trial"]
+    return {
+        "name": t["name"],
+        "group": t["group"],
+        "scenario": r["scenario"],
+        "domain": r["domain"],
+        "norms": r["norms"],
+        "seed": t["seed"],
+        "interaction": r["interaction"] or "",
+        "success": r["success"],
+        "time_to_school_ms": r["time_to_school_ms"],
+        "john_woken": r["john_woken"],
+        "violations": r["violations"],
+        "violation_ms": r["violation_ms"],
+        "violation_weight": r["violation_weight"],
+        "replans": r["replans"],
+        "solves": r["solves"],
+        "plan_ms_median": r["plan_ms_median"],
+        "plan_ms_p95": r["plan_ms_p95"],
+        "sim_time_ms": r["sim_time_ms"],
+        "wall_seconds": r["wall_seconds"],
+        "dispatched": " ".join(r["dispatched"]),
+    }
+
+
+def write_csv(records: Iterable[dict[str, Any]], path: Path) -> None:
+    with path.open("w", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=_CSV)
+        w.writeheader()
+        for r in records:
+            w.writerow(_row(r))
+
+
+def _short(ref: str | None) -> str:
+    return "-" if ref is None else ref.split("::", 1)[1]
+
+
+def paper_table(records: Sequence[dict[str, Any]]) -> str:
+    """The paper's trials, each outcome next to what the paper reports."""
+    lines = [
+        "| trial | domain | norms | interaction (smtplan) | paper | rest of the procedure | "
+        "Tom in school | John woken | violations |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        t = r["trial"]
+        trial = t["name"].split("-")[0]
+        expected = PAPER[trial]
+        procedure = [expected if x is None else x for x in PROCEDURE]
+        same = r["dispatched"] == procedure
+        ok = "yes" if r["interaction"] == expected else "**no**"
+        lines.append(
+            f"| {trial[-1]} | {t['domain'].split('/')[-1]} | {r['norms']} | "
+            f"{_short(r['interaction'])} ({ok}) | {_short(expected)} | "
+            f"{'same' if same else 'differs: ' + ', '.join(map(_short, r['dispatched']))} | "
+            f"{'yes' if r['success'] else 'no'} | {'yes' if r['john_woken'] else 'no'} | "
+            f"{r['violations']} |"
+        )
+    return "\n".join(lines)
+
+
+def beyond_table(records: Sequence[dict[str, Any]]) -> str:
+    lines = [
+        "| trial | norms | behaviours dispatched | Tom in school at | John woken | "
+        "violations (weight) | replans |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in records:
+        school = "-" if r["time_to_school_ms"] is None else f"{r['time_to_school_ms'] / 1000:.0f} s"
+        lines.append(
+            f"| {r['trial']['label']} | {r['norms']} | "
+            f"{', '.join(map(_short, r['dispatched']))} | {school} | "
+            f"{'yes' if r['john_woken'] else 'no'} | {r['violations']} "
+            f"({r['violation_weight']}) | {r['replans']} |"
+        )
+    return "\n".join(lines)
+
+
+def study_summary(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for mode in ("hard", "soft", "off"):
+        rs = [r for r in records if r["norms"] == mode]
+        if not rs:
+            continue
+        times = [r["time_to_school_ms"] / 1000 for r in rs if r["time_to_school_ms"]]
+        lat = [r["plan_ms_median"] for r in rs]
+        out.append(
+            {
+                "norms": mode,
+                "trials": len(rs),
+                "success_pct": round(100 * sum(r["success"] for r in rs) / len(rs), 1),
+                "time_to_school_s_median": round(statistics.median(times), 1) if times else None,
+                "violations_per_trial": round(sum(r["violations"] for r in rs) / len(rs), 2),
+                "violation_s_per_trial": round(
+                    sum(r["violation_ms"] for r in rs) / len(rs) / 1000, 2
+                ),
+                "john_woken_pct": round(100 * sum(r["john_woken"] for r in rs) / len(rs), 1),
+                "replans_per_trial": round(sum(r["replans"] for r in rs) / len(rs), 2),
+                "plan_ms_median": round(statistics.median(lat), 2) if lat else None,
+            }
+        )
+    return out
+
+
+def study_table(summary: Sequence[dict[str, Any]]) -> str:
+    lines = [
+        "| norms | trials | Tom in school | time to school (median) | violations / trial | "
+        "violated s / trial | John woken | replans / trial | planning (median) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for s in summary:
+        lines.append(
+            f"| {s['norms']} | {s['trials']} | {s['success_pct']} % | "
+            f"{s['time_to_school_s_median']} s | {s['violations_per_trial']} | "
+            f"{s['violation_s_per_trial']} | {s['john_woken_pct']} % | "
+            f"{s['replans_per_trial']} | {s['plan_ms_median']} ms |"
+        )
+    return "\n".join(lines)
+
+
+# -- the whole job ---------------------------------------------------------------------------------
+
+
+def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dict[str, Any]:
+    """Run everything, write results and figures; return an index of what was written."""
+    from smtplan.experiments import figures as F
+
+    started = time.monotonic()
+    named = catalogue(cfg)
+    study = study_specs(cfg)
+    specs = named + study
+    total = len(specs)
+
+    def on_done(i: int) -> None:
+        if progress is not None:
+            _progress(i, total, started, progress)
+
+    records = _run_all(specs, cfg, on_done)
+    if progress is not None:
+        progress.write("\n")
+    runs_dir = cfg.results / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    cfg.figures.mkdir(parents=True, exist_ok=True)
+    for old in runs_dir.glob("*.json"):
+        old.unlink()
+    for r in records:
+        (runs_dir / f"{r['trial']['name']}.json").write_text(json.dumps(r) + "\n")
+    write_csv(records, cfg.results / "runs.csv")
+    by_name = {r["trial"]["name"]: r for r in records}
+    paper = [r for r in records if r["trial"]["group"] == "paper"]
+    beyond = [r for r in records if r["trial"]["group"] == "beyond"]
+    sweep = [r for r in records if r["trial"]["group"] == "sweep"]
+    studied = [r for r in records if r["trial"]["group"] == "study"]
+    summary = study_summary(studied)
+    (cfg.results / "study.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_csv(studied, cfg.results / "study.csv")
+    md = [
+        "# Results",
+        "",
+        "Generated by `smtplan experiments`; every run is in `runs/`.",
+        "",
+        "## The paper's trials (section 4.1)",
+        "",
+        paper_table(paper),
+        "",
+        "## Beyond the paper",
+        "",
+        beyond_table(beyond),
+        "",
+        "## Weight sweep (trial 2, soft norms)",
+        "",
+        beyond_table(sweep),
+        "",
+    ]
+    if summary:
+        md += ["## Randomised study", "", study_table(summary), ""]
+    (cfg.results / "results.md").write_text("\n".join(md))
+    # figures
+    first = cfg.modes[0]
+    t1, t2 = by_name[f"trial1-hospital-{first}"], by_name[f"trial2-hospital-{first}"]
+    written = [
+        _fig1(cfg),
+        F.world_figure(
+            t1,
+            cfg.figures / "fig2_world.png",
+            "Trial 1 in the simulated hospital: the robot's and Tom's paths",
+        ),
+        F.save_timeline(
+            t1,
+            cfg.figures / "fig3_trial1_timeline.png",
+            "Figure 3: time-lines of trial 1 (nobody sleeps: FollowMe)",
+        ),
+        F.save_timeline(
+            t2,
+            cfg.figures / "fig4_trial2_timeline.png",
+            "Figure 4: time-lines of trial 2 (John sleeps: DisplayFollowMe)",
+        ),
+    ]
+    for r in beyond:
+        written.append(
+            F.save_timeline(
+                r, cfg.figures / f"timeline_{r['trial']['name']}.png", r["trial"]["label"]
+            )
+        )
+    if sweep:
+        written.append(F.plot_weight_sweep(sweep, cfg.figures / "weight_sweep.png"))
+    if studied:
+        written.append(F.plot_study(studied, cfg.figures / "study.png"))
+    written.append(
+        F.animate_trial(t1, cfg.figures / "trial1.gif", "Trial 1", step_ms=cfg.gif_step_ms)
+    )
+    written.append(
+        F.animate_trial(t2, cfg.figures / "trial2.gif", "Trial 2", step_ms=cfg.gif_step_ms)
+    )
+    index = {
+        "runs": len(records),
+        "seconds": round(time.monotonic() - started, 1),
+        "figures": [str(p.relative_to(cfg.figures)) for p in written],
+        "results": ["runs.csv", "results.md", "study.csv", "study.json", "runs/"],
+    }
+    (cfg.results / "index.json").write_text(json.dumps(index, indent=2) + "\n")
+    return index
+
+
+def _fig1(cfg: ExperimentConfig) -> Path:
+    """Figure 1: the network the planner builds in trial 1 once the robot has a plan."""
+    from smtplan.planning.solve import plan
+    from smtplan.scenario.loader import load_scenario
+    from smtplan.scenario.snapshot import problem_at
+    from smtplan.viz.network import network_from_plan, plot_network
+
+    scenario = load_scenario(cfg.root / "experiments" / "trials" / "trial1.toml")
+    p = plan(problem_at(scenario, 2000))
+    path = cfg.figures / "fig1_network.png"
+    plot_network(
+        network_from_plan(
+            p,
+            "Figure 1: the robot moves to the bedroom before it says 'Follow me', while the "
+            "child is in the bedroom (trial 1 at 2 s)",
+        ),
+        path=path,
+    )
+    return path
