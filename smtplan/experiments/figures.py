@@ -69,7 +69,12 @@ def world_figure(record: dict[str, Any], path: Path, title: str) -> Path:
 
 
 def plot_weight_sweep(records: Sequence[dict[str, Any]], path: Path) -> Path:
-    """Weight of the sleeping norm against the behaviour chosen and the violation cost."""
+    """Weight of the sleeping norm against the behaviour chosen and the price paid.
+
+    Each bar is one run of trial 2 under soft norms: the norm's violation cost (red) when the
+    robot speaks, or DisplayFollowMe's behaviour cost of 3 (blue) when it displays; the robot
+    picks whichever is cheaper, so the price paid is ``min(weight, 3)``.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -77,26 +82,28 @@ def plot_weight_sweep(records: Sequence[dict[str, Any]], path: Path) -> Path:
 
     rows = sorted(records, key=lambda r: r["trial"]["weights"].get("QuietNearSleepers", 0))
     weights = [r["trial"]["weights"].get("QuietNearSleepers", 0) for r in rows]
-    spoke = [1 if r["interaction"] == "RobotInteraction::FollowMe" else 0 for r in rows]
-    cost = [r["violation_weight"] for r in rows]
+    spoke = [r["interaction"] == "RobotInteraction::FollowMe" for r in rows]
+    violation = [r["violation_weight"] for r in rows]
+    behaviour = [0 if s else 3 for s in spoke]
     fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=150)
-    ax.step(weights, cost, where="mid", color="#c0392b", label="violation cost paid")
-    ax.plot(weights, cost, "o", color="#c0392b")
-    ax.axvline(3, color="#7f8c8d", linestyle="--", linewidth=1)
-    ax.text(3.1, max([*cost, 1]) * 0.9, "cost of DisplayFollowMe (3)", fontsize=8, color="#555555")
-    ax.set_xlabel("weight of QuietNearSleepers (soft norms)")
-    ax.set_ylabel("violation cost paid in the run")
-    ax2 = ax.twinx()
-    ax2.plot(weights, spoke, "s-", color="#2c7fb8", alpha=0.7, label="robot speaks (FollowMe)")
-    ax2.set_yticks([0, 1])
-    ax2.set_yticklabels(["displays", "speaks"])
-    ax2.set_ylim(-0.2, 1.2)
-    ax.set_title(
-        "Trial 2 under soft norms: speaking pays the norm's weight, displaying costs 3", fontsize=10
+    xs = list(range(len(rows)))
+    ax.bar(xs, violation, color="#c0392b", label="norm violation cost (robot speaks)")
+    ax.bar(
+        xs, behaviour, bottom=violation, color="#2c7fb8", label="behaviour cost (robot displays)"
     )
-    lines = ax.get_legend_handles_labels()
-    lines2 = ax2.get_legend_handles_labels()
-    ax.legend(lines[0] + lines2[0], lines[1] + lines2[1], loc="center right", fontsize=8)
+    for x, s, v, b in zip(xs, spoke, violation, behaviour, strict=True):
+        ax.text(x, v + b + 0.1, "FollowMe" if s else "Display", ha="center", fontsize=7.5)
+    ax.set_xticks(xs)
+    ax.set_xticklabels([str(w) for w in weights])
+    ax.set_xlabel("weight of QuietNearSleepers under soft norms")
+    ax.set_ylabel("cost paid in the run")
+    ax.set_ylim(0, max([v + b for v, b in zip(violation, behaviour, strict=True)] + [3]) + 1)
+    ax.set_title(
+        "Trial 2 (John sleeps), soft norms: the robot speaks while the norm weighs "
+        "less than displaying (cost 3)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

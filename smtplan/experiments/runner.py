@@ -388,6 +388,8 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
     if summary:
         md += ["## Randomised study", "", study_table(summary), ""]
     (cfg.results / "results.md").write_text("\n".join(md))
+    if cfg.results == cfg.root / "experiments" / "results":
+        _update_readme(cfg.root / "README.md", "\n".join(md[4:]).replace("## ", "### "))
     # figures
     first = cfg.modes[0]
     t1, t2 = by_name[f"trial1-hospital-{first}"], by_name[f"trial2-hospital-{first}"]
@@ -433,6 +435,19 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
     }
     (cfg.results / "index.json").write_text(json.dumps(index, indent=2) + "\n")
     return index
+
+
+def _update_readme(readme: Path, tables: str) -> None:
+    """Replace the README's results block (between its markers) with the new tables."""
+    if not readme.is_file():
+        return
+    text = readme.read_text(encoding="utf-8")
+    start, end = "<!-- results:start -->", "<!-- results:end -->"
+    if start not in text or end not in text:
+        return
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    readme.write_text(f"{head}{start}\n{tables.strip()}\n{end}{tail}", encoding="utf-8")
 
 
 def _fig1(cfg: ExperimentConfig) -> Path:

@@ -111,6 +111,9 @@ def timeline_from_executive(ex: Any, title: str = "") -> TimelineData:
             e = rec.end[0] if rec.end[0] is not None else now
             if rec.status == "inferred" and (rec.end[1] is None or rec.end[1] >= horizon):
                 e = now if rec.end[0] is None or rec.end[0] >= horizon else rec.end[0]
+        # an inference only knows its start within bounds: keep the latest start to show it
+        lst = rec.start[1]
+        flex = lst if rec.status == "inferred" and lst is not None and lst > s else None
         bars.append(
             Bar(
                 rec.ref.variable,
@@ -119,7 +122,7 @@ def timeline_from_executive(ex: Any, title: str = "") -> TimelineData:
                 s,
                 max(s, e),
                 rec.status,
-                None,
+                flex,
                 None,
                 rec.id,
             )
@@ -166,6 +169,19 @@ def timeline_from_plan(plan: Any, domain: Any, title: str = "") -> TimelineData:
     return TimelineData(title, tuple(rows), roles, tuple(bars), plan.now, t_max)
 
 
+def _label(
+    ax: Any, label: str, x0: float, x1: float, y: float, right: float, char_w: float
+) -> None:
+    """Write a bar's value inside it if it fits, else beside it, never off the axis."""
+    width = char_w * (len(label) + 1)
+    if x1 - x0 >= width:
+        ax.text(x0 + 0.5 * char_w, y, label, va="center", ha="left", fontsize=8)
+    elif x1 + width <= right:
+        ax.text(x1 + 0.5 * char_w, y, label, va="center", ha="left", fontsize=8)
+    else:
+        ax.text(x1 - 0.5 * char_w, y, label, va="center", ha="right", fontsize=8)
+
+
 def plot_timeline(
     data: TimelineData, ax: Any = None, path: str | Path | None = None, *, width: float = 11.0
 ) -> Any:
@@ -187,6 +203,9 @@ def plot_timeline(
     t_max = max(data.t_max, data.now, 1) / scale
     pad = 0.02 * t_max
     height = 0.62
+    # the width of one character of an 8 pt label, in seconds on this axis
+    data_inches = ax.get_position().width * fig.get_figwidth()
+    char_w = 0.072 * (t_max + pad) / max(data_inches, 1.0)
     for i, var in enumerate(data.rows):
         y = n - 1 - i
         role = data.roles[i]
@@ -218,6 +237,20 @@ def plot_timeline(
                     )
                 )
             else:
+                if b.flex_start is not None and b.flex_start > b.start:
+                    # the start is only known to lie in [start, flex_start]
+                    ax.add_patch(
+                        Rectangle(
+                            (x0, y - height / 2),
+                            (b.flex_start - b.start) / scale,
+                            height,
+                            facecolor="white",
+                            alpha=0.55,
+                            edgecolor="none",
+                            hatch="..",
+                            zorder=3,
+                        )
+                    )
                 edge = "#c0392b" if b.status == "failed" else "#333333"
                 ax.add_patch(
                     Rectangle(
@@ -230,10 +263,7 @@ def plot_timeline(
                     )
                 )
             label = b.value + (" (failed)" if b.status == "failed" else "")
-            if x1 - x0 > 0.04 * t_max or b.status == "planned":
-                ax.text(
-                    x0 + 0.005 * t_max, y, label, va="center", ha="left", fontsize=8, clip_on=True
-                )
+            _label(ax, label, x0, x1, y, t_max + pad, char_w)
     # the Time row: now and the future
     ax.add_patch(
         Rectangle(
