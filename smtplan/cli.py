@@ -49,6 +49,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
         problem = replace(problem, settings=replace(problem.settings, timeout_ms=args.timeout))
     result = plan(problem)
+    if args.drop_norm or args.harden:
+        from smtplan.planning.contrast import contrast
+
+        c = contrast(problem, drop=args.drop_norm or (), harden=args.harden or (), base=result)
+        if args.json:
+            print(json.dumps(c.to_json(), indent=2))
+        else:
+            print(result.to_text())
+            print()
+            print(c.to_text())
+        return 0
     if args.json:
         print(json.dumps(result.to_json(), indent=2))
     else:
@@ -144,6 +155,18 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--json", action="store_true", help="print the plan as JSON")
     plan.add_argument("--domain", metavar="DOMAIN.ddl", help="use this domain instead")
     plan.add_argument("--timeout", type=int, metavar="MS", help="solver time limit")
+    plan.add_argument(
+        "--drop-norm",
+        action="append",
+        metavar="NAME",
+        help="also plan without this norm and print what changes (repeatable)",
+    )
+    plan.add_argument(
+        "--harden",
+        action="append",
+        metavar="NAME",
+        help="also plan with this norm hard and print what changes (repeatable)",
+    )
     plan.set_defaults(func=_cmd_plan)
 
     run = sub.add_parser("run", help="run a scenario in the closed loop")

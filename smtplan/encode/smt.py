@@ -290,10 +290,11 @@ class Session:
     search from above (solution-improving): with the current model's cost ``c`` of a group it
     asks for a model of cost at most ``c - 1`` (a pseudo-Boolean bound, which Z3's
     cardinality solver handles alongside difference logic), until that is unsatisfiable, then
-    keeps the group at its optimum and goes on with the next.  Each check is incremental
-    (well under a millisecond on such problems).  Further bounds (a makespan) can be tried
-    with :meth:`improve`.  When the time limit expires the last model is kept and the result
-    is not proven optimal.
+    keeps the group at its optimum and goes on with the next.  Bounds are asserted under fresh
+    guard literals and switched on by passing the guards as assumptions, which is several
+    times cheaper than ``push``/``pop`` on Z3's solver.  Further bounds (a makespan) can be
+    tried with :meth:`improve`.  When the time limit expires the last model is kept and the
+    result is not proven optimal.
     """
 
     def __init__(self, problem: SmtProblem, timeout_ms: int | None) -> None:
@@ -313,11 +314,14 @@ class Session:
         self.build_seconds = time.perf_counter() - t0
         self.model: Any = None
         self._lits: dict[str, Any] = {}
+        self._guards: list[Any] = []  # the bounds in force (assumed in every check)
+        self._nguards = 0
+        self._decoded: tuple[Any, SmtResult] | None = None
         self.optimal = True
         self.checks = 0
         self.timed_out = False
 
-    def _check(self, assumptions: Sequence[Any] = ()) -> Any:
+    def _check(self, extra: Sequence[Any] = ()) -> Any:
         if self.deadline is not None:
             left = int((self.deadline - time.perf_counter()) * 1000)
             if left <= 0:
@@ -325,13 +329,20 @@ class Session:
                 return z3.unknown
             self.solver.set("timeout", max(1, left))
         self.checks += 1
-        answer = self.solver.check(*assumptions)
+        answer = self.solver.check(*self._guards, *extra)
         if answer == z3.unknown:
             self.timed_out = True
         return answer
 
+    def _guarded(self, expr: str) -> Any:
+        """Assert ``expr`` under a fresh guard literal and return the guard."""
+        name = f"gd{self._nguards}"
+        self._nguards += 1
+        self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {expr}))")
+        return self._lit(name)
+
     def start(self) -> str:
-        """The first check: ``sat`` (a model is kept), ``unsat`` or ``unknown``."""
+        """A check of the hard part (and bounds in force): ``sat``, ``unsat`` or ``unknown``."""
         answer = self._check()
         if answer == z3.sat:
             self.model = self.solver.model()
@@ -347,34 +358,47 @@ class Session:
             lit = self._lits[name] = z3.Bool(name)
         return lit
 
+    def _fail(self) -> bool:
+        self.optimal = False
+        return False
+
     def minimize_groups(
         self, order: Sequence[str] | None = None, dense: Iterable[str] = ()
     ) -> bool:
         """Optimise every soft group lexicographically; return whether all were proven.
 
-        A group is first asked for at once with all its terms kept (one check with
-        assumptions, which usually succeeds for every group that is not ``dense``, such as a
-        count of new activities); only when that fails does the linear search run.  A model
-        from :meth:`start` is not needed: the first successful check provides one.
+        First, every group that is not ``dense`` (a count of new activities is: any useful
+        plan breaks some of its terms) is asked for at once with all its terms kept: one check
+        that usually succeeds.  Otherwise, group by group, all terms kept, then the linear
+        search.  A model from :meth:`start` is not needed: the first successful check
+        provides one.
         """
         groups = list(order) if order is not None else list(self.problem._soft_groups)
         groups += [g for g in self.problem._soft_groups if g not in groups]
         dense = set(dense)
-        self.solver.push()  # the levels' bounds: :meth:`relax` takes them back
-        self._levels = True
-        fresh = self.model is not None  # self.model satisfies the levels fixed so far
+        fresh = self.model is not None  # self.model satisfies the bounds in force
+        easy = [g for g in groups if g not in dense and self.groups.get(g)]
+        if len(easy) > 1:
+            answer = self._check([z3.Not(self._lit(n)) for g in easy for _, n in self.groups[g]])
+            if answer == z3.unknown:
+                return self._fail()
+            if answer == z3.sat:
+                self.model = self.solver.model()
+                fresh = True
+                for g in easy:
+                    self._guards.append(self._guarded(_pb_le(self.groups[g], 0)))
+                groups = [g for g in groups if g not in easy]
         for group in groups:
             terms = self.groups.get(group, [])
             if not terms:
                 continue
             if group not in dense or not fresh:
-                keep_all = [z3.Not(self._lit(n)) for _, n in terms]
-                answer = self._check(() if group in dense else keep_all)
+                keep_all = [] if group in dense else [z3.Not(self._lit(n)) for _, n in terms]
+                answer = self._check(keep_all)
                 if answer == z3.unknown:
-                    self.optimal = False
-                    return False
+                    return self._fail()
                 if answer == z3.sat and group not in dense:
-                    self.solver.from_string(_pb_le(terms, 0))
+                    self._guards.append(self._guarded(_pb_le(terms, 0)))
                     fresh = False
                     continue
                 if answer == z3.sat:
@@ -382,52 +406,42 @@ class Session:
                     fresh = True
                 elif not fresh:
                     if self._check() != z3.sat:
-                        self.optimal = False
-                        return False
+                        return self._fail()
                     self.model = self.solver.model()
                     fresh = True
             cost = self._cost(terms)
             while cost > 0:
-                self.solver.push()
-                self.solver.from_string(_pb_le(terms, cost - 1))
-                answer = self._check()
+                answer = self._check([self._guarded(_pb_le(terms, cost - 1))])
                 if answer == z3.sat:
                     self.model = self.solver.model()
                     cost = self._cost(terms)
-                    self.solver.pop()
                     continue
-                self.solver.pop()
                 if answer == z3.unknown:
-                    self.optimal = False
-                    return False
+                    return self._fail()
                 break
             # keep this level at its optimum while the next ones are optimised
-            self.solver.from_string(_pb_le(terms, cost))
+            self._guards.append(self._guarded(_pb_le(terms, cost)))
             fresh = True
         if not fresh:
             if self._check() != z3.sat:
-                self.optimal = False
-                return False
+                return self._fail()
             self.model = self.solver.model()
         return self.optimal
 
     def relax(self) -> None:
-        """Take back the bounds of :meth:`minimize_groups` (and of :meth:`improve`)."""
-        if getattr(self, "_levels", False):
-            self.solver.pop(self.solver.num_scopes())
-            self._levels = False
+        """Take back the bounds of :meth:`minimize_groups` and :meth:`improve`."""
+        self._guards = []
 
     def improve(self, bound: str) -> bool:
         """Try to satisfy ``bound`` too; keep it (and the new model) if possible."""
         if self.timed_out:
             return False
-        self.solver.push()
-        self.solver.from_string(f"(assert {bound})")
-        answer = self._check()
+        guard = self._guarded(bound)
+        answer = self._check([guard])
         if answer == z3.sat:
             self.model = self.solver.model()
+            self._guards.append(guard)
             return True
-        self.solver.pop()
         if answer == z3.unknown:
             self.optimal = False
         return False
@@ -437,7 +451,11 @@ class Session:
         self.solver.from_string(f"(assert {expr})")
 
     def result(self, decode: Iterable[str] | None = None) -> SmtResult:
-        """The current model, decoded."""
+        """The current model, decoded (once per model)."""
+        if self._decoded is not None and self._decoded[0] is self.model and decode is None:
+            res = self._decoded[1]
+            res.optimal = self.optimal and not self.timed_out
+            return res
         res = SmtResult(
             status="sat" if self.model is not None else "unknown", build_seconds=self.build_seconds
         )
@@ -446,13 +464,15 @@ class Session:
         res.has_model = True
         res.optimal = self.optimal and not self.timed_out
         _decode(self.model, res, self.problem._ints, self.problem._bools, decode)
+        if decode is None:
+            self._decoded = (self.model, res)
         return res
 
 
 def _pb_le(terms: Sequence[tuple[int, str]], bound: int) -> str:
     weights = " ".join(str(w) for w, _ in terms)
     names = " ".join(n for _, n in terms)
-    return f"(assert ((_ pble {bound} {weights}) {names}))"
+    return f"((_ pble {bound} {weights}) {names})"
 
 
 _DEFINE = re.compile(r"\(define-fun (\S+) \(\) (Int|Bool)\s+(\(- \d+\)|\d+|true|false)\)")

@@ -292,9 +292,11 @@ class _Encoder:
         nid = node.nid
         p = self.enc.p(nid)
         lits: list[str] = []
+        live = []
         for k, res in enumerate(node.resolvers):
-            if res.kind == "dead":
+            if self.g.is_dead(nid, k):
                 continue
+            live.append(res)
             lit = self.smt.bool(f"r{nid}_{k}")
             self.enc.choice[(nid, k)] = lit
             lits.append(lit)
@@ -307,7 +309,6 @@ class _Encoder:
             self.hard(not_(lit), why)
         self.smt.add(implies(p, or_(*lits, *blocked_lits)))
         self.smt.add(at_most_one(lits))
-        live = [res for res in node.resolvers if res.kind != "dead"]
         new = [lit for lit, res in zip(lits, live, strict=True) if res.new]
         self.enc.new_lit[nid] = or_(*new)
 
@@ -498,6 +499,8 @@ class _Encoder:
             for k, res in enumerate(node.resolvers):
                 if res.kind not in ("expand", "achieve") or res.op is None:
                     continue
+                if (node.nid, k) not in self.enc.choice:
+                    continue  # pruned
                 holder = res.head if res.kind == "achieve" else node.nid
                 assert holder is not None
                 lit = self.enc.choice[(node.nid, k)]

@@ -31,7 +31,7 @@ from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
 from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
 from smtplan.planning.problem import Origin, Problem, Status, Why
 from smtplan.planning.unroll import Graph, Node, NodeKind, prune, unroll
-from smtplan.temporal.stn import STN, add_interval, relation_constraints
+from smtplan.temporal.stn import STN, NegativeCycleError, add_interval, relation_constraints
 
 __all__ = ["explain_goal", "plan"]
 
@@ -48,7 +48,8 @@ class _Model:
     def present(self, nid: int) -> bool:
         lit = self.enc.presence.get(nid)
         if lit is None:
-            return self.enc.graph.is_alive(nid)
+            g = self.enc.graph
+            return g.is_alive(nid) or nid in g.passive
         return self.res.bools.get(lit, False)
 
     def chosen(self, nid: int) -> int | None:
@@ -105,7 +106,11 @@ def plan(problem: Problem) -> Plan:
             return _timed_out(graph, time.perf_counter() - t0)
         res = sess.result()
     model = _Model(enc, res)
-    built = _build(graph, model, True)
+    try:
+        built = _build(graph, model, True)
+    except NegativeCycleError as exc:
+        # facts that no choice touches (kept out of the encoding) contradict each other
+        return _no_plan_cycle(graph, exc, time.perf_counter() - t0)
     # then the earliest makespan: ask for a plan ending before this one's earliest end
     span = _makespan(built)
     while (
@@ -275,7 +280,9 @@ class _Builder:
 def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
     p = graph.problem
     b = _Builder(graph, m)
-    present = [n for n in graph if m.present(n.nid)]
+    present = [n for n in graph if m.present(n.nid)] + [
+        graph.node(i) for i in sorted(graph.passive)
+    ]
     next_id = (
         p.first_new_id
         if p.first_new_id is not None
@@ -301,7 +308,11 @@ def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
         if ex.end != (None, None):
             b.post(_spec("Deadline", ex.end), node.nid, None, why)
         if ex.ongoing:
-            end = m.e(node.nid)
+            if node.nid in graph.passive:  # not in the model: its assumed end, as encoded
+                exp = ex.expected_end
+                end = exp if exp is not None and exp > p.now else p.horizon
+            else:
+                end = m.e(node.nid)
             cut = [
                 c
                 for c in present
@@ -837,6 +848,21 @@ def _no_plan(graph: Graph, seconds: float) -> Plan:
     explanation = tuple(str(w) for w in whys) or (
         "the observations and commitments are inconsistent",
     )
+    return Plan(
+        status="no-plan",
+        now=p.now,
+        horizon=p.horizon,
+        norms=p.norms,
+        explanation=explanation,
+        optimal=True,
+        solve_seconds=seconds,
+    )
+
+
+def _no_plan_cycle(graph: Graph, exc: NegativeCycleError, seconds: float) -> Plan:
+    p = graph.problem
+    whys = [w for w in exc.labels if isinstance(w, Why)]
+    explanation = tuple(dict.fromkeys(str(w) for w in whys)) or (str(exc),)
     return Plan(
         status="no-plan",
         now=p.now,

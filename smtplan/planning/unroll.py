@@ -65,7 +65,7 @@ class Resolver:
     expansion by ``op``; ``children`` maps the op's keys to new nodes), ``achieve`` (effect
     expansion: the node takes effect ``effect_key`` of ``op``, ``head`` is the new head node,
     ``children`` the op's other keys) or ``primitive`` (an actuator value no operator has as
-    head, accepted as it is); ``dead`` marks a resolver :func:`prune` found impossible.
+    head, accepted as it is).
     """
 
     kind: str
@@ -78,7 +78,7 @@ class Resolver:
     @property
     def new(self) -> bool:
         """Whether choosing it adds a new activity (every resolver except unification)."""
-        return self.kind not in ("unify", "dead")
+        return self.kind != "unify"
 
 
 @dataclass
@@ -138,6 +138,9 @@ class Graph:
     #: after :func:`prune`: the nodes that can be present (None: all) and the unpruned graph
     alive: set[int] | None = None
     full: Graph | None = None
+    dead: set[tuple[int, int]] = field(default_factory=set)
+    #: existing activities that nothing can interact with (kept out of the encoding)
+    passive: set[int] = field(default_factory=set)
 
     def __iter__(self) -> Iterator[Node]:
         if self.alive is None:
@@ -146,6 +149,10 @@ class Graph:
 
     def is_alive(self, nid: int) -> bool:
         return self.alive is None or nid in self.alive
+
+    def is_dead(self, nid: int, k: int) -> bool:
+        """Whether resolver ``k`` of a node was pruned as impossible."""
+        return (nid, k) in self.dead
 
     def node(self, nid: int) -> Node:
         return self.nodes[nid]
@@ -501,18 +508,69 @@ def prune(graph: Graph) -> Graph:
         goal_groups=graph.goal_groups,
         full=graph,
     )
-    dead = Resolver("dead")
-    for node in nodes:
-        # dead resolvers keep their place: children refer to their parent's resolver by index
-        if possible[node.nid]:
-            out.nodes.append(
-                replace(node, resolvers=[r if res_ok(node, r) else dead for r in node.resolvers])
-            )
-        else:
-            out.nodes.append(replace(node, resolvers=[dead] * len(node.resolvers)))
-    out.alive = {n.nid for n in nodes if possible[n.nid]}
+    # the nodes are shared with the full graph; impossible resolvers are only listed (they
+    # keep their index: children refer to their parent's resolver by it)
+    out.nodes = nodes
+    out.dead = {
+        (node.nid, k)
+        for node in nodes
+        for k, r in enumerate(node.resolvers)
+        if not possible[node.nid] or not res_ok(node, r)
+    }
+    out.passive = _passive(graph, possible, out.dead)
+    out.alive = {n.nid for n in nodes if possible[n.nid] and n.nid not in out.passive}
     out.hypotheses = [h for h in graph.hypotheses if possible[h]]
     return out
+
+
+def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> set[int]:
+    """Existing activities no candidate can interact with: they stay out of the encoding.
+
+    An existing activity matters to the choices if a candidate may unify with it, lives on a
+    timeline that has candidates (one value at a time), is a norm's context or scope, may be
+    retracted, is the parent of a goal or the last inference of its variable, or is tied by
+    constraints to one that matters.  The others (past readings, behaviours done for other
+    goals...) are facts whose bounds the temporal network alone computes, so a long run or a
+    large hospital does not grow the SMT problem.
+    """
+    nodes, p = graph.nodes, graph.problem
+    candidates = [n for n in nodes if n.existing is None and possible[n.nid]]
+    variables = {n.ref.variable for n in candidates}
+    norm_refs = {r for norm in p.domain.norms for r in (norm.context, norm.scope) if r}
+    relevant: set[int] = set()
+    for n in candidates:
+        for k, r in enumerate(n.resolvers):
+            if r.kind == "unify" and r.target is not None and (n.nid, k) not in dead:
+                relevant.add(r.target)
+    parents = {g.parent for g in p.goals if g.parent is not None}
+    last = {i for _, i in p.last_inference}
+    for n in nodes:
+        ex = n.existing
+        if ex is None:
+            continue
+        if (
+            ex.retractable
+            or ex.ref.variable in variables
+            or ex.ref in norm_refs
+            or ex.id in parents
+            or ex.id in last
+        ):
+            relevant.add(n.nid)
+    # closure over the constraints among existing activities
+    neighbours: dict[int, set[int]] = {}
+    for c in p.constraints:
+        a = graph.by_existing.get(c.frm)
+        b = graph.by_existing.get(c.to) if c.to is not None else None
+        if a is not None and b is not None:
+            neighbours.setdefault(a, set()).add(b)
+            neighbours.setdefault(b, set()).add(a)
+    stack = list(relevant)
+    while stack:
+        for other in neighbours.get(stack.pop(), ()):
+            if other not in relevant:
+                relevant.add(other)
+                stack.append(other)
+    return {n.nid for n in nodes if n.existing is not None and n.nid not in relevant}
 
 
 def _holds_from(ex: Existing, now: int) -> bool:

@@ -701,7 +701,9 @@ class STN:
                         db[p] = cp
                         parent[p] = z
                         dirty.add(p)
-            if dirty and _has_cycle(parent):
+            # The parent-graph test costs O(n); a consistent wave rarely needs more than a
+            # few passes, so it starts with the fourth.
+            if dirty and passes >= 4 and _has_cycle(parent):
                 raise _WaveFailed
 
     def _dijkstra_fwd(self, heap: list[tuple[float, int]], *, log: bool) -> None:
