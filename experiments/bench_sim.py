@@ -1,11 +1,12 @@
 """Benchmark the simulated hospital: simulated seconds per wall second for a whole trial.
 
-A trial is the paper's (§4.1) run in the world alone, by a scripted driver instead of the
-planner: move to the bedroom, tell Tom (FollowMe, or DisplayFollowMe for trial 2), wait until
-the ChildLocation sensor reads Corridor, escort him to the schoolroom, say Welcome.  The driver
-talks to the world only through the executive's interfaces (a ``SensorSource`` and an
-``Executor``) in ticks of simulated time, as the executive does, so a planner-in-the-loop
-variant is :func:`run_loop` with a driver that wraps the executive.
+A trial is the paper's (§4.1) run in the world, first alone, driven by a script instead
+of the planner, then with the planner in the loop (the executive, as ``smtplan run
+--sim``).  The scripted driver: move to the bedroom, tell Tom (FollowMe, or
+DisplayFollowMe for trial 2), wait until the ChildLocation sensor reads Corridor, escort
+him to the schoolroom, say Welcome.  It talks to the world only through the executive's
+interfaces (a ``SensorSource`` and an ``Executor``) in ticks of simulated time, as the
+executive does.
 
 Prints, per trial variant, simulated seconds per wall second and physics steps per second
 (CPU time is reported too: it does not count other processes on the machine).
@@ -189,6 +190,41 @@ def bench_trial(trial: int, seed: int, *, tick_ms: int = 1000) -> TrialResult:
     return TrialResult(trial, seed, ok, world.now / 1000, wall, cpu, world.steps, driver.failure)
 
 
+def bench_planned_trial(trial: int, seed: int) -> TrialResult:
+    """Run one trial with the planner in the loop (the executive drives the world)."""
+    import io
+
+    from smtplan.execution.run import run_scenario
+    from smtplan.experiments.trials import episode_over
+    from smtplan.scenario.loader import load_scenario
+
+    root = Path(__file__).resolve().parent.parent
+    scenario = load_scenario(root / "experiments" / "trials" / f"trial{trial}.toml")
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    result = run_scenario(
+        scenario,
+        None,
+        sim=True,
+        seed=seed,
+        timeline=False,
+        stop=episode_over,
+        status_stream=io.StringIO(),
+    )
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    world = result.world
+    ok = world.room_of("Tom") == "School" and not result.summary["failed"]
+    return TrialResult(
+        trial,
+        seed,
+        ok,
+        world.now / 1000,
+        wall,
+        cpu,
+        world.steps,
+        "" if ok else f"dispatched {result.summary['dispatched']}",
+    )
+
+
 def summarise(results: Sequence[TrialResult]) -> dict[str, float]:
     """Return the aggregate speed figures of a set of trials."""
     # ratios of sums, not means of ratios: short and long trials weigh by their length
@@ -245,6 +281,23 @@ def main(argv: Sequence[str] | None = None) -> int:
             if not r.ok:
                 print(f"  seed {r.seed}: {r.failure or 'did not finish'}")
         report["variants"][f"trial{trial}"] = {  # type: ignore[index]
+            "summary": summary,
+            "runs": [asdict(r) for r in results],
+        }
+    for trial in (1, 2):
+        results = [bench_planned_trial(trial, seed) for seed in range(seeds)]
+        summary = summarise(results)
+        all_ok &= summary["succeeded"] == len(results)
+        name = f"trial {trial} + planner"
+        print(
+            f"{name:<28}{summary['succeeded']:>3}/{len(results):<2}"
+            f"{summary['sim_s_per_trial']:>9.1f}{summary['sim_s_per_wall_s']:>14.0f}"
+            f"{summary['sim_s_per_cpu_s']:>13.0f}{summary['steps_per_wall_s']:>10.0f}"
+        )
+        for r in results:
+            if not r.ok:
+                print(f"  seed {r.seed}: {r.failure or 'did not finish'}")
+        report["variants"][f"trial{trial}-planner"] = {  # type: ignore[index]
             "summary": summary,
             "runs": [asdict(r) for r in results],
         }

@@ -75,9 +75,20 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, domain=args.domain)
     for diag in scenario.diagnostics:
         print(diag, file=sys.stderr)
+    view = None
+    if args.view:
+        from smtplan.viz.live import LiveView, display_available
+
+        if not display_available():
+            raise SmtPlanError(
+                "--view needs a display (DISPLAY is not set); the run's "
+                "timeline.png and trajectory.csv show it afterwards"
+            )
+        view = LiveView
     result = run_scenario(
         scenario,
         args.out,
+        view=view,
         sensors=args.sensors,
         sim=args.sim,
         norms=NormMode(args.norms) if args.norms else None,
@@ -186,6 +197,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="write events.jsonl, summary.json, timeline.png (and trajectory.csv) here",
     )
     run.add_argument("--realtime", action="store_true", help="pace ticks to the wall clock")
+    run.add_argument(
+        "--view",
+        action="store_true",
+        help="a live window of the world and the timeline (with --sim, where a display exists)",
+    )
     run.add_argument("--end", type=int, metavar="MS", help="stop at this time")
     run.add_argument("--domain", metavar="DOMAIN.ddl", help="use this domain instead")
     run.set_defaults(func=_cmd_run)

@@ -128,10 +128,13 @@ def run_scenario(
     sim_overrides: dict[str, Any] | None = None,
     timeline: bool = True,
     stop: Any = None,
+    view: Any = None,
 ) -> RunResult:
     """Run ``scenario`` in the closed loop; write the outputs into ``out`` if given.
 
     ``stop`` is called after every tick and ends the run early when it returns True.
+    ``view`` makes a live view from the world and the scenario's name (see
+    :class:`smtplan.viz.live.LiveView`); it is updated every tick.
     """
     outdir = Path(out) if out is not None else None
     if outdir is not None:
@@ -175,7 +178,18 @@ def run_scenario(
         source = _Chain(source if sim else ScriptedSensors(()), keyboard)
         realtime = True if keyboard_stream is None else realtime
     status = _Status(status_stream if status_stream is not None else sys.stderr)
-    ex = Executive(cfg, source, executor, log, on_tick=status)
+    live = None
+    if view is not None:
+        if world is None:
+            raise SmtPlanError("--view shows the simulated world: use it with --sim")
+        live = view(world, scenario.name)
+
+    def on_tick(e: Executive) -> None:
+        status(e)
+        if live is not None:
+            live.update(e)
+
+    ex = Executive(cfg, source, executor, log, on_tick=on_tick)
     if keyboard is not None:
         print(f"keys: {keyboard.legend()}", file=status.stream)
     stop_at = (

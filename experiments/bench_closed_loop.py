@@ -1,0 +1,161 @@
+"""Long closed-loop runs (issue 6): does a tick's cost stay flat as the run goes on?
+
+1. 24 simulated hours at 1 s ticks on the hospital domain, a child skipping school every 10
+   minutes (scripted readings: bedroom, corridor a minute later, school a minute after that;
+   John asleep every other time), with the built-in executor: tick latency median and p99 in
+   the first and in the last hour, peak memory, simulated seconds per wall second.
+   Targets: last hour's median within 1.5x of the first hour's, peak memory under 300 MB, at
+   least 1,000 simulated seconds per wall second.
+2. The Lucia traces (testProactivePlanningLucia.ddl, location.st and stove.st) repeated 10x and
+   100x, a new cycle every 25 s: the median tick by block of 50 ticks.  The original grows from
+   about 25 ms to 1.3 s per tick over 500 ticks of that run and stops keeping up with its 1 s
+   period after about 400 ticks.
+
+    python experiments/bench_closed_loop.py [--quick] [--hours 24] [--json PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import statistics
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from smtplan.execution.executive import Executive
+from smtplan.execution.executors import BuiltinExecutor
+from smtplan.execution.interfaces import Reading
+from smtplan.execution.run import config_from_scenario
+from smtplan.execution.sensors import ScriptedSensors
+from smtplan.scenario.loader import load_scenario
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def hospital_readings(hours: float, period_ms: int = 600_000) -> list[Reading]:
+    out = []
+    t, k = 0, 0
+    end = int(hours * 3_600_000)
+    while t < end:
+        out += [
+            Reading(t, "ChildLocation", "Bedroom", None, "bench"),
+            Reading(t + 60_000, "ChildLocation", "Corridor", None, "bench"),
+            Reading(t + 120_000, "ChildLocation", "School", None, "bench"),
+            Reading(t, "OtherChild", "Sleeping" if k % 2 else "None", None, "bench"),
+        ]
+        t += period_ms
+        k += 1
+    return out
+
+
+def peak_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def pct(xs: list[float], q: float) -> float:
+    s = sorted(xs)
+    return s[min(len(s) - 1, int(q * len(s)))]
+
+
+def long_run(hours: float) -> dict:
+    sc = load_scenario(ROOT / "experiments" / "trials" / "trial1.toml")
+    horizon = int(hours * 3_600_000) + 600_000
+    cfg = replace(config_from_scenario(sc), horizon=horizon)
+    ex = Executive(cfg, ScriptedSensors(hospital_readings(hours)), BuiltinExecutor())
+    t0 = time.perf_counter()
+    ex.run(int(hours * 3_600_000))
+    wall = time.perf_counter() - t0
+    ticks = [1000 * x for x in ex.tick_seconds]
+    hour = 3600
+    first, last = ticks[:hour], ticks[-hour:]
+    row = {
+        "hours": hours,
+        "ticks": len(ticks),
+        "wall_s": round(wall, 2),
+        "sim_s_per_wall_s": round(hours * 3600 / wall, 1),
+        "first_hour_median_ms": round(statistics.median(first), 4),
+        "first_hour_p99_ms": round(pct(first, 0.99), 3),
+        "last_hour_median_ms": round(statistics.median(last), 4),
+        "last_hour_p99_ms": round(pct(last, 0.99), 3),
+        "solves": ex.solves,
+        "dispatched": len(ex.dispatched),
+        "episodes_welcomed": ex.dispatched.count("RobotInteraction::Welcome"),
+        "live_activities_at_end": len(ex.problem().existing),
+        "history_activities": len(ex.records),
+        "peak_rss_mb": round(peak_mb(), 1),
+    }
+    ratio = row["last_hour_median_ms"] / max(row["first_hour_median_ms"], 1e-9)
+    row["last_over_first"] = round(ratio, 3)
+    print(
+        f"{hours:g} h: {row['ticks']} ticks in {wall:.1f} s wall = "
+        f"{row['sim_s_per_wall_s']:.0f} sim s / wall s (target >= 1000: "
+        f"{'PASS' if row['sim_s_per_wall_s'] >= 1000 else 'MISS'})"
+    )
+    print(
+        f"  tick median first hour {row['first_hour_median_ms']:.4f} ms, last hour "
+        f"{row['last_hour_median_ms']:.4f} ms (ratio {ratio:.2f}, target <= 1.5: "
+        f"{'PASS' if ratio <= 1.5 else 'MISS'}); p99 {row['first_hour_p99_ms']:.2f} / "
+        f"{row['last_hour_p99_ms']:.2f} ms"
+    )
+    print(
+        f"  {row['solves']} solves, {row['dispatched']} behaviours, "
+        f"{row['episodes_welcomed']} children welcomed; live activities at the end "
+        f"{row['live_activities_at_end']} of {row['history_activities']}; peak RSS "
+        f"{row['peak_rss_mb']:.0f} MB (target < 300: "
+        f"{'PASS' if row['peak_rss_mb'] < 300 else 'MISS'})"
+    )
+    return row
+
+
+def lucia_repeated(times: int) -> dict:
+    sc = load_scenario(ROOT / "tests" / "execution" / "scenarios" / "lucia.toml")
+    base = [r for r in sc.readings()]
+    readings = []
+    for k in range(times):
+        off = k * 25_000
+        # each cycle starts from the living room with the stove off
+        readings += [replace(r, time=r.time + off) for r in base]
+    horizon = times * 25_000 + 100_000
+    cfg = replace(config_from_scenario(sc), horizon=horizon)
+    ex = Executive(cfg, ScriptedSensors(readings), BuiltinExecutor())
+    ex.run(times * 25_000)
+    ticks = [1000 * x for x in ex.tick_seconds]
+    blocks = [round(statistics.median(ticks[i : i + 50]), 4) for i in range(0, len(ticks), 50)]
+    print(
+        f"Lucia x{times}: {len(ticks)} ticks, {ex.solves} solves, "
+        f"{ex.dispatched.count('Robot::SayWarning()')} warnings; median tick by block of 50: "
+        + " ".join(f"{b:.3f}" for b in blocks[:12])
+        + (" ..." if len(blocks) > 12 else "")
+        + f" (last block {blocks[-1]:.3f} ms)"
+    )
+    return {
+        "repeats": times,
+        "ticks": len(ticks),
+        "solves": ex.solves,
+        "warnings": ex.dispatched.count("Robot::SayWarning()"),
+        "block_medians_ms": blocks,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short runs (for CI)")
+    ap.add_argument("--hours", type=float, default=24.0)
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args(argv)
+    hours = 2.0 if args.quick else args.hours
+    row = long_run(hours)
+    lucia = [lucia_repeated(n) for n in ((2, 10) if args.quick else (10, 100))]
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(
+            json.dumps({"benchmark": "closed-loop", "long_run": row, "lucia": lucia}, indent=2)
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
