@@ -140,6 +140,25 @@ def _cmd_experiments(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import runpy
+
+    root = _project_root()
+    script = root / "experiments" / "bench.py"
+    if not script.is_file():
+        raise SmtPlanError(f"no benchmark driver at {script}")
+    argv = [str(script), *(["--quick"] if args.quick else []), *args.only]
+    saved = sys.argv
+    try:
+        sys.argv = argv
+        runpy.run_path(str(script), run_name="__main__")
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    finally:
+        sys.argv = saved
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="smtplan",
@@ -231,6 +250,11 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--workers", type=int, help="parallel runs (default: 2 or the core count)")
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiments)
+
+    bench = sub.add_parser("bench", help="run every benchmark (experiments/bench.py)")
+    bench.add_argument("--quick", action="store_true", help="small sizes only (CI)")
+    bench.add_argument("only", nargs="*", metavar="NAME", help="run only these benchmarks")
+    bench.set_defaults(func=_cmd_bench)
     return parser
 
 

@@ -124,6 +124,21 @@ def _const(x: str) -> int | None:
     return None
 
 
+def _conflicting_pairs(
+    users: Sequence[tuple[int, int, str]], capacity: int, limit: int | None
+) -> list[tuple[tuple[int, int, str], tuple[int, int, str]]] | None:
+    """Pairs of users that together exceed the capacity; None as soon as there are more than
+    ``limit`` (then they are added lazily, and counting them all would cost quadratic time)."""
+    out = []
+    for i, a in enumerate(users):
+        for b in users[i + 1 :]:
+            if a[1] + b[1] > capacity:
+                out.append((a, b))
+                if limit is not None and len(out) > limit:
+                    return None
+    return out
+
+
 def relation_atoms(
     spec: ConstraintSpec, a: tuple[str, str], b: tuple[str, str] | None, horizon: int
 ) -> list[str]:
@@ -527,13 +542,10 @@ class _Encoder:
                     )
                 else:
                     fitting.append((holder, amount, lit))
-            pairs = [
-                (a, b)
-                for i, a in enumerate(fitting)
-                for b in fitting[i + 1 :]
-                if a[1] + b[1] > r.capacity
-            ]
-            if len(pairs) > EAGER_RESOURCE_PAIRS and not self.explain:
+            pairs = _conflicting_pairs(
+                fitting, r.capacity, None if self.explain else EAGER_RESOURCE_PAIRS
+            )
+            if pairs is None:
                 self.enc.lazy_resources.add(name)
                 continue
             for (ha, _, la), (hb, _, lb) in pairs:

@@ -31,6 +31,7 @@ once.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
@@ -170,14 +171,21 @@ class _Unroller:
         self.d: Domain = problem.domain
         self.g = Graph(problem)
         self.queue: list[int] = []
-        self._by_ref: dict[ActivityRef, list[int]] = {}
+        self._existing_by_ref: dict[ActivityRef, list[int]] = {}
+        self._effects_by_ref: dict[ActivityRef, list[int]] = {}
+        self._others_by_ref: dict[ActivityRef, list[int]] = {}
 
     # -- node creation ---------------------------------------------------------------------
 
     def _add(self, node: Node) -> int:
         node.nid = len(self.g.nodes)
         self.g.nodes.append(node)
-        self._by_ref.setdefault(node.ref, []).append(node.nid)
+        if node.existing is not None:
+            self._existing_by_ref.setdefault(node.ref, []).append(node.nid)
+        elif node.kind is NodeKind.EFFECT:
+            self._effects_by_ref.setdefault(node.ref, []).append(node.nid)
+        else:
+            self._others_by_ref.setdefault(node.ref, []).append(node.nid)
         if node.needs_justification:
             self.queue.append(node.nid)
         return node.nid
@@ -382,34 +390,35 @@ class _Unroller:
         """
         role = node.role
         out: list[int] = []
+        for other in self._existing_by_ref.get(node.ref, ()):
+            ex = self.g.nodes[other].existing
+            assert ex is not None
+            if (
+                role is Role.ACTUATOR
+                and ex.status in (Status.RUNNING, Status.FINISHED)
+                and node.kind is not NodeKind.OBLIGATION
+                and node.goal_key not in (ex.goal_keys | {ex.goal_key} - {None})
+            ):
+                # a goal's new plan may build on what was already done for it, not on
+                # behaviours done for another purpose (an obligation takes any)
+                continue
+            out.append(other)
+        # earlier optional nodes of the value: effects (for every role), others (not for
+        # sensors and undeclared components); each list is in id order, so bisect finds the
+        # earlier ones and only the first and the nearest few are offered
+        lists = [self._effects_by_ref.get(node.ref, [])]
+        if role not in (Role.SENSOR, Role.UNDECLARED):
+            lists.append(self._others_by_ref.get(node.ref, []))
         optional: list[int] = []
-        for other in self._by_ref.get(node.ref, ()):
-            if other >= node.nid:
-                break
-            cand = self.g.nodes[other]
-            ex = cand.existing
-            if ex is not None:
-                if (
-                    role is Role.ACTUATOR
-                    and ex.status in (Status.RUNNING, Status.FINISHED)
-                    and node.kind is not NodeKind.OBLIGATION
-                    and node.goal_key not in (ex.goal_keys | {ex.goal_key} - {None})
-                ):
-                    # a goal's new plan may build on what was already done for it, not on
-                    # behaviours done for another purpose (an obligation takes any)
-                    continue
-                out.append(other)
-                continue
-            if cand.kind is NodeKind.EFFECT:
-                optional.append(other)
-                continue
-            if role in (Role.SENSOR, Role.UNDECLARED):
-                continue
-            if cand.kind is NodeKind.OBLIGATION and node.kind is NodeKind.OBLIGATION:
-                continue
-            optional.append(other)
-        if len(optional) > UNIFY_FIRST + UNIFY_NEAR:
-            optional = optional[:UNIFY_FIRST] + optional[-UNIFY_NEAR:]
+        for ids in lists:
+            end = bisect.bisect_left(ids, node.nid)
+            picked = ids[:end]
+            if node.kind is NodeKind.OBLIGATION:
+                picked = [i for i in picked if self.g.nodes[i].kind is not NodeKind.OBLIGATION]
+            if len(picked) > UNIFY_FIRST + UNIFY_NEAR:
+                picked = picked[:UNIFY_FIRST] + picked[-UNIFY_NEAR:]
+            optional.extend(picked)
+        optional.sort()
         return out + optional
 
     def _child(
@@ -470,7 +479,8 @@ def prune(graph: Graph) -> Graph:
 
     A node that needs justification is possible if one of its resolvers is; a unification is
     possible if its target is, an expansion if all the new activities it requires are (goals
-    of context nodes may stay unplanned, so they do not count).  This is the greatest fixpoint:
+    of context nodes may stay unplanned, so they do not count) and it uses no resource beyond
+    its capacity.  This is the greatest fixpoint:
     start from "everything possible" and remove what has no possible resolver until nothing
     changes.  Hypotheses whose evidence was never observed, and whole subtrees below them,
     disappear, which makes the SMT problem of a typical tick several times smaller.  The
@@ -478,10 +488,20 @@ def prune(graph: Graph) -> Graph:
     """
     nodes = graph.nodes
     possible = [True] * len(nodes)
+    dom = graph.problem.domain
+
+    def over_capacity(res: Resolver) -> bool:
+        for use in res.op.resources if res.op is not None else ():
+            r = dom.resource(use.resource)
+            if r is not None and use.amount > r.capacity:
+                return True
+        return False
 
     def res_ok(node: Node, res: Resolver) -> bool:
         if res.kind == "unify":
             return res.target is not None and possible[res.target]
+        if over_capacity(res):
+            return False
         if res.head is not None and not possible[res.head]:
             return False
         return all(possible[c] or nodes[c].optional_goal for c in res.children.values())
