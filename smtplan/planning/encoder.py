@@ -75,6 +75,14 @@ class Encoding:
     resource_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_users: dict[str, list[tuple[int, int, str]]] = field(default_factory=dict)
     lazy_resources: set[str] = field(default_factory=set)
+    #: nodes that share another node's time points (a forced unification)
+    alias: dict[int, int] = field(default_factory=dict)
+
+    def root(self, nid: int) -> int:
+        """The node whose time points ``nid`` uses."""
+        while nid in self.alias:
+            nid = self.alias[nid]
+        return nid
 
     def p(self, nid: int) -> str:
         """The presence literal of a node (``true`` for nodes that are always there,
@@ -178,10 +186,24 @@ class _Encoder:
     # -- helpers ---------------------------------------------------------------------------
 
     def s(self, nid: int) -> str:
-        return f"s{nid}"
+        return f"s{self.enc.root(nid)}"
 
     def e(self, nid: int) -> str:
-        return f"e{nid}"
+        return f"e{self.enc.root(nid)}"
+
+    def _aliases(self) -> None:
+        """Nodes whose only possible resolver is a unification share their target's time
+        points: the ``Equals`` is made by naming, not by constraints (a smaller problem)."""
+        if self.explain:
+            return
+        for node in self.g:
+            if not node.needs_justification or node.blocked:
+                continue
+            live = [k for k in range(len(node.resolvers)) if not self.g.is_dead(node.nid, k)]
+            if len(live) == 1 and node.resolvers[live[0]].kind == "unify":
+                target = node.resolvers[live[0]].target
+                assert target is not None
+                self.enc.alias[node.nid] = target
 
     def hard(self, expr: str, why: Why | None) -> None:
         """Assert, tracking ``why`` in explain mode (structure is never tracked)."""
@@ -199,6 +221,7 @@ class _Encoder:
 
     def run(self) -> Encoding:
         g = self.g
+        self._aliases()
         for node in g:
             self._declare(node)
         for node in g:
@@ -233,6 +256,10 @@ class _Encoder:
 
     def _declare(self, node: Node) -> None:
         nid = node.nid
+        if nid in self.enc.alias:
+            if node.optional:
+                self.enc.presence[nid] = self.smt.bool(f"p{nid}")
+            return
         s, e = self.smt.int(self.s(nid)), self.smt.int(self.e(nid))
         self.smt.add(f"(<= 0 {s})")
         self.smt.add(f"(<= {s} {e})")
@@ -308,22 +335,26 @@ class _Encoder:
         p = self.enc.p(nid)
         lits: list[str] = []
         live = []
-        for k, res in enumerate(node.resolvers):
-            if self.g.is_dead(nid, k):
-                continue
+        alive = [k for k in range(len(node.resolvers)) if not self.g.is_dead(nid, k)]
+        single = len(alive) == 1 and not node.blocked and not self.explain
+        for k in alive:
+            res = node.resolvers[k]
             live.append(res)
-            lit = self.smt.bool(f"r{nid}_{k}")
+            # a node with one way to be justified is justified that way exactly when present
+            lit = p if single else self.smt.bool(f"r{nid}_{k}")
             self.enc.choice[(nid, k)] = lit
             lits.append(lit)
-            self.smt.add(implies(lit, p))
+            if not single:
+                self.smt.add(implies(lit, p))
             self._resolver(node, k, lit)
         blocked_lits = []
         for j, why in enumerate(node.blocked):
             lit = self.smt.bool(f"b{nid}_{j}")
             blocked_lits.append(lit)
             self.hard(not_(lit), why)
-        self.smt.add(implies(p, or_(*lits, *blocked_lits)))
-        self.smt.add(at_most_one(lits))
+        if not single:
+            self.smt.add(implies(p, or_(*lits, *blocked_lits)))
+            self.smt.add(at_most_one(lits))
         new = [lit for lit, res in zip(lits, live, strict=True) if res.new]
         self.enc.new_lit[nid] = or_(*new)
 
@@ -333,6 +364,9 @@ class _Encoder:
         if res.kind == "unify":
             t = res.target
             assert t is not None
+            if self.enc.alias.get(nid) == t:
+                self.smt.add(implies(lit, self.enc.p(t)))  # same time points by name
+                return
             self.smt.add(
                 implies(
                     lit,

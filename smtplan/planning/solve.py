@@ -60,10 +60,10 @@ class _Model:
         return None
 
     def s(self, nid: int) -> int:
-        return self.res.ints.get(f"s{nid}", 0)
+        return self.res.ints.get(f"s{self.enc.root(nid)}", 0)
 
     def e(self, nid: int) -> int:
-        return self.res.ints.get(f"e{nid}", 0)
+        return self.res.ints.get(f"e{self.enc.root(nid)}", 0)
 
     def true(self, lit: str | None) -> bool:
         return lit is not None and self.res.bools.get(lit, False)
@@ -196,6 +196,29 @@ def _together_forbidden(members: Sequence[tuple[int, str]]) -> str:
             seps.append(f"(<= e{a} s{b})")
             seps.append(f"(<= e{b} s{a})")
     return implies(and_(*(lit for _, lit in members)), or_(*seps))
+
+
+def _has_choices(graph: Graph, m: _Model) -> bool:
+    """Whether another plan could end earlier: some present node could be justified another
+    way, or some disjunction (an order on a timeline or a resource, a side of a norm's
+    period) is in play.  Without any, the makespan is fixed and proving it costs a check."""
+    enc = m.enc
+    for node in graph:
+        if not m.present(node.nid) or not node.needs_justification:
+            continue
+        live = sum(1 for k in range(len(node.resolvers)) if (node.nid, k) in enc.choice)
+        if live > 1:
+            return True
+    pairs = [(a, b) for a, b, _ in enc.exclusive_pairs + enc.resource_pairs]
+    pairs += [(i.forbidden, i.context) for i in enc.norm_instances]
+    if any(m.present(a) and m.present(b) for a, b in pairs):
+        return True
+    return any(
+        m.true(lit)
+        for users in enc.resource_users.values()
+        for _, _, lit in users
+        if len(users) > 1
+    )
 
 
 def _makespan(built: _Built) -> int | None:
