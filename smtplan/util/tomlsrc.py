@@ -33,47 +33,76 @@ class TomlSource:
         self._lines = text.splitlines()
 
     def locate(self, path: Sequence[str | int]) -> SourcePos:
-        """Position of the key at ``path`` (table names, array indices, final key).
+        """Position of the key at ``path`` (table names, array indices, keys).
 
-        Falls back to the enclosing table's header, then to the top of the file.
+        ``["sensor", 1, "name"]`` is the ``name`` key of the second ``[[sensor]]`` table,
+        ``["norms", "weights", "Quiet"]`` a key of an inline table, ``["norms", "schedule", 0]``
+        the header of an array-of-tables entry.  Falls back to the nearest enclosing place
+        found, then to the top of the file.
         """
-        want_tables: list[str] = []
-        want_index: dict[str, int] = {}
-        key: str | None = None
-        for i, part in enumerate(path):
-            if isinstance(part, int):
-                if want_tables:
-                    want_index[".".join(want_tables)] = part
+        parts = list(path)
+        # where does the table part end?  try the longest table prefix first
+        for split in range(len(parts), -1, -1):
+            table = [p for p in parts[:split] if isinstance(p, str)]
+            index = next((p for p in reversed(parts[:split]) if isinstance(p, int)), None)
+            if split < len(parts) and isinstance(parts[split], int):
+                continue  # an index belongs to the table before it
+            keys = [p for p in parts[split:] if isinstance(p, str)]
+            section = self._section(".".join(table), index) if table else (1, self._first_header())
+            if section is None:
                 continue
-            if i == len(path) - 1 or (i == len(path) - 2 and isinstance(path[-1], int)):
-                key = part
-            want_tables.append(part)
-        table_path = ".".join(want_tables[:-1]) if key is not None else ".".join(want_tables)
+            start, stop = section
+            if not keys:
+                if table:
+                    line = self._lines[start - 1]
+                    return SourcePos(self.path, start, line.index("[") + 1)
+                return SourcePos(self.path, 1, 1)
+            found = self._find_keys(start + (1 if table else 0), stop, keys)
+            if found is not None:
+                return found
+        return SourcePos(self.path, 1, 1)
+
+    def _first_header(self) -> int:
+        for n, line in enumerate(self._lines, start=1):
+            if _HEADER.match(line):
+                return n
+        return len(self._lines) + 1
+
+    def _section(self, name: str, index: int | None) -> tuple[int, int] | None:
+        """(header line, line after the section) of table ``name`` (entry ``index``)."""
         counts: dict[str, int] = {}
-        current = ""
-        header_pos: SourcePos | None = None
-        in_target = table_path == ""
+        found: int | None = None
         for n, line in enumerate(self._lines, start=1):
             m = _HEADER.match(line)
-            if m:
-                name = m.group(2).strip()
-                if m.group(1) == "[[":
-                    counts[name] = counts.get(name, -1) + 1
-                    idx = counts[name]
-                else:
-                    idx = 0
-                current = name
-                in_target = current == table_path and want_index.get(current, 0) == idx
-                if in_target:
-                    header_pos = SourcePos(self.path, n, line.index("[") + 1)
+            if not m:
                 continue
-            if in_target and key is not None:
-                km = _KEY.match(line)
-                if km and km.group(1).strip("\"'") == key:
-                    return SourcePos(self.path, n, line.index(km.group(1)) + 1)
-        if key is not None and table_path == "":
-            return SourcePos(self.path, 1, 1)
-        return header_pos or SourcePos(self.path, 1, 1)
+            if found is not None:
+                return (found, n)
+            header = m.group(2).strip()
+            if m.group(1) == "[[":
+                counts[header] = counts.get(header, -1) + 1
+                idx = counts[header]
+            else:
+                idx = 0
+            if header == name and (index is None or index == idx):
+                found = n
+        return (found, len(self._lines) + 1) if found is not None else None
+
+    def _find_keys(self, start: int, stop: int, keys: Sequence[str]) -> SourcePos | None:
+        for n in range(start, stop):
+            line = self._lines[n - 1]
+            km = _KEY.match(line)
+            if not km or km.group(1).strip("\"'") != keys[0]:
+                continue
+            col = line.index(km.group(1)) + 1
+            # keys of an inline table on the same line
+            for key in keys[1:]:
+                m = re.search(r"[{,]\s*(\"?)" + re.escape(key) + r"\1\s*=", line[col:])
+                if m is None:
+                    break
+                col = col + m.start() + len(m.group(0)) - len(m.group(0).lstrip("{, ")) + 1
+            return SourcePos(self.path, n, col)
+        return None
 
 
 def load_toml(
