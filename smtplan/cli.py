@@ -12,9 +12,17 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from smtplan import __version__
-from smtplan.errors import SmtPlanError
+from smtplan.errors import (
+    DDLSemanticError,
+    DDLSyntaxError,
+    ScenarioError,
+    SmtPlanError,
+    TraceError,
+    WorldError,
+)
 
 __all__ = ["main"]
 
@@ -69,7 +77,6 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from smtplan.execution.run import run_scenario
-    from smtplan.planning.problem import NormMode
     from smtplan.scenario.loader import load_scenario
 
     scenario = load_scenario(args.scenario, domain=args.domain)
@@ -85,7 +92,27 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 "timeline.png and trajectory.csv show it afterwards"
             )
         view = LiveView
-    result = run_scenario(
+    try:
+        result = _run(run_scenario, scenario, args, view)
+    except (DDLSyntaxError, DDLSemanticError, ScenarioError, TraceError, WorldError):
+        raise  # bad input: exit status 2
+    except SmtPlanError as exc:
+        # the input was fine but the run could not go on: exit status 1
+        print(str(exc) if exc.pos is not None else f"smtplan: {exc}", file=sys.stderr)
+        return 1
+    s = result.summary
+    print(f"{scenario.name}: dispatched {', '.join(s['dispatched']) or 'nothing'}; "
+          f"{len(s['succeeded'])} succeeded, {len(s['failed'])} failed, "
+          f"{s['violations']} violation(s), {s['replans']} replan(s), "
+          f"simulated {s['sim_time_ms'] / 1000:.1f} s"
+          + (f"; outputs in {result.out}" if result.out is not None else ""))
+    return 130 if s.get("interrupted") else 0
+
+
+def _run(run_scenario: Any, scenario: Any, args: argparse.Namespace, view: Any) -> Any:
+    from smtplan.planning.problem import NormMode
+
+    return run_scenario(
         scenario,
         args.out,
         view=view,
@@ -96,15 +123,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
         realtime=args.realtime,
         end=args.end,
     )
-    s = result.summary
-    print(
-        f"{scenario.name}: dispatched {', '.join(s['dispatched']) or 'nothing'}; "
-        f"{len(s['succeeded'])} succeeded, {len(s['failed'])} failed, "
-        f"{s['violations']} violation(s), {s['replans']} replan(s), "
-        f"simulated {s['sim_time_ms'] / 1000:.1f} s"
-        + (f"; outputs in {result.out}" if result.out is not None else "")
-    )
-    return 130 if s.get("interrupted") else 0
 
 
 def _project_root() -> Path:

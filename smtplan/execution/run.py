@@ -196,6 +196,7 @@ def run_scenario(
         end if end is not None else (scenario.end if scenario.end is not None else scenario.horizon)
     )
     interrupted = False
+    error: str | None = None
     restore = _cbreak(keyboard.stream) if keyboard is not None else None
     try:
         if keyboard is not None:
@@ -209,12 +210,18 @@ def run_scenario(
     except KeyboardInterrupt:
         interrupted = True
         log.emit(ex.now, "warning", text="interrupted")
+    except SmtPlanError as exc:
+        error = str(exc)
+        log.emit(ex.now, "error", text=error)
+        raise
     finally:
         if restore is not None:
             restore()
         status.done()
         summary = ex.summary()
         summary["interrupted"] = interrupted
+        if error is not None:
+            summary["error"] = error
         summary["scenario"] = scenario.name
         summary["norms"] = cfg.norms.value
         summary["sim"] = sim
