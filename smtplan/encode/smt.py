@@ -268,18 +268,6 @@ class SmtProblem:
         """An incremental solving session over the hard part (see :class:`Session`)."""
         return Session(self, timeout_ms)
 
-    def check_tracked_subset(self, labels: Sequence[Hashable]) -> bool:
-        """Whether the problem stays satisfiable with only the tracked assertions in ``labels``."""
-        solver = z3.Solver()
-        solver.set("smt.arith.solver", 1)
-        solver.from_string(self.text(with_objectives=False))
-        keep = set(labels)
-        assumptions = [
-            z3.Bool(lit) if lab in keep else z3.Not(z3.Bool(lit))
-            for lit, lab in self._tracks.items()
-        ]
-        return solver.check(*assumptions) == z3.sat
-
 
 class Session:
     """Lexicographic optimisation on one incremental Z3 solver.
@@ -340,13 +328,6 @@ class Session:
         self._nguards += 1
         self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {expr}))")
         return self._lit(name)
-
-    def start(self) -> str:
-        """A check of the hard part (and bounds in force): ``sat``, ``unsat`` or ``unknown``."""
-        answer = self._check()
-        if answer == z3.sat:
-            self.model = self.solver.model()
-        return str(answer)
 
     def _cost(self, terms: Sequence[tuple[int, str]]) -> int:
         m = self.model

@@ -59,6 +59,7 @@ from smtplan.planning.problem import (
     Settings,
     Status,
     Why,
+    norm_windows,
 )
 from smtplan.planning.solve import plan as solve_plan
 from smtplan.scenario.snapshot import reading_why
@@ -223,23 +224,7 @@ class Executive:
     # -- configuration -------------------------------------------------------------------------
 
     def _norm_windows(self) -> tuple[NormWindow, ...] | None:
-        events = self.cfg.norm_events
-        if not events:
-            return None
-        windows: list[NormWindow] = []
-        for norm in self.domain.norms:
-            evs = sorted((e for e in events if e[1] == norm.name), key=lambda e: e[0])
-            on: int | None = None if evs and evs[0][2] else 0
-            for at, _, enabled in evs:
-                if enabled and on is None:
-                    on = at
-                elif not enabled and on is not None:
-                    if at > on:
-                        windows.append(NormWindow(norm.name, on, at))
-                    on = None
-            if on is not None:
-                windows.append(NormWindow(norm.name, on, None))
-        return tuple(windows)
+        return norm_windows([n.name for n in self.domain.norms], self.cfg.norm_events)
 
     def _add_record(self, rec: ActivityRecord) -> None:
         self.records[rec.id] = rec
@@ -623,7 +608,6 @@ class Executive:
             self._clear_pending()
             self.plan, self.network = result, None
             return
-        by_id = {a.id: a for a in result.activities}
         # bounds of what exists
         for a in result.activities:
             rec = self.records.get(a.id)
@@ -774,7 +758,6 @@ class Executive:
                 activities=[f"{self.pending[i].label}#{i}" for i in sorted(self.pending)],
                 solve_ms=round(result.solve_seconds * 1000, 2),
             )
-        del by_id
 
     def _alternatives(self, op_index: int, key: str, parent: int) -> tuple[Goal, ...]:
         """Other operators of the same head, resting on the same evidence, whose requirement

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -281,6 +281,3 @@ class _Chain:
         for s in self.sources:
             out.extend(s.poll(now))
         return out
-
-
-_ = replace

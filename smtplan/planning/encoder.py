@@ -28,10 +28,10 @@ unsat core names the domain lines, readings and norms in conflict.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role, SocialNorm
+from smtplan.ddl.model import ConstraintSpec, Role, SocialNorm
 from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
 from smtplan.planning.problem import NormMode, Problem, Status, Why
 from smtplan.planning.unroll import Graph, Node, NodeKind
@@ -429,7 +429,7 @@ class _Encoder:
                 Why("inference", f"a new {node.ref.variable} inference starts after the last one"),
             )
         # its goals are only live while it holds
-        for k, res in enumerate(node.resolvers):
+        for res in node.resolvers:
             for child in res.children.values():
                 cnode = self.g.node(child)
                 if cnode.optional_goal:
@@ -437,7 +437,6 @@ class _Encoder:
                         implies(self.enc.p(child), f"(>= {self.e(node.nid)} {self.now})"),
                         Why("moot", f"{cnode.ref} is only wanted while {node.ref} holds"),
                     )
-            del k
 
     def _goal(self, node: Node) -> None:
         goal = node.goal
@@ -586,16 +585,6 @@ class _Encoder:
                 self.enc.resource_pairs.append((ha, hb, why))
                 sep = or_(f"(<= {self.e(ha)} {self.s(hb)})", f"(<= {self.e(hb)} {self.s(ha)})")
                 self.hard(implies(and_(la, lb), sep), why)
-
-    def add_critical_set(self, members: Sequence[tuple[int, str]], why: Why) -> None:
-        """Forbid a set of resource users (holder, choice literal) from all overlapping."""
-        seps = []
-        for i, (a, _) in enumerate(members):
-            for b, _ in members[i + 1 :]:
-                seps.append(f"(<= {self.e(a)} {self.s(b)})")
-                seps.append(f"(<= {self.e(b)} {self.s(a)})")
-        guard = and_(*(lit for _, lit in members))
-        self.hard(implies(guard, or_(*seps)), why)
 
     # -- norms -------------------------------------------------------------------------------
 
@@ -772,7 +761,3 @@ def encode(
 ) -> Encoding:
     """Encode ``graph``; in explain mode track every meaningful assertion by its Why."""
     return _Encoder(graph, explain=explain, fixed=fixed).run()
-
-
-def refs_of(nodes: Iterable[Node]) -> list[ActivityRef]:
-    return [n.ref for n in nodes]

@@ -9,6 +9,7 @@ problem and back into a :class:`~smtplan.planning.plan.Plan`.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -26,6 +27,7 @@ __all__ = [
     "Settings",
     "Status",
     "Why",
+    "norm_windows",
 ]
 
 Bounds = tuple[int | None, int | None]
@@ -149,6 +151,32 @@ class NormWindow:
     norm: str
     start: int
     end: int | None
+
+
+def norm_windows(
+    norms: Sequence[str], events: Sequence[tuple[int, str, bool]]
+) -> tuple[NormWindow, ...] | None:
+    """The enabled periods of each norm from ``(time, norm, enabled)`` switches.
+
+    A norm is enabled from the start unless its first switch enables it; ``None`` (no
+    switches at all) means every norm is always enabled.
+    """
+    if not events:
+        return None
+    windows: list[NormWindow] = []
+    for name in norms:
+        evs = sorted((e for e in events if e[1] == name), key=lambda e: e[0])
+        on: int | None = None if evs and evs[0][2] else 0
+        for at, _, enabled in evs:
+            if enabled and on is None:
+                on = at
+            elif not enabled and on is not None:
+                if at > on:
+                    windows.append(NormWindow(name, on, at))
+                on = None
+        if on is not None:
+            windows.append(NormWindow(name, on, None))
+    return tuple(windows)
 
 
 @dataclass(frozen=True)

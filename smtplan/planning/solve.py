@@ -29,8 +29,9 @@ from smtplan.ddl.model import ConstraintSpec, Role
 from smtplan.encode.smt import SmtResult, and_, implies, or_
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
 from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
-from smtplan.planning.problem import Origin, Problem, Status, Why
+from smtplan.planning.problem import Origin, Problem, Why
 from smtplan.planning.unroll import Graph, Node, NodeKind, prune, unroll
+from smtplan.temporal.relations import RELATIONS
 from smtplan.temporal.stn import STN, NegativeCycleError, add_interval, relation_constraints
 
 __all__ = ["explain_goal", "plan"]
@@ -107,7 +108,7 @@ def plan(problem: Problem) -> Plan:
         res = sess.result()
     model = _Model(enc, res)
     try:
-        built = _build(graph, model, True)
+        built = _build(graph, model)
     except NegativeCycleError as exc:
         # facts that no choice touches (kept out of the encoding) contradict each other
         return _no_plan_cycle(graph, exc, time.perf_counter() - t0)
@@ -120,7 +121,7 @@ def plan(problem: Problem) -> Plan:
     ):
         res = sess.result()
         model = _Model(enc, res)
-        built = _build(graph, model, True)
+        built = _build(graph, model)
         new_span = _makespan(built)
         if new_span is None or new_span >= span:
             break
@@ -300,7 +301,7 @@ class _Builder:
             self.post(_spec(_BEFORE, (0, None)), b, a, why)
 
 
-def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
+def _build(graph: Graph, m: _Model) -> _Built:
     p = graph.problem
     b = _Builder(graph, m)
     present = [n for n in graph if m.present(n.nid)] + [
@@ -407,8 +408,6 @@ def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
             ids = [head if a == "Head" else keymap[a] for a in spec.args]
             if any(not m.present(i) for i in ids):
                 continue
-            from smtplan.temporal.relations import RELATIONS
-
             two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
             b.post(
                 spec,
@@ -425,8 +424,6 @@ def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
                 continue
             for spec in norm.constraints:
                 ids = [a if arg == "Obliged" else cid for arg in spec.args]
-                from smtplan.temporal.relations import RELATIONS
-
                 two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
                 b.post(
                     spec,
@@ -490,7 +487,6 @@ def _build(graph: Graph, m: _Model, optimal: bool) -> _Built:
     retracted = tuple(
         n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
     )
-    del optimal
     return _Built(
         activities,
         tuple(b.constraints),
@@ -545,8 +541,6 @@ def _goal_parent_constraints(b: _Builder, node: Node) -> None:
     assert pex is not None
     op = g.problem.domain.operators[goal.operator]
     links = dict(pex.links)
-    from smtplan.temporal.relations import RELATIONS
-
     for spec in op.constraints:
         if goal.req_key not in spec.args:
             continue
@@ -729,7 +723,7 @@ def _missing_goals(graph: Graph, m: _Model, built: _Built) -> list[tuple[int, st
         k = m.chosen(h.nid)
         if k is None or h.resolvers[k].kind != "expand":
             continue
-        if b_rep(built, h.nid) is None:
+        if h.nid not in built.ids:
             continue
         for child in h.resolvers[k].children.values():
             c = graph.node(child)
@@ -750,10 +744,6 @@ def _missing_goals(graph: Graph, m: _Model, built: _Built) -> list[tuple[int, st
         if weight is None and alts:
             out.append((alts[0], f"{name}@{cid}"))
     return out
-
-
-def b_rep(built: _Built, nid: int) -> int | None:
-    return built.ids.get(nid)
 
 
 def _unplanned(graph: Graph, m: _Model, built: _Built) -> tuple[Unplanned, ...]:
@@ -916,6 +906,3 @@ def _timed_out(graph: Graph, seconds: float) -> Plan:
         solve_seconds=seconds,
         explanation=(reason,),
     )
-
-
-_ = Status

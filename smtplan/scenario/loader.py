@@ -496,7 +496,7 @@ def parse_unary_constraint(text: str, pos: SourcePos | None = None) -> Constrain
         if len(parts) != 2:
             raise ScenarioError(f"a bound group is [lb,ub], not [{g}]", pos)
         b = []
-        for x, inf in zip(parts, (False, True), strict=True):
+        for x in parts:
             if x in ("INF", "-INF"):
                 b.append(None)
                 continue
@@ -504,7 +504,6 @@ def parse_unary_constraint(text: str, pos: SourcePos | None = None) -> Constrain
                 b.append(int(x))
             except ValueError:
                 raise ScenarioError(f"bound {x!r} of {name} is not a number", pos) from None
-            del inf
         lo, hi = b
         if lo is not None and hi is not None and lo > hi:
             raise ScenarioError(f"lower bound {lo} above upper bound {hi} in {name}", pos)

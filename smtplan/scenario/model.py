@@ -8,7 +8,7 @@ from typing import Any
 from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain
 from smtplan.errors import Diagnostic, SourcePos
 from smtplan.execution.interfaces import Reading
-from smtplan.planning.problem import NormMode, NormWindow, Settings
+from smtplan.planning.problem import NormMode, NormWindow, Settings, norm_windows
 
 __all__ = ["ExecutorFault", "FactSpec", "GoalSpec", "NormEvent", "Scenario", "SensorSpec"]
 
@@ -98,25 +98,9 @@ class Scenario:
         rs = self.readings()
         return rs[-1].time if rs else 0
 
-    def norm_windows(self, mode: NormMode | None = None) -> tuple[NormWindow, ...] | None:
+    def norm_windows(self) -> tuple[NormWindow, ...] | None:
         """The enabled periods of every norm, from the schedule (None: always enabled)."""
-        if not self.norm_events:
-            return None
-        windows: list[NormWindow] = []
-        for norm in self.domain.norms:
-            events = sorted(
-                (e for e in self.norm_events if e.norm == norm.name), key=lambda e: e.at
-            )
-            # a norm whose first event enables it is off until then
-            on_since: int | None = None if events and events[0].enabled else 0
-            for ev in events:
-                if ev.enabled and on_since is None:
-                    on_since = ev.at
-                elif not ev.enabled and on_since is not None:
-                    if ev.at > on_since:
-                        windows.append(NormWindow(norm.name, on_since, ev.at))
-                    on_since = None
-            if on_since is not None:
-                windows.append(NormWindow(norm.name, on_since, None))
-        del mode
-        return tuple(windows)
+        return norm_windows(
+            [n.name for n in self.domain.norms],
+            [(e.at, e.norm, e.enabled) for e in self.norm_events],
+        )
