@@ -34,7 +34,14 @@ from dataclasses import dataclass, field
 from smtplan.ddl.model import ConstraintSpec, Role, SocialNorm
 from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
 from smtplan.planning.problem import NormMode, Problem, Status, Why
-from smtplan.planning.unroll import Graph, Node, NodeKind
+from smtplan.planning.unroll import (
+    Graph,
+    Node,
+    NodeKind,
+    goal_parent_constraints,
+    obligation_constraints,
+    resolver_constraints,
+)
 from smtplan.temporal.relations import RELATIONS
 
 __all__ = ["Encoding", "NormInstance", "encode", "relation_atoms"]
@@ -385,34 +392,20 @@ class _Encoder:
             )
         if res.kind == "primitive":
             return
-        op = res.op
-        assert op is not None
-        head = res.head if res.kind == "achieve" else nid
-        assert head is not None
-        keymap: dict[str, int] = dict(res.children)
         if res.kind == "achieve":
-            assert res.effect_key is not None
-            keymap[res.effect_key] = nid
-            self.smt.add(implies(lit, self.enc.p(head)))
-            self.smt.add(implies(self.enc.p(head), lit))
+            assert res.head is not None
+            self.smt.add(implies(lit, self.enc.p(res.head)))
+            self.smt.add(implies(self.enc.p(res.head), lit))
         for child in res.children.values():
             cnode = self.g.node(child)
             self.smt.add(implies(self.enc.p(child), lit))
             if not cnode.optional_goal:
                 self.smt.add(implies(lit, self.enc.p(child)))
-        for spec in op.constraints:
-            ids = [head if arg == "Head" else keymap[arg] for arg in spec.args]
-            a = ids[0]
-            b = (
-                ids[1]
-                if len(ids) > 1 and spec.type in RELATIONS and RELATIONS[spec.type].arity == 2
-                else None
-            )
-            guard = [lit]
-            for i in ids:
-                if self.g.node(i).optional_goal:
-                    guard.append(self.enc.p(i))
-            why = Why("domain", f"{spec} in operator {op.head}", spec.pos)
+        for spec, a, b, why in resolver_constraints(node, res):
+            # a constraint on a goal that may stay unplanned holds only if it is planned
+            guard = [lit] + [
+                self.enc.p(i) for i in (a, b) if i is not None and self.g.node(i).optional_goal
+            ]
             self.hard(implies(and_(*guard), and_(*self.atoms(spec, a, b))), why)
 
     def _hypothesis(self, node: Node) -> None:
@@ -456,29 +449,8 @@ class _Encoder:
                 implies(p, f"(>= {self.e(parent)} {self.now})"),
                 Why("moot", f"{goal.ref} is only wanted while {pex.ref} holds"),
             )
-            if goal.operator is not None and goal.req_key is not None:
-                op = self.p.domain.operators[goal.operator]
-                links = dict(pex.links)
-                for spec in op.constraints:
-                    if goal.req_key not in spec.args:
-                        continue
-                    ids: list[int] = []
-                    for arg in spec.args:
-                        if arg == "Head":
-                            ids.append(parent)
-                        elif arg == goal.req_key:
-                            ids.append(node.nid)
-                        elif arg in links and links[arg] in self.g.by_existing:
-                            ids.append(self.g.by_existing[links[arg]])
-                        else:
-                            break
-                    else:
-                        a = ids[0]
-                        b = ids[1] if len(ids) > 1 and RELATIONS[spec.type].arity == 2 else None
-                        self.hard(
-                            implies(p, and_(*self.atoms(spec, a, b))),
-                            Why("domain", f"{spec} in operator {op.head}", spec.pos),
-                        )
+            for spec, a, b, why in goal_parent_constraints(self.g, node):
+                self.hard(implies(p, and_(*self.atoms(spec, a, b))), why)
 
     # -- scheduling --------------------------------------------------------------------------
 
@@ -691,15 +663,8 @@ class _Encoder:
                     implies(self.enc.p(a), f"(>= {self.e(cid)} {self.now})"),
                     Why("moot", f"norm {name} only obliges while {norm.context} holds"),
                 )
-                for spec in norm.constraints:
-                    ids = []
-                    for arg in spec.args:
-                        ids.append(a if arg == "Obliged" else cid)
-                    b = ids[1] if len(ids) > 1 and RELATIONS[spec.type].arity == 2 else None
-                    self.hard(
-                        implies(self.enc.p(a), and_(*self.atoms(spec, ids[0], b))),
-                        Why("norm", f"{spec} of norm {name}", spec.pos),
-                    )
+                for spec, x, y, why in obligation_constraints(norm, a, cid):
+                    self.hard(implies(self.enc.p(a), and_(*self.atoms(spec, x, y))), why)
             # at most one alternative is planned per obligation
             self.smt.add(at_most_one(lits))
 

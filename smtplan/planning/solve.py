@@ -30,8 +30,16 @@ from smtplan.encode.smt import SmtResult, and_, implies, or_
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
 from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
 from smtplan.planning.problem import Origin, Problem, Why
-from smtplan.planning.unroll import Graph, Node, NodeKind, prune, unroll
-from smtplan.temporal.relations import RELATIONS
+from smtplan.planning.unroll import (
+    Graph,
+    Node,
+    NodeKind,
+    goal_parent_constraints,
+    obligation_constraints,
+    prune,
+    resolver_constraints,
+    unroll,
+)
 from smtplan.temporal.stn import STN, NegativeCycleError, add_interval, relation_constraints
 
 __all__ = ["explain_goal", "plan"]
@@ -397,40 +405,17 @@ def _build(graph: Graph, m: _Model) -> _Built:
             continue
         if node.role is Role.ACTUATOR:
             b.post(_spec("Release", (p.now, None)), node.nid, None, now_why)
-        if res.op is None:
-            continue
-        head = res.head if res.kind == "achieve" else node.nid
-        assert head is not None
-        keymap = dict(res.children)
-        if res.effect_key is not None:
-            keymap[res.effect_key] = node.nid
-        for spec in res.op.constraints:
-            ids = [head if a == "Head" else keymap[a] for a in spec.args]
-            if any(not m.present(i) for i in ids):
-                continue
-            two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
-            b.post(
-                spec,
-                ids[0],
-                ids[1] if two else None,
-                Why("domain", f"{spec} in operator {res.op.head}", spec.pos),
-            )
+        for spec, x, y, why in resolver_constraints(node, res):
+            if m.present(x) and (y is None or m.present(y)):
+                b.post(spec, x, y, why)
     # obligations: the norm's constraints on the chosen alternative
     for (name, cid), alts in graph.obligations.items():
         norm = p.domain.norm(name)
         assert norm is not None
         for a in alts:
-            if not m.present(a):
-                continue
-            for spec in norm.constraints:
-                ids = [a if arg == "Obliged" else cid for arg in spec.args]
-                two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
-                b.post(
-                    spec,
-                    ids[0],
-                    ids[1] if two else None,
-                    Why("norm", f"{spec} of norm {name}", spec.pos),
-                )
+            if m.present(a):
+                for spec, x, y, why in obligation_constraints(norm, a, cid):
+                    b.post(spec, x, y, why)
     # the model's choices for every disjunction
     for x, y, why in m.enc.exclusive_pairs:
         if m.present(x) and m.present(y) and b.representative(x) != b.representative(y):
@@ -531,37 +516,8 @@ def _resource_orders(b: _Builder, m: _Model) -> None:
 
 
 def _goal_parent_constraints(b: _Builder, node: Node) -> None:
-    goal = node.goal
-    assert goal is not None
-    g = b.g
-    if goal.parent is None or goal.operator is None or goal.parent not in g.by_existing:
-        return
-    parent = g.by_existing[goal.parent]
-    pex = g.node(parent).existing
-    assert pex is not None
-    op = g.problem.domain.operators[goal.operator]
-    links = dict(pex.links)
-    for spec in op.constraints:
-        if goal.req_key not in spec.args:
-            continue
-        ids: list[int] = []
-        for arg in spec.args:
-            if arg == "Head":
-                ids.append(parent)
-            elif arg == goal.req_key:
-                ids.append(node.nid)
-            elif arg in links and links[arg] in g.by_existing:
-                ids.append(g.by_existing[links[arg]])
-            else:
-                break
-        else:
-            two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
-            b.post(
-                spec,
-                ids[0],
-                ids[1] if two else None,
-                Why("domain", f"{spec} in operator {op.head}", spec.pos),
-            )
+    for spec, x, y, why in goal_parent_constraints(b.g, node):
+        b.post(spec, x, y, why)
 
 
 def _bounds(b: _Builder, horizon: int):

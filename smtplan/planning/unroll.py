@@ -36,11 +36,22 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from smtplan.ddl.model import ActivityRef, Domain, Operator, Role
+from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain, Operator, Role, SocialNorm
 from smtplan.errors import PlanningError
 from smtplan.planning.problem import Existing, Goal, NormMode, Problem, Status, Why
+from smtplan.temporal.relations import RELATIONS
 
-__all__ = ["Graph", "Node", "NodeKind", "Resolver", "unroll"]
+__all__ = [
+    "Graph",
+    "Node",
+    "NodeKind",
+    "Resolver",
+    "goal_parent_constraints",
+    "obligation_constraints",
+    "prune",
+    "resolver_constraints",
+    "unroll",
+]
 
 
 #: how many of the earliest and of the nearest earlier nodes of one value a node may unify with
@@ -472,6 +483,80 @@ class _Unroller:
             # children hang off the new head but are created by this node's resolver
             self.g.nodes[res.children[req.key]].parent = node.nid
         return res
+
+
+Placed = tuple[ConstraintSpec, int, int | None, Why]
+
+
+def _placed(spec: ConstraintSpec, ids: list[int], why: Why) -> Placed:
+    """A constraint with its arguments mapped to node ids (the second only if binary)."""
+    two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
+    return (spec, ids[0], ids[1] if two else None, why)
+
+
+def resolver_constraints(node: Node, res: Resolver) -> list[Placed]:
+    """The operator constraints an expansion or effect expansion posts, on node ids."""
+    op = res.op
+    if op is None:
+        return []
+    head = res.head if res.kind == "achieve" else node.nid
+    assert head is not None
+    keymap: dict[str, int] = dict(res.children)
+    if res.effect_key is not None:
+        keymap[res.effect_key] = node.nid
+    return [
+        _placed(
+            spec,
+            [head if a == "Head" else keymap[a] for a in spec.args],
+            Why("domain", f"{spec} in operator {op.head}", spec.pos),
+        )
+        for spec in op.constraints
+    ]
+
+
+def goal_parent_constraints(graph: Graph, node: Node) -> list[Placed]:
+    """The constraints between a committed inference and the goal it posted: those of the
+    inference's operator that mention the goal's requirement key (and otherwise only the head
+    and requirements already linked to existing activities)."""
+    goal = node.goal
+    if goal is None or goal.parent is None or goal.operator is None or goal.req_key is None:
+        return []
+    parent = graph.by_existing.get(goal.parent)
+    if parent is None:
+        return []
+    pex = graph.node(parent).existing
+    assert pex is not None
+    op = graph.problem.domain.operators[goal.operator]
+    links = dict(pex.links)
+    out = []
+    for spec in op.constraints:
+        if goal.req_key not in spec.args:
+            continue
+        ids: list[int] = []
+        for arg in spec.args:
+            if arg == "Head":
+                ids.append(parent)
+            elif arg == goal.req_key:
+                ids.append(node.nid)
+            elif arg in links and links[arg] in graph.by_existing:
+                ids.append(graph.by_existing[links[arg]])
+            else:
+                break
+        else:
+            out.append(_placed(spec, ids, Why("domain", f"{spec} in operator {op.head}", spec.pos)))
+    return out
+
+
+def obligation_constraints(norm: SocialNorm, alternative: int, context: int) -> list[Placed]:
+    """A norm's constraints on one alternative of its obligation (Obliged, Context)."""
+    return [
+        _placed(
+            spec,
+            [alternative if a == "Obliged" else context for a in spec.args],
+            Why("norm", f"{spec} of norm {norm.name}", spec.pos),
+        )
+        for spec in norm.constraints
+    ]
 
 
 def prune(graph: Graph) -> Graph:
