@@ -45,6 +45,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+import networkx as nx
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import bellman_ford
@@ -85,6 +86,8 @@ class Row:
     build: float = 0.0
     bounds: float = 0.0
     ref_bounds: float = 0.0
+    scipy_bounds: float = 0.0
+    nx_bounds: float = 0.0
     add: float = 0.0
     remove: float = 0.0
     remove_max: float = 0.0
@@ -212,11 +215,29 @@ def distance_matrix(net: Network) -> csr_matrix:
     return csr_matrix((data, (rows, cols)), shape=(net.n, net.n))
 
 
-def ref_bounds(graph: csr_matrix, transposed: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
+def scipy_bounds(graph: csr_matrix, transposed: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
     """Return (earliest, latest) of every point by two Bellman-Ford runs from the origin."""
     latest = bellman_ford(graph, directed=True, indices=0)
     to_origin = bellman_ford(transposed, directed=True, indices=0)
     return -to_origin, latest
+
+
+def nx_bounds(graph: nx.DiGraph, reverse: nx.DiGraph) -> tuple[dict, dict]:
+    """Return (earliest, latest) by networkx's Goldberg-Radzik from the origin, both ways."""
+    latest = nx.goldberg_radzik(graph, 0)[1]
+    to_origin = nx.goldberg_radzik(reverse, 0)[1]
+    return {p: -d for p, d in to_origin.items()}, latest
+
+
+def nx_graph(graph: csr_matrix) -> nx.DiGraph:
+    """Return the distance graph as a networkx graph (stored zeros kept as edges)."""
+    coo = graph.tocoo()
+    g = nx.DiGraph()
+    g.add_nodes_from(range(graph.shape[0]))
+    g.add_weighted_edges_from(
+        zip(coo.row.tolist(), coo.col.tolist(), coo.data.astype(int).tolist(), strict=True)
+    )
+    return g
 
 
 # -- measuring ------------------------------------------------------------------------------
@@ -243,18 +264,31 @@ def peak_memory(fn: Callable[[], Any]) -> int:
     return peak
 
 
-def measure(net: Network, *, seed: int, z3: bool, adds: int, removes: int) -> Row:
+def measure(net: Network, *, seed: int, z3: bool, adds: int, removes: int, scipy_max: int) -> Row:
     """Measure one network."""
     row = Row(net.kind, net.n, len(net.edges))
     row.build, stn = timed(lambda: build_stn(net))
     row.bounds, _ = timed(stn.recompute)
 
     graph = distance_matrix(net)
-    transposed = graph.T.tocsr()
-    row.ref_bounds, (est, lst) = timed(lambda: ref_bounds(graph, transposed))
+    g = nx_graph(graph)
+    rg = g.reverse(copy=True)
+    row.nx_bounds, (ref_est, ref_lst) = timed(lambda: nx_bounds(g, rg))
+    nx_check, _ = timed(lambda: nx.goldberg_radzik(g, 0))
+    row.ref_check = nx_check
+    row.ref_bounds = row.nx_bounds
+    if net.n <= scipy_max:
+        transposed = graph.T.tocsr()
+        row.scipy_bounds, (est, lst) = timed(lambda: scipy_bounds(graph, transposed))
+        scipy_check, _ = timed(lambda: bellman_ford(graph, directed=True, indices=0))
+        row.ref_bounds = min(row.scipy_bounds, row.nx_bounds)
+        row.ref_check = min(scipy_check, nx_check)
+        if not all(est[p] == ref_est[p] and lst[p] == ref_lst[p] for p in range(net.n)):
+            row.notes.append("scipy and networkx disagree")
+    else:
+        row.notes.append("scipy skipped (--scipy-max)")
     mine = stn.all_bounds()
-    row.agree = all(mine[p][0] == est[p] and mine[p][1] == lst[p] for p in range(net.n))
-    row.ref_check, _ = timed(lambda: bellman_ford(graph, directed=True, indices=0))
+    row.agree = all(mine[p] == (ref_est[p], ref_lst[p]) for p in range(net.n))
 
     # Incremental adds on a copy, one at a time (the schedule satisfies all of them).
     work = stn.copy()
@@ -297,17 +331,21 @@ def _ms(s: float) -> str:
 
 
 def _ratio(a: float, b: float) -> str:
-    return f"{a / b:7.2f}x" if b > 0 else "      -"
+    if b <= 0:
+        return f"{'-':>8}"
+    r = a / b
+    return f"{r:7.2f}x" if r >= 0.01 else f"{r:7.0e}x"
 
 
 def print_table(rows: list[Row]) -> None:
     """Print the measurements side by side with the reference."""
     head = (
-        f"{'network':>8} {'points':>7} {'constr':>7} | {'bounds ms':>9} {'scipy ms':>9} "
-        f"{'ratio':>8} | {'add ms':>9} {'ratio':>8} | {'rm med ms':>9} {'rm max ms':>9} "
-        f"{'ratio':>8} | {'z3 ms':>9} {'(total)':>9} {'scipy ms':>9} {'ratio':>8} | "
-        f"{'mem MB':>7} {'scipy':>7} {'ratio':>7} | {'build ms':>9} ok"
+        f"{'network':>8} {'points':>7} {'constr':>7} | {'bounds':>9} {'scipy':>9} {'nx-GR':>9} "
+        f"{'ratio':>8} | {'add':>9} {'ratio':>8} | {'rm med':>9} {'rm max':>9} {'ratio':>8} | "
+        f"{'z3 check':>9} {'z3 all':>9} {'ref':>9} {'ratio':>8} | "
+        f"{'MB':>6} {'scipy':>6} {'ratio':>6} | {'build':>9} ok"
     )
+    print("times in ms; ratios are ours / the faster reference")
     print(head)
     print("-" * len(head))
     for r in rows:
@@ -317,16 +355,23 @@ def print_table(rows: list[Row]) -> None:
             else f"{'-':>9} {'-':>9} {_ms(r.ref_check)} {'-':>8}"
         )
         print(
-            f"{r.kind:>8} {r.n:>7} {r.constraints:>7} | {_ms(r.bounds)} {_ms(r.ref_bounds)} "
-            f"{_ratio(r.bounds, r.ref_bounds)} | {_ms(r.add)} {_ratio(r.add, r.ref_bounds)} | "
-            f"{_ms(r.remove)} {_ms(r.remove_max)} {_ratio(r.remove_max, r.ref_bounds)} | {z3} | "
-            f"{r.memory / 2**20:7.1f} {r.ref_memory / 2**20:7.1f} "
-            f"{r.memory / max(1, r.ref_memory):6.1f}x | {_ms(r.build)} "
+            f"{r.kind:>8} {r.n:>7} {r.constraints:>7} | {_ms(r.bounds)} "
+            f"{_ms(r.scipy_bounds) if r.scipy_bounds else '        -'} "
+            f"{_ms(r.nx_bounds)} {_ratio(r.bounds, r.ref_bounds)} | {_ms(r.add)} "
+            f"{_ratio(r.add, r.ref_bounds)} | {_ms(r.remove)} {_ms(r.remove_max)} "
+            f"{_ratio(r.remove_max, r.ref_bounds)} | {z3} | "
+            f"{r.memory / 2**20:6.1f} {r.ref_memory / 2**20:6.1f} "
+            f"{r.memory / max(1, r.ref_memory):5.1f}x | {_ms(r.build)} "
             f"{'yes' if r.agree else 'NO'} {' '.join(r.notes)}"
         )
     print(
-        "ratios are ours / scipy's (per add and per removal, scipy recomputes); 'ok': the "
-        "bounds equal scipy's"
+        "bounds: every point's bounds from scratch (ours: STN.recompute; scipy: csgraph "
+        "Bellman-Ford, nx-GR: networkx Goldberg-Radzik, both from the origin both ways)\n"
+        "add: median incremental add (the references recompute); rm: removal; z3 check: "
+        "Z3's check() of the tracked encoding, z3 all: writing, parsing, solving, decoding;\n"
+        "ref for z3: the faster reference run one way (consistency); MB: peak memory of "
+        "building the STN vs scipy's matrix; build: the STN from the edge list in one batch;\n"
+        "ok: our bounds equal both references'"
     )
 
 
@@ -369,7 +414,7 @@ def print_targets(verdicts: list[dict[str, Any]]) -> None:
         return
     names = {
         "bounds": "all bounds (s)",
-        "bounds/ref": "all bounds / scipy",
+        "bounds/ref": "all bounds / best ref",
         "add": "add, median (s)",
         "remove": "remove, worst (s)",
         "z3": "z3 check (s)",
@@ -392,6 +437,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--adds", type=int, default=200, help="incremental adds to time")
     ap.add_argument("--removes", type=int, default=20, help="removals to time")
     ap.add_argument("--no-z3", action="store_true", help="skip the Z3 checks")
+    ap.add_argument(
+        "--scipy-max",
+        type=int,
+        default=20_000,
+        help="largest size for scipy's Bellman-Ford (about 70 s per run at 50,000 points)",
+    )
     ap.add_argument("--json", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
     sizes = args.sizes or ([100, 1000] if args.quick else [100, 1000, 10_000, 50_000])
@@ -400,7 +451,12 @@ def main(argv: list[str] | None = None) -> int:
         for kind in args.kinds:
             net = random_network(n, args.seed) if kind == "random" else plan_network(n, args.seed)
             row = measure(
-                net, seed=args.seed, z3=not args.no_z3, adds=args.adds, removes=args.removes
+                net,
+                seed=args.seed,
+                z3=not args.no_z3,
+                adds=args.adds,
+                removes=args.removes,
+                scipy_max=args.scipy_max,
             )
             rows.append(row)
             print(f"measured {kind} n={net.n}", file=sys.stderr, flush=True)

@@ -101,11 +101,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(str(exc) if exc.pos is not None else f"smtplan: {exc}", file=sys.stderr)
         return 1
     s = result.summary
-    print(f"{scenario.name}: dispatched {', '.join(s['dispatched']) or 'nothing'}; "
-          f"{len(s['succeeded'])} succeeded, {len(s['failed'])} failed, "
-          f"{s['violations']} violation(s), {s['replans']} replan(s), "
-          f"simulated {s['sim_time_ms'] / 1000:.1f} s"
-          + (f"; outputs in {result.out}" if result.out is not None else ""))
+    print(
+        f"{scenario.name}: dispatched {', '.join(s['dispatched']) or 'nothing'}; "
+        f"{len(s['succeeded'])} succeeded, {len(s['failed'])} failed, "
+        f"{s['violations']} violation(s), {s['replans']} replan(s), "
+        f"simulated {s['sim_time_ms'] / 1000:.1f} s"
+        + (f"; outputs in {result.out}" if result.out is not None else "")
+    )
     return 130 if s.get("interrupted") else 0
 
 

@@ -235,7 +235,9 @@ class SmtProblem:
         """
         t0 = time.perf_counter()
         use_opt = self.optimizing if optimize is None else optimize
-        solver: Any = z3.Optimize() if use_opt else z3.Solver()
+        # a plain solver without Z3's tactic preprocessing: on difference logic it is the
+        # fast path (a 10,000-point network checked in 1.5 s instead of 2.4-4 s)
+        solver: Any = z3.Optimize() if use_opt else z3.SimpleSolver()
         solver.set("smt.arith.solver", 1)
         if timeout_ms is not None:
             solver.set("timeout", max(1, int(timeout_ms)))

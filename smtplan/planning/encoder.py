@@ -43,6 +43,7 @@ from smtplan.planning.unroll import (
     resolver_constraints,
 )
 from smtplan.temporal.relations import RELATIONS
+from smtplan.temporal.stn import symbolic_differences
 
 __all__ = ["Encoding", "NormInstance", "encode", "relation_atoms"]
 
@@ -161,20 +162,12 @@ def relation_atoms(
 
     ``a`` and ``b`` are (start, end) symbol pairs; unary relations ignore ``b``.
     """
-    rel = RELATIONS[spec.type]
-    groups = spec.bounds or rel.defaults
-    pts = {"AS": a[0], "AE": a[1], "O": "0", "H": str(horizon)}
+    pts = {"AS": a[0], "AE": a[1], "O": "0"}
     if b is not None:
         pts["BS"], pts["BE"] = b
     atoms: list[str] = []
-    for d in rel.diffs:
-        if d.param is not None:
-            lo, hi = groups[d.param]
-        else:
-            lo, hi = d.lo, d.hi
-        if rel.absolute and hi is None:
-            hi = horizon
-        atoms.extend(_diff(pts[d.x], pts[d.y], lo, hi))
+    for x, y, lo, hi in symbolic_differences(RELATIONS[spec.type], spec.bounds, horizon):
+        atoms.extend(_diff(pts[x], pts[y], lo, hi))
     return atoms
 
 

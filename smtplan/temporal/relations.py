@@ -12,7 +12,10 @@ The table follows ``metacsp-semantics.md`` section 2, with three deliberate diff
   of swapped variable names; smtplan posts the relation's meaning, ``A.S < B.S`` and ``A.E < B.E``.
 * ``EndsDuring``: the original posts nothing; smtplan posts its meaning, ``B.S < A.E < B.E``.
 * ``MetByOrOverlappedByOrIsFinishedByOrDuring``: the original ignores its bound group; smtplan
-  applies it to ``B.E - A.S`` (the default ``[0,INF]`` gives the original's constraint).
+  applies it to ``B.E - A.S`` (the default ``[0,INF]`` gives the original's constraint).  With
+  that, it is the converse of ``MeetsOrOverlapsOrFinishedByOrContains`` (``B`` starts in
+  ``(A.S, A.E]``); ``ContainsOrStartedByOrOverlappedByOrMetBy`` (``B`` ends in ``[A.S, A.E)``)
+  has no converse in the table.
 
 Disjunctions of basic relations are their *convex hull* (:func:`hull`), as in the original's
 ``AllenIntervalConstraint(T1, T2, ...)``: the component-wise union of the exact bounds of
@@ -112,6 +115,7 @@ class RelationSpec:
 
     @property
     def unary(self) -> bool:
+        """Whether the relation constrains one interval (``Duration[..](X)``)."""
         return self.arity == 1
 
 
@@ -119,7 +123,9 @@ _GAP: Bound = (1, None)  # the strict default gap of basic relations
 _ANY: Bound = (0, None)  # the non-strict default
 
 
-def _d(x: str, y: str, param: int | None = None, lo: int | None = None, hi: int | None = None):
+def _d(
+    x: str, y: str, param: int | None = None, lo: int | None = None, hi: int | None = None
+) -> DiffSpec:
     return DiffSpec(x, y, param, lo, hi)
 
 

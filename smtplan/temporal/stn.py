@@ -64,6 +64,7 @@ __all__ = [
     "add_relation",
     "hull",
     "relation_constraints",
+    "symbolic_differences",
 ]
 
 _INF = math.inf
@@ -954,20 +955,38 @@ def relation_constraints(
         raise ValueError(f"{spec.name} relates two intervals; only one was given")
     if spec.arity == 1 and b is not None and b != a:
         raise ValueError(f"{spec.name} is unary: it constrains one interval, not two")
-    groups = _bound_groups(spec, bounds, horizon)
-    pts = {"AS": (a.start, 0), "AE": (a.end, 0), "O": (STN.ORIGIN, 0)}
+    pts = {"AS": a.start, "AE": a.end, "O": STN.ORIGIN}
     if b is not None:
-        pts.update(BS=(b.start, 0), BE=(b.end, 0))
-    out: list[tuple[int, int, int | None, int | None]] = []
+        pts.update(BS=b.start, BE=b.end)
+    return [
+        (pts[x], pts[y], lo, hi) for x, y, lo, hi in symbolic_differences(spec, bounds, horizon)
+    ]
+
+
+def symbolic_differences(
+    spec: RelationSpec, bounds: Sequence[tuple[int | None, int | None]], horizon: int | None
+) -> list[tuple[str, str, int | None, int | None]]:
+    """A relation's difference constraints over the symbolic points ``AS AE BS BE O``.
+
+    ``(x, y, lo, hi)`` means ``y - x in [lo, hi]``; the horizon ``H`` is folded into the
+    origin with an offset.  Shared by the STN (:func:`relation_constraints`) and the SMT
+    encoding of the planner, so the table is translated in one place.
+
+    Raises
+    ------
+    ValueError
+        As :func:`relation_constraints`.
+    """
+    groups = _bound_groups(spec, bounds, horizon)
+    out: list[tuple[str, str, int | None, int | None]] = []
     for d in spec.diffs:
-        if "H" in (d.x, d.y):
-            if horizon is None:
-                raise ValueError(f"{spec.name} refers to the horizon, but the network has none")
-            pts["H"] = (STN.ORIGIN, horizon)
+        if "H" in (d.x, d.y) and horizon is None:
+            raise ValueError(f"{spec.name} refers to the horizon, but the network has none")
         lo, hi = groups[d.param] if d.param is not None else (d.lo, d.hi)
-        (px, ox), (py, oy) = pts[d.x], pts[d.y]
+        x, ox = ("O", horizon or 0) if d.x == "H" else (d.x, 0)
+        y, oy = ("O", horizon or 0) if d.y == "H" else (d.y, 0)
         shift = oy - ox  # y - x = (py - px) + shift
-        out.append((px, py, None if lo is None else lo - shift, None if hi is None else hi - shift))
+        out.append((x, y, None if lo is None else lo - shift, None if hi is None else hi - shift))
     return out
 
 

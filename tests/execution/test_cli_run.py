@@ -21,13 +21,17 @@ DEEP = """(Domain Deep)
 
 def test_a_run_that_cannot_go_on_exits_1(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     (tmp_path / "deep.ddl").write_text(DEEP)
-    (tmp_path / "s.toml").write_text('domain = "deep.ddl"\nhorizon = 1000\nend = 900\n'
-                                     '[planner]\nmax_depth = 2\n[[goal]]\nactivity = "A::a0"\n')
+    (tmp_path / "s.toml").write_text(
+        'domain = "deep.ddl"\nhorizon = 1000\nend = 900\n'
+        '[planner]\nmax_depth = 2\n[[goal]]\nactivity = "A::a0"\n'
+    )
     out = tmp_path / "out"
     assert main(["run", str(tmp_path / "s.toml"), "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["smtplan: expansion depth bound 2 reached along A::a0 -> A::a1 -> A::a2 -> "
-                   "A::a3; raise [planner] max_depth if the domain really needs deeper plans"]
+    assert err == [
+        "smtplan: expansion depth bound 2 reached along A::a0 -> A::a1 -> A::a2 -> "
+        "A::a3; raise [planner] max_depth if the domain really needs deeper plans"
+    ]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["error"].startswith("expansion depth bound 2")
 
@@ -35,8 +39,10 @@ def test_a_run_that_cannot_go_on_exits_1(tmp_path: Path, capsys: pytest.CaptureF
 def test_run_prints_a_summary_line(capsys: pytest.CaptureFixture) -> None:
     assert main(["run", str(TRIALS / "trial1.toml")]) == 0
     out = capsys.readouterr().out.strip()
-    assert out.startswith("trial 1: dispatched RobotMoveTo::Bedroom, RobotInteraction::FollowMe,"
-                          " EscortTo::School, RobotInteraction::Welcome; 4 succeeded, 0 failed")
+    assert out.startswith(
+        "trial 1: dispatched RobotMoveTo::Bedroom, RobotInteraction::FollowMe,"
+        " EscortTo::School, RobotInteraction::Welcome; 4 succeeded, 0 failed"
+    )
 
 
 @pytest.mark.usefixtures("corpus_dir")
@@ -46,8 +52,12 @@ def test_plan_json_on_a_metacsp_domain(capsys: pytest.CaptureFixture) -> None:
     data = json.loads(capsys.readouterr().out)
     assert data["status"] == "plan" and data["optimal"] is True
     values = sorted(f"{a['variable']}::{a['value']}" for a in data["activities"])
-    assert values == ["LaserScanner1::On()", "LocalizationService::Localization()",
-                      "Robot1::MoveTo()", "Robot2::MoveTo()"]
+    assert values == [
+        "LaserScanner1::On()",
+        "LocalizationService::Localization()",
+        "Robot1::MoveTo()",
+        "Robot2::MoveTo()",
+    ]
     assert main(["plan", str(scen)]) == 0
     text = capsys.readouterr().out
     assert "Robot1 (actuator)" in text and "During" in text
