@@ -267,11 +267,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         f"{'steps/s':>10}"
     )
     all_ok = True
-    for trial in (1, 2):
-        results = [bench_trial(trial, seed, tick_ms=args.tick) for seed in range(seeds)]
+    variants = [
+        (
+            f"trial {t} ({TELL[t].split('::')[1]})",
+            f"trial{t}",
+            lambda t=t: [bench_trial(t, seed, tick_ms=args.tick) for seed in range(seeds)],
+        )
+        for t in (1, 2)
+    ] + [
+        (
+            f"trial {t} + planner",
+            f"trial{t}-planner",
+            lambda t=t: [bench_planned_trial(t, seed) for seed in range(seeds)],
+        )
+        for t in (1, 2)
+    ]
+    for name, key, run in variants:
+        results = run()
         summary = summarise(results)
         all_ok &= summary["succeeded"] == len(results)
-        name = f"trial {trial} ({TELL[trial].split('::')[1]})"
         print(
             f"{name:<28}{summary['succeeded']:>3}/{len(results):<2}"
             f"{summary['sim_s_per_trial']:>9.1f}{summary['sim_s_per_wall_s']:>14.0f}"
@@ -280,24 +294,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for r in results:
             if not r.ok:
                 print(f"  seed {r.seed}: {r.failure or 'did not finish'}")
-        report["variants"][f"trial{trial}"] = {  # type: ignore[index]
-            "summary": summary,
-            "runs": [asdict(r) for r in results],
-        }
-    for trial in (1, 2):
-        results = [bench_planned_trial(trial, seed) for seed in range(seeds)]
-        summary = summarise(results)
-        all_ok &= summary["succeeded"] == len(results)
-        name = f"trial {trial} + planner"
-        print(
-            f"{name:<28}{summary['succeeded']:>3}/{len(results):<2}"
-            f"{summary['sim_s_per_trial']:>9.1f}{summary['sim_s_per_wall_s']:>14.0f}"
-            f"{summary['sim_s_per_cpu_s']:>13.0f}{summary['steps_per_wall_s']:>10.0f}"
-        )
-        for r in results:
-            if not r.ok:
-                print(f"  seed {r.seed}: {r.failure or 'did not finish'}")
-        report["variants"][f"trial{trial}-planner"] = {  # type: ignore[index]
+        report["variants"][key] = {  # type: ignore[index]
             "summary": summary,
             "runs": [asdict(r) for r in results],
         }

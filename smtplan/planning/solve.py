@@ -814,24 +814,17 @@ def _no_plan(graph: Graph, seconds: float) -> Plan:
     xenc = encode(graph.full or graph, explain=True)
     res = xenc.smt.solve(minimize_core=True, timeout_ms=p.settings.timeout_ms)
     whys = [w for w in res.core if isinstance(w, Why)] if res.status == "unsat" else []
-    explanation = tuple(str(w) for w in whys) or (
-        "the observations and commitments are inconsistent",
-    )
-    return Plan(
-        status="no-plan",
-        now=p.now,
-        horizon=p.horizon,
-        norms=p.norms,
-        explanation=explanation,
-        optimal=True,
-        solve_seconds=seconds,
-    )
+    return _no_plan_plan(p, whys, "the observations and commitments are inconsistent", seconds)
 
 
 def _no_plan_cycle(graph: Graph, exc: NegativeCycleError, seconds: float) -> Plan:
-    p = graph.problem
     whys = [w for w in exc.labels if isinstance(w, Why)]
-    explanation = tuple(dict.fromkeys(str(w) for w in whys)) or (str(exc),)
+    return _no_plan_plan(graph.problem, whys, str(exc), seconds)
+
+
+def _no_plan_plan(p: Problem, whys: Sequence[Why], fallback: str, seconds: float) -> Plan:
+    """A ``no-plan`` answer explained by the labels of an unsat core or a negative cycle."""
+    explanation = tuple(dict.fromkeys(str(w) for w in whys)) or (fallback,)
     return Plan(
         status="no-plan",
         now=p.now,
