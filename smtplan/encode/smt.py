@@ -293,6 +293,7 @@ class Session:
         t0 = time.perf_counter()
         self.solver: Any = z3.SimpleSolver()
         self.solver.set("smt.arith.solver", 1)
+        self.ctx_ref = self.solver.ctx.ref()
         lines = [problem.text(with_objectives=False)]
         self.groups: dict[str, list[tuple[int, str]]] = {}
         for i, (group, expr, weight) in enumerate(problem._soft_terms):
@@ -304,6 +305,7 @@ class Session:
         self.build_seconds = time.perf_counter() - t0
         self.model: Any = None
         self._lits: dict[str, Any] = {}
+        self._negs: dict[str, Any] = {}
         self._guards: list[Any] = []  # the bounds in force (assumed in every check)
         self._nguards = 0
         self._decoded: tuple[Any, SmtResult] | None = None
@@ -319,7 +321,13 @@ class Session:
                 return z3.unknown
             self.solver.set("timeout", max(1, left))
         self.checks += 1
-        answer = self.solver.check(*self._guards, *extra)
+        # straight to Z3's C API: the Python wrapper re-checks the sort of every assumption
+        # on every call, which cost more than the checks themselves on small problems
+        lits = [*self._guards, *extra]
+        array = (z3.Ast * len(lits))(*(lit.as_ast() for lit in lits))
+        answer = z3.CheckSatResult(
+            z3.Z3_solver_check_assumptions(self.ctx_ref, self.solver.solver, len(lits), array)
+        )
         if answer == z3.unknown:
             self.timed_out = True
         return answer
@@ -334,6 +342,12 @@ class Session:
     def _cost(self, terms: Sequence[tuple[int, str]]) -> int:
         m = self.model
         return sum(w for w, name in terms if z3.is_true(m.eval(self._lit(name), True)))
+
+    def _neg(self, name: str) -> Any:
+        lit = self._negs.get(name)
+        if lit is None:
+            lit = self._negs[name] = z3.Not(self._lit(name))
+        return lit
 
     def _lit(self, name: str) -> Any:
         lit = self._lits.get(name)
@@ -350,48 +364,45 @@ class Session:
     ) -> bool:
         """Optimise every soft group lexicographically; return whether all were proven.
 
-        First, every group that is not ``dense`` (a count of new activities is: any useful
-        plan breaks some of its terms) is asked for at once with all its terms kept: one check
-        that usually succeeds.  Otherwise, group by group, all terms kept, then the linear
-        search.  A model from :meth:`start` is not needed: the first successful check
-        provides one.
+        First the groups that are not ``dense`` (a count of new activities is: any useful plan
+        breaks some of its terms) are asked for at once with all their terms kept, then all
+        but the last of them: one check that usually succeeds.  The rest go group by group:
+        all terms kept (one check with assumptions), else a linear search from the current
+        model's cost.  A level held at cost 0 is held by assumptions, other levels by a guarded
+        pseudo-Boolean bound.
         """
         groups = list(order) if order is not None else list(self.problem._soft_groups)
         groups += [g for g in self.problem._soft_groups if g not in groups]
         dense = set(dense)
-        fresh = self.model is not None  # self.model satisfies the bounds in force
-        easy = [g for g in groups if g not in dense and self.groups.get(g)]
-        if len(easy) > 1:
-            answer = self._check([z3.Not(self._lit(n)) for g in easy for _, n in self.groups[g]])
+        groups = [g for g in groups if self.groups.get(g)]
+        easy = [g for g in groups if g not in dense]
+        for prefix in (easy, easy[:-1]):
+            if len(prefix) < 2:
+                continue
+            keep = [self._neg(n) for g in prefix for _, n in self.groups[g]]
+            answer = self._check(keep)
             if answer == z3.unknown:
                 return self._fail()
             if answer == z3.sat:
                 self.model = self.solver.model()
-                fresh = True
-                for g in easy:
-                    self._guards.append(self._guarded(_pb_le(self.groups[g], 0)))
-                groups = [g for g in groups if g not in easy]
+                self._guards.extend(keep)
+                groups = [g for g in groups if g not in prefix]
+                break
         for group in groups:
-            terms = self.groups.get(group, [])
-            if not terms:
-                continue
-            if group not in dense or not fresh:
-                keep_all = [] if group in dense else [z3.Not(self._lit(n)) for _, n in terms]
-                answer = self._check(keep_all)
+            terms = self.groups[group]
+            if group not in dense:
+                keep = [self._neg(n) for _, n in terms]
+                answer = self._check(keep)
                 if answer == z3.unknown:
                     return self._fail()
-                if answer == z3.sat and group not in dense:
-                    self._guards.append(self._guarded(_pb_le(terms, 0)))
-                    fresh = False
-                    continue
                 if answer == z3.sat:
                     self.model = self.solver.model()
-                    fresh = True
-                elif not fresh:
-                    if self._check() != z3.sat:
-                        return self._fail()
-                    self.model = self.solver.model()
-                    fresh = True
+                    self._guards.extend(keep)
+                    continue
+            if self.model is None:
+                if self._check() != z3.sat:
+                    return self._fail()
+                self.model = self.solver.model()
             cost = self._cost(terms)
             while cost > 0:
                 answer = self._check([self._guarded(_pb_le(terms, cost - 1))])
@@ -402,10 +413,12 @@ class Session:
                 if answer == z3.unknown:
                     return self._fail()
                 break
-            # keep this level at its optimum while the next ones are optimised
-            self._guards.append(self._guarded(_pb_le(terms, cost)))
-            fresh = True
-        if not fresh:
+            # hold this level at its optimum while the next ones are optimised
+            if cost == 0:
+                self._guards.extend(self._neg(n) for _, n in terms)
+            else:
+                self._guards.append(self._guarded(_pb_le(terms, cost)))
+        if self.model is None:
             if self._check() != z3.sat:
                 return self._fail()
             self.model = self.solver.model()
