@@ -26,6 +26,7 @@ __all__ = [
     "Operator",
     "Pattern",
     "PropertyDecl",
+    "Reading",
     "Requirement",
     "Resource",
     "ResourceUse",
@@ -35,6 +36,22 @@ __all__ = [
 ]
 
 Bound = tuple[int | None, int | None]
+
+
+@dataclass(frozen=True, order=True)
+class Reading:
+    """A sensor reading: ``sensor`` took ``value`` at ``time`` (ms).
+
+    ``expected_end`` is a prediction of when the value will end (the paper's "John will be at
+    the entrance within two minutes"); ``None`` means the reading is assumed to persist.
+    ``source`` says where it came from (``file:line``, ``keyboard``, ``sim``) for explanations.
+    """
+
+    time: int
+    sensor: str
+    value: str
+    expected_end: int | None = None
+    source: str = ""
 
 
 class Role(StrEnum):

@@ -24,10 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from smtplan.ddl.builder import suggest, take_value
-from smtplan.ddl.model import Domain, Role
+from smtplan.ddl.model import Domain, Reading, Role
 from smtplan.ddl.sexpr import Atom, Node, SList, parse, read_source
 from smtplan.errors import DDLSyntaxError, Diagnostic, Severity, SourcePos, TraceError
-from smtplan.execution.interfaces import Reading
 
 __all__ = ["TRACE_KEYWORDS", "Trace", "load_trace", "parse_trace", "validate_reading"]
 

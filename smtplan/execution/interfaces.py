@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Protocol, runtime_checkable
 
-from smtplan.ddl.model import ActivityRef
+from smtplan.ddl.model import ActivityRef, Reading  # Reading: the trace reader makes them too
 
 __all__ = [
     "DispatchMessage",
@@ -21,22 +21,6 @@ __all__ = [
     "Reading",
     "SensorSource",
 ]
-
-
-@dataclass(frozen=True, order=True)
-class Reading:
-    """A sensor reading: ``sensor`` took ``value`` at ``time`` (ms).
-
-    ``expected_end`` is a prediction of when the value will end (the paper's "John will be at
-    the entrance within two minutes"); ``None`` means the reading is assumed to persist.
-    ``source`` says where it came from (``file:line``, ``keyboard``, ``sim``) for explanations.
-    """
-
-    time: int
-    sensor: str
-    value: str
-    expected_end: int | None = None
-    source: str = ""
 
 
 @dataclass(frozen=True)
