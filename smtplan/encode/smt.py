@@ -15,7 +15,9 @@ soft constraints are optimised lexicographically in the order they first appear.
 
 from __future__ import annotations
 
+import os
 import re
+import threading
 import time
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -35,6 +37,65 @@ __all__ = [
     "num",
     "or_",
 ]
+
+
+class _Contexts:
+    """Fresh Z3 contexts, the next one made ahead of time on a background thread.
+
+    Why fresh: Z3's choices among equally good answers depend on the order in which terms were
+    created in its context, so a context shared across solves lets earlier plans change later
+    ones (the same problem gave different, equally good plans).  Why ahead: making a context
+    costs 2-7 ms, as much as planning a trial; Z3 releases the interpreter lock while it works,
+    so the cost hides behind the planner's own Python.  Forking waits for a context being made
+    and the child starts afresh, so the pool is safe under ``multiprocessing``.
+    """
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._spare: z3.Context | None = None
+        self._maker: threading.Thread | None = None
+        self._pid = os.getpid()
+
+    def _make(self) -> None:
+        ctx = z3.Context()
+        with self._lock:
+            self._spare = ctx
+
+    def _wait(self) -> None:
+        maker = self._maker
+        if maker is not None:
+            maker.join()
+            self._maker = None
+
+    def take(self) -> z3.Context:
+        """A context that no solve has used; starts making the next one."""
+        if self._pid != os.getpid():
+            self.reset()
+        self._wait()
+        with self._lock:
+            ctx, self._spare = self._spare, None
+        if ctx is None:
+            ctx = z3.Context()
+        self._maker = threading.Thread(target=self._make, name="z3-context", daemon=True)
+        self._maker.start()
+        return ctx
+
+    def before_fork(self) -> None:
+        self._wait()
+
+    def reset(self) -> None:
+        """Forget the spare and any maker (in a forked child, where no thread survived)."""
+        self._maker = None
+        self._spare = None
+        self._lock = threading.Lock()
+        self._pid = os.getpid()
+
+
+_CONTEXTS = _Contexts()
+os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset)
+
+
+_UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts
 
 
 def num(c: int) -> str:
@@ -237,14 +298,15 @@ class SmtProblem:
         use_opt = self.optimizing if optimize is None else optimize
         # a plain solver without Z3's tactic preprocessing: on difference logic it is the
         # fast path (a 10,000-point network checked in 1.5 s instead of 2.4-4 s)
-        solver: Any = z3.Optimize() if use_opt else z3.SimpleSolver()
+        ctx = _CONTEXTS.take()  # a fresh context per solve: the same input gives the same answer
+        solver: Any = z3.Optimize(ctx=ctx) if use_opt else z3.SimpleSolver(ctx=ctx)
         solver.set("smt.arith.solver", 1)
         if timeout_ms is not None:
             solver.set("timeout", max(1, int(timeout_ms)))
         if minimize_core:
             solver.set("smt.core.minimize", True)
         solver.from_string(self.text(with_objectives=use_opt))
-        assumptions = [z3.Bool(lit) for lit in self._tracks]
+        assumptions = [z3.Bool(lit, ctx) for lit in self._tracks]
         t1 = time.perf_counter()
         answer = solver.check(*assumptions)
         t2 = time.perf_counter()
@@ -266,9 +328,9 @@ class SmtProblem:
         _decode(model, result, self._ints, self._bools, decode)
         return result
 
-    def session(self, timeout_ms: int | None = None) -> Session:
+    def session(self, timeout_ms: int | None = None, proof_conflicts: int | None = None) -> Session:
         """An incremental solving session over the hard part (see :class:`Session`)."""
-        return Session(self, timeout_ms)
+        return Session(self, timeout_ms, proof_conflicts)
 
 
 class Session:
@@ -285,13 +347,26 @@ class Session:
     times cheaper than ``push``/``pop`` on Z3's solver.  Further bounds (a makespan) can be
     tried with :meth:`improve`.  When the time limit expires the last model is kept and the
     result is not proven optimal.
+
+    ``proof_conflicts`` bounds the effort of the checks that can only prove a bound: the
+    descent of a ``dense`` group and :meth:`improve`.  Showing that no plan needs fewer new
+    activities is a counting argument over symmetric choices (which robot welcomes whom) and
+    took 2 s for 8 children and 4 robots, over 10 s for 16, where the bounded search kept the
+    same plan in 0.2 s.  A check cut off by the bound keeps the model found so far and the
+    result is not proven optimal; the bound counts Z3's conflicts, not time, so the answer
+    is the same on every run.
     """
 
-    def __init__(self, problem: SmtProblem, timeout_ms: int | None) -> None:
+    def __init__(
+        self, problem: SmtProblem, timeout_ms: int | None, proof_conflicts: int | None = None
+    ) -> None:
         self.problem = problem
+        self.proof_conflicts = proof_conflicts
+        self._limited = False
         self.deadline = (time.perf_counter() + timeout_ms / 1000.0) if timeout_ms else None
         t0 = time.perf_counter()
-        self.solver: Any = z3.SimpleSolver()
+        self.ctx = _CONTEXTS.take()  # fresh, so that the same problem gets the same answer
+        self.solver: Any = z3.SimpleSolver(ctx=self.ctx)
         self.solver.set("smt.arith.solver", 1)
         self.ctx_ref = self.solver.ctx.ref()
         lines = [problem.text(with_objectives=False)]
@@ -313,7 +388,12 @@ class Session:
         self.checks = 0
         self.timed_out = False
 
-    def _check(self, extra: Sequence[Any] = ()) -> Any:
+    def _check(self, extra: Sequence[Any] = (), *, proof: bool = False) -> Any:
+        """Check under the guards and ``extra``; a ``proof`` check is bounded in effort."""
+        limited = proof and self.proof_conflicts is not None
+        if limited != self._limited:
+            self.solver.set("smt.max_conflicts", self.proof_conflicts if limited else _UNBOUNDED)
+            self._limited = limited
         if self.deadline is not None:
             left = int((self.deadline - time.perf_counter()) * 1000)
             if left <= 0:
@@ -329,7 +409,10 @@ class Session:
             z3.Z3_solver_check_assumptions(self.ctx_ref, self.solver.solver, len(lits), array)
         )
         if answer == z3.unknown:
-            self.timed_out = True
+            if limited and self.solver.reason_unknown() == "max-conflicts-reached":
+                self.optimal = False  # cut off: not a time-out, the next checks go on
+            else:
+                self.timed_out = True
         return answer
 
     def _guarded(self, expr: str) -> Any:
@@ -352,7 +435,7 @@ class Session:
     def _lit(self, name: str) -> Any:
         lit = self._lits.get(name)
         if lit is None:
-            lit = self._lits[name] = z3.Bool(name)
+            lit = self._lits[name] = z3.Bool(name, self.ctx)
         return lit
 
     def _fail(self) -> bool:
@@ -405,12 +488,13 @@ class Session:
                 self.model = self.solver.model()
             cost = self._cost(terms)
             while cost > 0:
-                answer = self._check([self._guarded(_pb_le(terms, cost - 1))])
+                bound = self._guarded(_pb_le(terms, cost - 1))
+                answer = self._check([bound], proof=group in dense)
                 if answer == z3.sat:
                     self.model = self.solver.model()
                     cost = self._cost(terms)
                     continue
-                if answer == z3.unknown:
+                if answer == z3.unknown and self.timed_out:
                     return self._fail()
                 break
             # hold this level at its optimum while the next ones are optimised
@@ -433,7 +517,7 @@ class Session:
         if self.timed_out:
             return False
         guard = self._guarded(bound)
-        answer = self._check([guard])
+        answer = self._check([guard], proof=True)
         if answer == z3.sat:
             self.model = self.solver.model()
             self._guards.append(guard)

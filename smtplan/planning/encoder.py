@@ -704,13 +704,15 @@ class _Encoder:
             new = enc.new_lit.get(node.nid, "false")
             if new != "false":
                 smt.soft(not_(new), 1, "new")
-        # makespan: the latest end of a new behaviour (contexts last as long as their evidence)
-        ends = [n.nid for n in g if n.existing is None and n.role is not Role.CONTEXT]
+        # makespan: the latest end of a new activity that the plan adds (not of contexts and
+        # readings, which last as long as their evidence, nor of unified copies)
+        ends = [n for n in g if n.existing is None and n.role not in (Role.CONTEXT, Role.SENSOR)]
         if ends:
             m = smt.int("makespan")
             smt.add(f"(>= {m} {self.now})")
-            for nid in ends:
-                smt.add(implies(enc.p(nid), f"(>= (- {m} {self.e(nid)}) 0)"))
+            for n in ends:
+                new = enc.p(n.nid) if not n.needs_justification else enc.new_lit.get(n.nid, "false")
+                smt.add(implies(new, f"(>= (- {m} {self.e(n.nid)}) 0)"))
             smt.minimize(m)
 
 

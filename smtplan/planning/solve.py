@@ -4,7 +4,9 @@ The steps of :func:`plan`:
 
 1. :func:`~smtplan.planning.unroll.unroll` the problem into candidate activities;
 2. :func:`~smtplan.planning.encoder.encode` it and solve the lexicographic optimisation under the
-   time limit (expiry is a normal outcome: the best model so far, marked not optimal);
+   time limit (expiry is a normal outcome: the best model so far, marked not optimal); the
+   proofs that no plan has fewer new activities or an earlier makespan are bounded by
+   :data:`PROOF_CONFLICTS` (a plan whose proof was cut off is marked not optimal);
 3. check the model for resource peaks of three or more users (pairs are encoded eagerly) and,
    while there are any, forbid them and solve again (lazy critical sets);
 4. build the chosen network: the present activities (unified requirements merged into the
@@ -42,9 +44,15 @@ from smtplan.planning.unroll import (
 )
 from smtplan.temporal.stn import STN, NegativeCycleError, add_interval, relation_constraints
 
-__all__ = ["explain_goal", "plan"]
+__all__ = ["PROOF_CONFLICTS", "explain_goal", "plan"]
 
 _BEFORE = "BeforeOrMeets"
+
+#: Z3 conflicts allowed to each check that can only prove a bound (fewer new activities, an
+#: earlier makespan): on the trials these finish in a few; on a hospital of 16 children and
+#: 4 robots the unbounded proof of the count took longer than the 10 s limit.  Counting
+#: conflicts, not time, keeps the answer the same on every machine and run.
+PROOF_CONFLICTS = 1000
 
 
 @dataclass
@@ -94,7 +102,7 @@ def plan(problem: Problem) -> Plan:
     t0 = time.perf_counter()
     graph = prune(unroll(problem))
     enc = encode(graph)
-    sess = enc.smt.session(problem.settings.timeout_ms)
+    sess = enc.smt.session(problem.settings.timeout_ms, PROOF_CONFLICTS)
     # the first group's check finds out whether the hard part is satisfiable at all
     if not sess.minimize_groups(GROUPS, dense=DENSE) and sess.model is None:
         if sess.timed_out:
@@ -121,7 +129,7 @@ def plan(problem: Problem) -> Plan:
         # facts that no choice touches (kept out of the encoding) contradict each other
         return _no_plan_cycle(graph, exc, time.perf_counter() - t0)
     # then the earliest makespan: ask for a plan ending before this one's earliest end
-    span = _makespan(built)
+    span = _makespan(built) if _has_choices(graph, model) else None
     while (
         span is not None
         and "makespan" in enc.smt._names
@@ -235,7 +243,7 @@ def _makespan(built: _Built) -> int | None:
     ends = [
         a.end[0]
         for a in built.activities
-        if a.new and a.role is not Role.CONTEXT and a.end[0] is not None
+        if a.new and a.role not in (Role.CONTEXT, Role.SENSOR) and a.end[0] is not None
     ]
     return max(ends) if ends else None
 

@@ -1,0 +1,167 @@
+"""The SMT layer: lexicographic optimisation against brute force, cores, bounded proofs.
+
+The session's solution-improving search and Z3's ``Optimize`` must both reach the
+lexicographic optimum that enumerating every assignment finds; a proof cut off by the conflict
+bound keeps its model and says it is not optimal; fresh contexts give the same answer to the
+same problem however many solves came before.
+"""
+
+from __future__ import annotations
+
+import itertools
+import multiprocessing
+from typing import Any
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from smtplan.encode.smt import SmtProblem, at_most_one, diff_le, not_, or_
+
+GROUPS = ("a", "b", "c")
+
+Lit = tuple[int, bool]
+Soft = tuple[Lit, int, str]
+Problem = tuple[int, list[list[Lit]], list[Soft]]
+
+
+@st.composite
+def weighted_problems(draw: Any) -> Problem:
+    """Up to 6 Booleans, random 1-3 literal clauses, soft literals in up to 3 groups."""
+    n = draw(st.integers(2, 6))
+    lit = st.tuples(st.integers(0, n - 1), st.booleans())
+    clauses = draw(st.lists(st.lists(lit, min_size=1, max_size=3), max_size=8))
+    softs = draw(
+        st.lists(st.tuples(lit, st.integers(1, 5), st.sampled_from(GROUPS)), min_size=1, max_size=8)
+    )
+    return n, clauses, softs
+
+
+def _text(v: int, pos: bool) -> str:
+    return f"x{v}" if pos else not_(f"x{v}")
+
+
+def _build(n: int, clauses: list[list[Lit]], softs: list[Soft]) -> SmtProblem:
+    p = SmtProblem()
+    for i in range(n):
+        p.bool(f"x{i}")
+    for clause in clauses:
+        p.add(or_(*(_text(v, s) for v, s in clause)))
+    for (v, s), w, g in softs:
+        p.soft(_text(v, s), w, g)
+    p.order_groups(GROUPS)
+    return p
+
+
+def _costs(assign: Any, softs: list[Soft]) -> tuple[int, ...]:
+    return tuple(sum(w for (v, s), w, grp in softs if grp == g and assign[v] != s) for g in GROUPS)
+
+
+def _brute(n: int, clauses: list[list[Lit]], softs: list[Soft]) -> tuple[int, ...] | None:
+    best = None
+    for assign in itertools.product((False, True), repeat=n):
+        if all(any(assign[v] == s for v, s in c) for c in clauses):
+            cost = _costs(assign, softs)
+            best = cost if best is None or cost < best else best
+    return best
+
+
+@settings(max_examples=150, deadline=None)
+@given(weighted_problems(), st.sampled_from([(), ("c",), ("b", "c")]))
+def test_session_and_optimize_reach_the_brute_force_optimum(
+    problem: Problem, dense: tuple[str, ...]
+) -> None:
+    n, clauses, softs = problem
+    oracle = _brute(n, clauses, softs)
+    smt = _build(n, clauses, softs)
+    sess = smt.session()
+    proven = sess.minimize_groups(GROUPS, dense=dense)
+    if oracle is None:
+        assert sess.model is None and not proven
+        assert smt.solve().status == "unsat"
+        return
+    assert proven
+    res = sess.result()
+    assign = [res.bools[f"x{i}"] for i in range(n)]
+    assert _costs(assign, softs) == oracle
+    opt = smt.solve()
+    assert opt.status == "sat" and opt.optimal
+    assert _costs([opt.bools[f"x{i}"] for i in range(n)], softs) == oracle
+
+
+def test_an_unsat_core_names_the_tracked_labels() -> None:
+    p = SmtProblem()
+    x, y, z = p.int("x"), p.int("y"), p.int("z")
+    p.track(diff_le(x, y, -5), "y at least 5 before x")  # y - x <= -5
+    p.track(diff_le(y, x, 3), "x at most 3 after y")  # x - y <= 3
+    p.track(diff_le(x, z, 100), "z soon after x")  # unrelated
+    res = p.solve(minimize_core=True)
+    assert res.status == "unsat"
+    assert set(res.core) == {"y at least 5 before x", "x at most 3 after y"}
+
+
+def _pigeons(pigeons: int, holes: int) -> SmtProblem:
+    """Each hole takes at most one pigeon; every pigeon placed is preferred (a dense group).
+
+    Placing all is impossible when pigeons outnumber holes, and proving it is the pigeonhole
+    principle, hard for the clause learning of an SMT solver.
+    """
+    p = SmtProblem()
+    x = [[p.bool(f"x{i}_{j}") for j in range(holes)] for i in range(pigeons)]
+    for j in range(holes):
+        p.add(at_most_one([x[i][j] for i in range(pigeons)]))
+    for i in range(pigeons):
+        for j, k in itertools.combinations(range(holes), 2):
+            p.add(or_(not_(x[i][j]), not_(x[i][k])))
+        p.soft(or_(*x[i]), 1, "new")
+    return p
+
+
+def test_a_proof_cut_off_by_the_conflict_bound_keeps_its_model_and_is_not_optimal() -> None:
+    sess = _pigeons(10, 9).session(proof_conflicts=50)
+    assert not sess.minimize_groups(["new"], dense=["new"])
+    assert sess.model is not None and not sess.timed_out
+    res = sess.result()
+    assert not res.optimal
+    # the model is a real one: at most one pigeon per hole
+    for j in range(9):
+        assert sum(res.bools[f"x{i}_{j}"] for i in range(10)) <= 1
+    # unbounded, the small case is proven (one pigeon left out)
+    small = _pigeons(5, 4).session()
+    assert small.minimize_groups(["new"], dense=["new"])
+    placed = sum(any(small.result().bools[f"x{i}_{j}"] for j in range(4)) for i in range(5))
+    assert placed == 4
+
+
+def test_the_bound_applies_only_to_proofs() -> None:
+    # a non-dense group's first check (all kept) is not bounded: a satisfiable problem that
+    # needs search is still solved to its optimum with a tiny bound
+    p = _pigeons(9, 9)
+    sess = p.session(proof_conflicts=1)
+    assert sess.minimize_groups(["new"])
+    res = sess.result()
+    assert res.optimal
+    assert all(any(res.bools[f"x{i}_{j}"] for j in range(9)) for i in range(9))
+
+
+def _answer(seed: int) -> str:
+    p = _pigeons(7, 7)
+    p.soft("x0_0", seed % 3 + 1, "tie")
+    sess = p.session()
+    sess.minimize_groups(["new", "tie"])
+    res = sess.result()
+    return "".join("1" if res.bools[k] else "0" for k in sorted(res.bools))
+
+
+def test_the_same_problem_gets_the_same_model_after_other_solves() -> None:
+    first = _answer(0)
+    for seed in range(1, 6):
+        _answer(seed)  # other problems solved in between
+        assert _answer(0) == first
+
+
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_worker_processes_get_the_same_model(start: str) -> None:
+    mine = _answer(0)
+    with multiprocessing.get_context(start).Pool(2) as pool:
+        assert set(pool.map(_answer, [0, 0, 0], chunksize=1)) == {mine}
