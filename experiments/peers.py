@@ -1,0 +1,719 @@
+"""smtplan side by side with unified-planning's temporal planners (up-aries, up-tamer).
+
+The same plan-level problems are given to smtplan (``plan()`` on the snapshot problem, and
+``python -m smtplan plan SCENARIO --at MS --json`` as a whole process) and, encoded in
+unified-planning (UP) as temporal problems with durative actions, to the ``aries`` and
+``tamer`` engines (``solve()`` in-process, and a script that imports UP and solves as a whole
+process).  The problems:
+
+* trials 1 and 2 of the paper at 2 s (``experiments/trials/trial{1,2}.toml``): Tom is in his
+  bedroom skipping school, John asleep in trial 2; the robot must go and tell him to follow;
+* generated hospitals (``experiments/hospital_gen.py``, :func:`hospital_gen.snapshot`): one
+  child in its bedroom skipping school, every other child in the school to be welcomed, the
+  roommates asleep as the seed says, B robots; grown until an engine fails or runs out of time.
+
+The UP encoding (:func:`build_problem`) has, per robot, ``move(r, to)`` (duration
+[1500, 120000]), ``say_follow_me(r, c, room)`` and ``display_follow_me(r, c, room)`` ([2000,
+20000], after a move to the child's bedroom), ``welcome(r, c)`` ([1000, 20000], the child in
+the school); one interaction and one move at a time per robot (``free_int``/``free_mov``), as
+smtplan's timelines.  The norm is a condition: ``say_follow_me`` needs ``not asleep(room)``
+over all of it.  Displaying costs 3 (``MinimizeActionCosts``) where the engine supports action
+costs (aries); tamer does not, so it gets the problem without the metric.  Moves have no
+origin, like smtplan's ``MoveTo`` (it has no robot location either).
+
+Compared per problem: the in-process solve time (median of ``--repeats``), the whole process
+(``--runs`` subprocesses, the import of UP counted), the plan (valid? UP's ``PlanValidator``
+and, for smtplan, ``experiments/validate_plan.py``; does it respect the norm?  which
+interaction behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's
+step at least 3x faster than tamer's and 10x faster than aries' in-process, a whole
+``smtplan plan`` under 0.5 s, the same plan every run.  Writes ``figures/peers.png``.
+
+UP need not be installed in the project's interpreter: ``--up-python PATH`` (or the
+environment variable ``SMTPLAN_UP_PYTHON``) runs the UP side in another one; without either,
+and without UP here, the script says so in one line and exits 0.
+
+    python experiments/peers.py [--quick] [--up-python /tmp/upvenv/bin/python] [--json PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+# Only the standard library at module level: the UP worker runs this file in an interpreter
+# that has unified-planning but maybe not smtplan.
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+FIGURES = ROOT / "figures"
+
+MOVE_MS = (1500, 120_000)
+TELL_MS = (2000, 20_000)
+WELCOME_MS = (1000, 20_000)
+DISPLAY_COST = 3
+ENGINES = ("aries", "tamer")
+
+TARGETS = {"tamer_speedup": 3.0, "aries_speedup": 10.0, "whole_s": 0.5}
+
+
+# -- the UP side (runs in the worker) ------------------------------------------------------------
+
+
+def build_problem(situation: dict[str, Any], costs: bool) -> tuple[Any, dict[str, Any]]:
+    """The UP temporal problem of a situation (see the module docstring).
+
+    ``situation`` holds ``description`` (:meth:`hospital_gen.Description.to_dict`),
+    ``skipping`` (the child in its bedroom) and ``in_school`` (the children to welcome).
+    Returns the problem and its actions by name.
+    """
+    from unified_planning.shortcuts import (
+        BoolType,
+        ClosedTimeInterval,
+        DurativeAction,
+        EndTiming,
+        Fluent,
+        MinimizeActionCosts,
+        Not,
+        Object,
+        Problem,
+        StartTiming,
+        UserType,
+    )
+
+    desc = situation["description"]
+    robot_t, place_t, child_t = UserType("Robot"), UserType("Place"), UserType("Child")
+    robot_at = Fluent("robot_at", BoolType(), r=robot_t, p=place_t)
+    free_int = Fluent("free_int", BoolType(), r=robot_t)
+    free_mov = Fluent("free_mov", BoolType(), r=robot_t)
+    asleep = Fluent("asleep", BoolType(), p=place_t)
+    in_bedroom = Fluent("in_bedroom", BoolType(), c=child_t, p=place_t)
+    in_school = Fluent("in_school", BoolType(), c=child_t)
+    told = Fluent("told", BoolType(), c=child_t)
+    welcomed = Fluent("welcomed", BoolType(), c=child_t)
+
+    move = DurativeAction("move", r=robot_t, to=place_t)
+    r, to = move.parameters
+    move.set_closed_duration_interval(*MOVE_MS)
+    move.add_condition(StartTiming(), free_mov(r))
+    move.add_effect(StartTiming(), free_mov(r), False)
+    move.add_effect(EndTiming(), free_mov(r), True)
+    move.add_effect(EndTiming(), robot_at(r, to), True)
+
+    def tell(name: str, quiet: bool) -> Any:
+        act = DurativeAction(name, r=robot_t, c=child_t, p=place_t)
+        ar, ac, ap = act.parameters
+        act.set_closed_duration_interval(*TELL_MS)
+        act.add_condition(StartTiming(), robot_at(ar, ap))
+        act.add_condition(StartTiming(), in_bedroom(ac, ap))
+        act.add_condition(StartTiming(), free_int(ar))
+        if quiet:
+            # the norm: no sound in a room while its roommate sleeps
+            act.add_condition(ClosedTimeInterval(StartTiming(), EndTiming()), Not(asleep(ap)))
+        act.add_effect(StartTiming(), free_int(ar), False)
+        act.add_effect(EndTiming(), free_int(ar), True)
+        act.add_effect(EndTiming(), told(ac), True)
+        return act
+
+    say = tell("say_follow_me", quiet=True)
+    display = tell("display_follow_me", quiet=False)
+    welcome = DurativeAction("welcome", r=robot_t, c=child_t)
+    wr, wc = welcome.parameters
+    welcome.set_closed_duration_interval(*WELCOME_MS)
+    welcome.add_condition(StartTiming(), in_school(wc))
+    welcome.add_condition(StartTiming(), free_int(wr))
+    welcome.add_effect(StartTiming(), free_int(wr), False)
+    welcome.add_effect(EndTiming(), free_int(wr), True)
+    welcome.add_effect(EndTiming(), welcomed(wc), True)
+
+    pb = Problem(situation.get("name", "hospital"))
+    for f in (robot_at, free_int, free_mov, asleep, in_bedroom, in_school, told, welcomed):
+        pb.add_fluent(f, default_initial_value=False)
+    actions = {"move": move, "say_follow_me": say, "display_follow_me": display}
+    if situation["in_school"]:
+        actions["welcome"] = welcome
+    for act in actions.values():
+        pb.add_action(act)
+    robots = [Object(f"robot{b}", robot_t) for b in range(1, desc["robots"] + 1)]
+    corridor = Object("corridor", place_t)
+    rooms = {r: Object(f"room{r}", place_t) for r in range(1, desc["rooms"] + 1)}
+    children = {c["index"]: Object(f"child{c['index']}", child_t) for c in desc["children"]}
+    pb.add_objects([*robots, corridor, *rooms.values(), *children.values()])
+    for rob in robots:
+        pb.set_initial_value(robot_at(rob, corridor), True)
+        pb.set_initial_value(free_int(rob), True)
+        pb.set_initial_value(free_mov(rob), True)
+    for room in desc["sleeping"]:
+        pb.set_initial_value(asleep(rooms[room]), True)
+    k = situation["skipping"]
+    bedroom = {c["index"]: c["bedroom"] for c in desc["children"]}
+    pb.set_initial_value(in_bedroom(children[k], rooms[bedroom[k]]), True)
+    pb.add_goal(told(children[k]))
+    for j in situation["in_school"]:
+        pb.set_initial_value(in_school(children[j]), True)
+        pb.add_goal(welcomed(children[j]))
+    if costs:
+        from unified_planning.shortcuts import Int
+
+        pb.add_quality_metric(
+            MinimizeActionCosts(
+                {
+                    a: Int(DISPLAY_COST if n == "display_follow_me" else 0)
+                    for n, a in actions.items()
+                }
+            )
+        )
+    return pb, actions
+
+
+def _plan_info(plan: Any, situation: dict[str, Any]) -> dict[str, Any]:
+    """The actions of a UP plan, the interaction chosen for the skipping child, the norm."""
+    if plan is None:
+        return {"actions": [], "behaviour": None, "norm_ok": None, "signature": None}
+    items = []
+    for start, ai, dur in plan.timed_actions:
+        args = ",".join(str(p) for p in ai.actual_parameters)
+        items.append((float(start), f"{ai.action.name}({args})", float(dur)))
+    items.sort()
+    k = situation["skipping"]
+    desc = situation["description"]
+    behaviour, norm_ok = None, True
+    for _, name, _ in items:
+        if name.startswith(("say_follow_me(", "display_follow_me(")) and f",child{k}," in name:
+            behaviour = name.split("(")[0]
+        if name.startswith("say_follow_me("):
+            room = int(name.rstrip(")").split(",")[-1].removeprefix("room"))
+            if room in desc["sleeping"]:
+                norm_ok = False
+    return {
+        "actions": [f"{s:g}: {n} [{d:g}]" for s, n, d in items],
+        "behaviour": behaviour,
+        "norm_ok": norm_ok,
+        "signature": json.dumps(items),
+    }
+
+
+def worker(situation: dict[str, Any], engine: str, repeats: int, limit_s: float) -> dict[str, Any]:
+    """Import UP, build the problem and solve it ``repeats`` times with ``engine``."""
+    import warnings
+
+    warnings.filterwarnings("ignore")
+    t0 = time.perf_counter()
+    import unified_planning.shortcuts as up
+    from unified_planning.engines import PlanGenerationResultStatus as St
+
+    import_s = time.perf_counter() - t0
+    up.get_environment().credits_stream = None
+    from importlib.metadata import version
+
+    versions = {p: version(p) for p in ("unified-planning", "up-aries", "up-tamer")}
+    t1 = time.perf_counter()
+    pb, _ = build_problem(situation, costs=True)
+    with up.OneshotPlanner(name=engine) as planner:
+        costs = planner.supports(pb.kind)
+    if not costs:
+        pb, _ = build_problem(situation, costs=False)
+    build_s = time.perf_counter() - t1
+    solves: list[float] = []
+    runs: list[dict[str, Any]] = []
+    budget0 = time.perf_counter()
+    for _ in range(repeats):
+        with up.OneshotPlanner(name=engine) as planner:
+            t2 = time.perf_counter()
+            res = planner.solve(pb, timeout=limit_s)
+            solves.append(time.perf_counter() - t2)
+        info = _plan_info(res.plan, situation)
+        info["status"] = res.status.name
+        if res.plan is not None:
+            with up.PlanValidator(problem_kind=pb.kind) as val:
+                info["valid"] = val.validate(pb, res.plan).status.name == "VALID"
+        else:
+            info["valid"] = None
+        runs.append(info)
+        if res.status not in (St.SOLVED_SATISFICING, St.SOLVED_OPTIMALLY):
+            break
+        if time.perf_counter() - budget0 > limit_s:
+            break
+    return {
+        "engine": engine,
+        "versions": versions,
+        "python": platform.python_version(),
+        "import_s": import_s,
+        "build_s": build_s,
+        "costs": costs,
+        "solve_s": solves,
+        "runs": runs,
+    }
+
+
+# -- the smtplan side and the driver ----------------------------------------------------------
+
+
+def _up_available(python: str) -> bool:
+    if python == sys.executable:
+        return importlib.util.find_spec("unified_planning") is not None
+    try:
+        out = subprocess.run(
+            [python, "-c", "import unified_planning, up_aries, up_tamer"],
+            capture_output=True,
+            timeout=60,
+            check=False,
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return out.returncode == 0
+
+
+def run_worker(
+    python: str, situation: dict[str, Any], engine: str, repeats: int, limit_s: float
+) -> tuple[dict[str, Any] | None, float, str]:
+    """Run the UP worker in a subprocess; return its result, its wall time and an error."""
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
+        json.dump(situation, fh)
+        path = fh.name
+    cmd = [python, str(Path(__file__).resolve()), "--worker", path, engine]
+    cmd += ["--repeats", str(repeats), "--limit-s", str(limit_s)]
+    t0 = time.perf_counter()
+    # tamer ignores the solve's time limit: the process is stopped from outside
+    wall_limit = limit_s * (repeats + 1) + 30
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=wall_limit, check=False)
+    except subprocess.TimeoutExpired:
+        return (
+            None,
+            time.perf_counter() - t0,
+            f"no answer within {wall_limit:.0f} s (the engine ignores the {limit_s:.0f} s limit;"
+            " process stopped)",
+        )
+    finally:
+        os.unlink(path)
+    wall = time.perf_counter() - t0
+    if out.returncode != 0:
+        tail = (out.stderr.strip().splitlines() or ["?"])[-1]
+        return None, wall, tail
+    return json.loads(out.stdout.strip().splitlines()[-1]), wall, ""
+
+
+def _signature_smtplan(data: dict[str, Any]) -> str:
+    return json.dumps({k: v for k, v in data.items() if k != "optimal"}, sort_keys=True)
+
+
+def smtplan_side(
+    scenario: Path,
+    at: int,
+    skipping: int | None,
+    sleeping: bool,
+    repeats: int,
+    runs: int,
+    limit_s: float,
+) -> dict[str, Any]:
+    """smtplan on the snapshot: in-process ``plan()`` and whole ``smtplan plan`` processes."""
+    from validate_plan import validate
+
+    from smtplan.planning.solve import plan
+    from smtplan.scenario.loader import load_scenario
+    from smtplan.scenario.snapshot import problem_at
+
+    sc = load_scenario(scenario)
+    problem = problem_at(sc, at)
+    times: list[float] = []
+    sigs: set[str] = set()
+    result = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = plan(problem)
+        times.append(time.perf_counter() - t0)
+        sigs.add(_signature_smtplan(result.to_json()))
+        if sum(times) > limit_s:
+            break  # a slow problem: fewer repeats (as the UP worker does)
+    if sum(times) > limit_s:
+        runs = min(runs, 1)
+    in_process = len(sigs)
+    assert result is not None
+    data = result.to_json()
+    data["horizon"] = result.horizon
+    problems = validate(data, sc.domain)
+    behaviour = None
+    for a in result.activities:
+        if not a.new or a.role.value != "actuator":
+            continue
+        value = a.ref.value
+        mine = skipping is None or value.endswith(f"_{skipping}")
+        if mine and value.startswith(("FollowMe", "DisplayFollowMe")):
+            behaviour = value.split("_")[0]
+    norm_ok = not (sleeping and behaviour == "FollowMe")
+    whole: list[float] = []
+    whole_sigs: set[str] = set()
+    for _ in range(runs):
+        cmd = [sys.executable, "-m", "smtplan", "plan", str(scenario), "--at", str(at), "--json"]
+        t0 = time.perf_counter()
+        # not from the checkout's root: `-m` would import smtplan from the working directory
+        # first, bypassing the interpreter's own (installed or PYTHONPATH) smtplan
+        out = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=scenario.parent)
+        whole.append(time.perf_counter() - t0)
+        if out.returncode == 0:
+            whole_sigs.add(_signature_smtplan(json.loads(out.stdout)))
+        else:
+            whole_sigs.add(f"exit {out.returncode}: {out.stderr.strip()[-200:]}")
+    return {
+        "status": result.status,
+        "optimal": result.optimal,
+        "solve_ms": 1000 * statistics.median(times),
+        "whole_s": statistics.median(whole) if whole else None,
+        "whole_all_s": whole,
+        "activities": len(result.activities),
+        "behaviour": behaviour,
+        "valid": not problems,
+        "validation_problems": problems[:5],
+        "norm_ok": norm_ok and not any("norm" in p for p in problems),
+        "distinct_plans": len(sigs | whole_sigs),
+        "distinct_in_process": in_process,
+        "distinct_whole": len(whole_sigs),
+        "plan": [f"{a.ref} start [{a.start[0]},{a.start[1]}]" for a in result.activities if a.new],
+    }
+
+
+def up_side(
+    python: str, situation: dict[str, Any], engine: str, repeats: int, runs: int, limit_s: float
+) -> dict[str, Any]:
+    """One engine on a situation: in-process (one worker) and whole processes."""
+    res, _, err = run_worker(python, situation, engine, repeats, limit_s)
+    if res is None:
+        return {"engine": engine, "error": err}
+    sigs = {r["signature"] for r in res["runs"]}
+    behaviours = [r["behaviour"] for r in res["runs"]]
+    first = res["runs"][0] if res["runs"] else {}
+    if first.get("status") not in ("SOLVED_SATISFICING", "SOLVED_OPTIMALLY"):
+        runs = 0  # no plan: nothing to time as a whole process
+    elif sum(res["solve_s"]) > limit_s:
+        runs = min(runs, 1)
+    whole, imports = [], [res["import_s"]]
+    for _ in range(runs):
+        one, wall, err1 = run_worker(python, situation, engine, 1, limit_s)
+        if one is None:
+            whole.append(wall)
+            sigs.add(f"error: {err1}")
+            continue
+        whole.append(wall)
+        imports.append(one["import_s"])
+        sigs |= {r["signature"] for r in one["runs"]}
+        behaviours += [r["behaviour"] for r in one["runs"]]
+    last = res["runs"][-1] if res["runs"] else {}
+    solved = last.get("status") in ("SOLVED_SATISFICING", "SOLVED_OPTIMALLY")
+    return {
+        "engine": engine,
+        "versions": res["versions"],
+        "costs": res["costs"],
+        "status": last.get("status"),
+        "solved": solved,
+        "solve_ms": 1000 * statistics.median(res["solve_s"]) if res["solve_s"] else None,
+        "solve_all_ms": [1000 * s for s in res["solve_s"]],
+        "build_ms": 1000 * res["build_s"],
+        "import_s": statistics.median(imports),
+        "whole_s": statistics.median(whole) if whole else None,
+        "whole_all_s": whole,
+        "valid": all(r["valid"] for r in res["runs"]) if solved else None,
+        "norm_ok": all(r["norm_ok"] for r in res["runs"]) if solved else None,
+        "behaviours": behaviours,
+        "distinct_plans": len(sigs),
+        "plan": last.get("actions", []),
+    }
+
+
+def problems(quick: bool, tmp: Path, limit_ms: int) -> list[dict[str, Any]]:
+    """The problems: trials 1 and 2, then generated hospitals (smallest first)."""
+    import hospital_gen as hg
+
+    out = []
+    for trial, sleeping in ((2, True),) if quick else ((1, False), (2, True)):
+        out.append(
+            {
+                "name": f"trial {trial}",
+                "scenario": ROOT / "experiments" / "trials" / f"trial{trial}.toml",
+                "at": 2000,
+                "skipping": None,
+                "sleeping": sleeping,
+                "situation": {
+                    "name": f"trial{trial}",
+                    "description": {
+                        "rooms": 1,
+                        "robots": 1,
+                        "children": [{"index": 1, "bedroom": 1}],
+                        "sleeping": [1] if sleeping else [],
+                    },
+                    "skipping": 1,
+                    "in_school": [],
+                },
+                "size": (1, 1),
+            }
+        )
+    sizes = [(2, 1)] if quick else [(k, b) for k in (2, 4, 8, 16, 32) for b in (1, 2)]
+    for k, b in sizes:
+        gen = hg.snapshot(hg.spec_for(k, b), timeout_ms=limit_ms)
+        _, path = gen.write(tmp)
+        child = gen.episodes[0].child
+        desc = gen.description
+        out.append(
+            {
+                "name": f"K={k} B={b}",
+                "scenario": path,
+                "at": 1000,
+                "skipping": child,
+                "sleeping": desc.bedroom(child) in desc.sleeping,
+                "situation": {
+                    "name": gen.spec.name.replace("-", "_"),
+                    "description": desc.to_dict(),
+                    "skipping": child,
+                    "in_school": [c.index for c in desc.children if c.index != child],
+                },
+                "size": (k, b),
+            }
+        )
+    return out
+
+
+def _verdict(ok: bool | None) -> str:
+    return "-" if ok is None else ("PASS" if ok else "MISS")
+
+
+def plot(rows: list[dict[str, Any]], path: Path) -> None:
+    """Bars of the in-process solve and the whole process per problem and planner."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter
+
+    names = [r["name"] for r in rows]
+    planners = ["smtplan", *ENGINES]
+    colours = {"smtplan": "tab:blue", "aries": "tab:orange", "tamer": "tab:green"}
+    fig, axes = plt.subplots(2, 1, figsize=(max(7, 0.9 * len(names) + 2), 7), sharex=True)
+    width = 0.8 / len(planners)
+    for key, ax, scale, label in (
+        ("solve_ms", axes[0], 1.0, "in-process solve (ms)"),
+        ("whole_s", axes[1], 1.0, "whole process (s)"),
+    ):
+        for j, pl in enumerate(planners):
+            xs, ys = [], []
+            for i, r in enumerate(rows):
+                side = r["smtplan"] if pl == "smtplan" else r.get(pl, {})
+                v = side.get(key)
+                if v is not None and (pl == "smtplan" or side.get("solved") or key == "whole_s"):
+                    xs.append(i + (j - 1) * width)
+                    ys.append(v * scale)
+            ax.bar(xs, ys, width, label=pl, color=colours[pl])
+            for i, r in enumerate(rows):
+                side = r["smtplan"] if pl == "smtplan" else r.get(pl, {})
+                if pl != "smtplan" and not side.get("solved"):
+                    ax.annotate(
+                        "no plan",
+                        (i + (j - 1) * width, 0),
+                        xycoords=("data", "axes fraction"),
+                        xytext=(0, 3),
+                        textcoords="offset points",
+                        rotation=90,
+                        ha="center",
+                        va="bottom",
+                        fontsize=7,
+                        color=colours[pl],
+                    )
+        ax.set_yscale("log")
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(
+            FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "25" else "")
+        )
+        ax.set_ylabel(label)
+        ax.grid(True, axis="y", which="both", alpha=0.3)
+    axes[1].axhline(TARGETS["whole_s"], color="grey", ls="--", lw=1)
+    axes[1].text(
+        -0.4, TARGETS["whole_s"] * 1.08, "target 0.5 s (smtplan)", fontsize=8, color="grey"
+    )
+    axes[0].legend(fontsize=8)
+    axes[0].set_title("smtplan vs unified-planning (aries, tamer) on the same problems")
+    axes[1].set_xticks(range(len(names)), names, rotation=30, ha="right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _fmt_ms(v: float | None) -> str:
+    return "-" if v is None else (f"{v:.1f} ms" if v < 1000 else f"{v / 1000:.2f} s")
+
+
+def _fmt_s(v: float | None) -> str:
+    return "-" if v is None else f"{v:.2f} s"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the comparison (or, with ``--worker``, the UP side of one problem; internal)."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="trial 2 and one small hospital")
+    ap.add_argument("--up-python", help="an interpreter with unified-planning, up-aries, up-tamer")
+    ap.add_argument("--repeats", type=int, default=5, help="in-process solves per problem")
+    ap.add_argument("--runs", type=int, default=4, help="whole processes per problem")
+    ap.add_argument("--limit-s", type=float, default=30.0, help="time limit per solve")
+    ap.add_argument("--json", type=Path)
+    ap.add_argument(
+        "--figures",
+        type=Path,
+        help="where peers.png goes (default: figures/; with --quick, next to the JSON)",
+    )
+    ap.add_argument("--plot-only", type=Path, metavar="JSON", help="redraw from a run's JSON")
+    ap.add_argument("--worker", nargs=2, metavar=("SITUATION", "ENGINE"), help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.plot_only is not None:
+        figures = args.figures or FIGURES
+        plot(json.loads(args.plot_only.read_text())["rows"], figures / "peers.png")
+        print(f"wrote {figures / 'peers.png'}")
+        return 0
+    if args.worker is not None:
+        situation = json.loads(Path(args.worker[0]).read_text())
+        print(json.dumps(worker(situation, args.worker[1], args.repeats, args.limit_s)))
+        return 0
+    python = args.up_python or os.environ.get("SMTPLAN_UP_PYTHON") or sys.executable
+    if not _up_available(python):
+        print(
+            f"peers: unified-planning (with up-aries, up-tamer) is not importable by {python}; "
+            "skipped (pip install '.[peers]', or pass --up-python)"
+        )
+        return 0
+    sys.path.insert(0, str(HERE))
+    repeats = 2 if args.quick else args.repeats
+    runs = 1 if args.quick else args.runs
+    rows: list[dict[str, Any]] = []
+    failed: dict[tuple[str, int], int] = {}  # engine, robots -> the smallest K it failed
+    versions: dict[str, str] = {}
+    with tempfile.TemporaryDirectory(prefix="smtplan-peers-") as tmp:
+        for pr in problems(args.quick, Path(tmp), int(args.limit_s * 1000)):
+            row: dict[str, Any] = {"name": pr["name"], "size": pr["size"]}
+            row["smtplan"] = smtplan_side(
+                pr["scenario"],
+                pr["at"],
+                pr["skipping"],
+                pr["sleeping"],
+                repeats,
+                runs,
+                args.limit_s,
+            )
+            k, b = pr["size"]
+            for engine in ENGINES:
+                if failed.get((engine, b), 10**9) <= k:
+                    row[engine] = {"engine": engine, "skipped": "failed on a smaller size"}
+                    continue
+                side = up_side(python, pr["situation"], engine, repeats, runs, args.limit_s)
+                row[engine] = side
+                versions.update(side.get("versions", {}))
+                if not side.get("solved"):
+                    failed[(engine, b)] = k
+            rows.append(row)
+            _print_row(row)
+    print(
+        "versions: "
+        + ", ".join(f"{p} {v}" for p, v in sorted(versions.items()))
+        + f"; smtplan in {platform.python_version()}, {os.cpu_count()} cores"
+    )
+    targets = _targets(rows)
+    for t in targets:
+        print(f"target {t['target']}: {t['value']} {_verdict(t['pass'])}")
+    figures = args.figures or (
+        FIGURES if not args.quick else (args.json.parent if args.json else None)
+    )
+    if figures is not None:
+        plot(rows, figures / "peers.png")
+        print(f"wrote {figures / 'peers.png'}")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(
+            json.dumps(
+                {
+                    "benchmark": "peers",
+                    "versions": versions,
+                    "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
+                    "repeats": repeats,
+                    "runs": runs,
+                    "limit_s": args.limit_s,
+                    "rows": rows,
+                    "targets": targets,
+                },
+                indent=2,
+                default=str,
+            )
+        )
+    return 0
+
+
+def _print_row(row: dict[str, Any]) -> None:
+    s = row["smtplan"]
+    print(
+        f"{row['name']:<10} smtplan  solve {_fmt_ms(s['solve_ms']):>10}  whole "
+        f"{_fmt_s(s['whole_s'])}  {s['behaviour'] or '-':<16} valid {s['valid']!s:<5} norm "
+        f"{s['norm_ok']!s:<5} optimal {s['optimal']!s:<5} distinct plans {s['distinct_plans']}",
+        flush=True,
+    )
+    for engine in ENGINES:
+        e = row.get(engine, {})
+        if "error" in e or "skipped" in e:
+            print(f"{'':<10} {engine:<8} {e.get('error') or e.get('skipped')}", flush=True)
+            continue
+        speed = (
+            f"smtplan {e['solve_ms'] / s['solve_ms']:.1f}x faster"
+            if e.get("solved") and e.get("solve_ms")
+            else ""
+        )
+        beh = ",".join(sorted({str(x) for x in e["behaviours"]}))
+        print(
+            f"{'':<10} {engine:<8} solve {_fmt_ms(e['solve_ms']):>10}  whole "
+            f"{_fmt_s(e['whole_s'])} (import {e['import_s']:.2f} s)  {e['status']}  {beh:<16} "
+            f"valid {e['valid']!s:<5} norm {e['norm_ok']!s:<5} costs {e['costs']!s:<5} "
+            f"distinct plans {e['distinct_plans']}  {speed}",
+            flush=True,
+        )
+
+
+def _targets(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    out: list[dict[str, Any]] = []
+    t2 = next((r for r in rows if r["name"] == "trial 2"), None)
+    if t2 is not None:
+        s = t2["smtplan"]
+        for engine, key in (("tamer", "tamer_speedup"), ("aries", "aries_speedup")):
+            e = t2.get(engine, {})
+            if e.get("solved") and e.get("solve_ms"):
+                ratio = e["solve_ms"] / s["solve_ms"]
+                out.append(
+                    {
+                        "target": f"trial 2: smtplan >= {TARGETS[key]:g}x faster than {engine} "
+                        "in-process",
+                        "value": f"{ratio:.2f}x",
+                        "pass": ratio >= TARGETS[key],
+                    }
+                )
+        out.append(
+            {
+                "target": f"trial 2: whole smtplan plan < {TARGETS['whole_s']} s",
+                "value": f"{s['whole_s']:.2f} s",
+                "pass": s["whole_s"] < TARGETS["whole_s"],
+            }
+        )
+    same = all(r["smtplan"]["distinct_plans"] == 1 for r in rows)
+    out.append(
+        {
+            "target": "smtplan: the same plan every run (every problem)",
+            "value": "yes" if same else "no",
+            "pass": same,
+        }
+    )
+    return out
+
+
+if __name__ == "__main__":
+    sys.exit(main())
