@@ -40,54 +40,96 @@ __all__ = [
 
 
 class _Contexts:
-    """Fresh Z3 contexts, the next one made ahead of time on a background thread.
+    """Fresh Z3 contexts with a solver ready in each, made ahead of time on a worker thread.
 
     Why fresh: Z3's choices among equally good answers depend on the order in which terms were
     created in its context, so a context shared across solves lets earlier plans change later
     ones (the same problem gave different, equally good plans).  Why ahead: making a context
-    costs 2-7 ms, as much as planning a trial; Z3 releases the interpreter lock while it works,
-    so the cost hides behind the planner's own Python.  Forking waits for a context being made
-    and the child starts afresh, so the pool is safe under ``multiprocessing``.
+    costs 2-7 ms and the first solver and parse in it another 1 ms, as much as planning a
+    trial; Z3 releases the interpreter lock while it works, so the cost hides behind the
+    planner's own Python.  The same worker frees what finished solves leave behind (freeing a
+    solver and its context on the planner's thread made a hospital step 2.5 ms slower), after
+    the next spare is made, so that :meth:`take` seldom waits.  Every spare is made the same
+    way, so the answers stay the same.  Forking waits until the worker is idle and the child
+    starts afresh, so the pool is safe under ``multiprocessing``.
     """
 
     def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._spare: z3.Context | None = None
-        self._maker: threading.Thread | None = None
-        self._pid = os.getpid()
+        self.reset()
 
-    def _make(self) -> None:
+    @staticmethod
+    def _fresh() -> tuple[z3.Context, Any]:
         ctx = z3.Context()
-        with self._lock:
-            self._spare = ctx
+        solver = z3.SimpleSolver(ctx=ctx)
+        solver.set("smt.arith.solver", 1)
+        solver.from_string("(assert true)")  # sets up the solver's parser
+        return ctx, solver
 
-    def _wait(self) -> None:
-        maker = self._maker
-        if maker is not None:
-            maker.join()
-            self._maker = None
+    def _run(self) -> None:
+        """The worker: make a spare when asked (first), free what was handed over (then)."""
+        cond = self._cond
+        while True:
+            with cond:
+                while not self._make and not self._trash:
+                    cond.wait()
+                make = self._make
+                trash: list[Any] = []
+                if not make:
+                    trash, self._trash = self._trash, []
+                self._busy = True
+            if make:
+                spare = self._fresh()
+                with cond:
+                    self._spare, self._make, self._busy = spare, False, False
+                    cond.notify_all()
+                del spare
+            else:
+                trash.clear()  # the last references: Z3 frees them here, off the planner's thread
+                with cond:
+                    self._busy = False
+                    cond.notify_all()
 
-    def take(self) -> z3.Context:
-        """A context that no solve has used; starts making the next one."""
+    def take(self) -> tuple[z3.Context, Any]:
+        """A context that no solve has used, with a difference-logic ``SimpleSolver`` in it;
+        asks the worker for the next one."""
         if self._pid != os.getpid():
             self.reset()
-        self._wait()
-        with self._lock:
-            ctx, self._spare = self._spare, None
-        if ctx is None:
-            ctx = z3.Context()
-        self._maker = threading.Thread(target=self._make, name="z3-context", daemon=True)
-        self._maker.start()
-        return ctx
+        cond = self._cond
+        with cond:
+            if self._worker is None:
+                self._worker = threading.Thread(target=self._run, name="z3-contexts", daemon=True)
+                self._worker.start()
+            while self._make:  # the spare is being made
+                cond.wait()
+            spare, self._spare = self._spare, None
+            self._make = True
+            cond.notify_all()
+        return spare if spare is not None else self._fresh()
+
+    def dispose(self, *objects: Any) -> None:
+        """Free ``objects`` (Z3 objects of one finished solve) on the worker.
+
+        The caller hands over its last references: nothing of their context may be used on
+        this thread afterwards, since a Z3 context is not safe to use from two threads.
+        """
+        with self._cond:
+            self._trash.extend(objects)
+            self._cond.notify_all()
 
     def before_fork(self) -> None:
-        self._wait()
+        """Wait until the worker is idle (a child must not inherit a half-made context)."""
+        with self._cond:
+            while self._make or self._trash or self._busy:
+                self._cond.wait()
 
     def reset(self) -> None:
-        """Forget the spare and any maker (in a forked child, where no thread survived)."""
-        self._maker = None
-        self._spare = None
-        self._lock = threading.Lock()
+        """Start afresh (also in a forked child, where the worker did not survive)."""
+        self._cond = threading.Condition()
+        self._spare: tuple[z3.Context, Any] | None = None
+        self._make = False  # a spare is asked for or being made
+        self._trash: list[Any] = []
+        self._busy = False
+        self._worker: threading.Thread | None = None
         self._pid = os.getpid()
 
 
@@ -95,7 +137,8 @@ _CONTEXTS = _Contexts()
 os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset)
 
 
-_UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts
+_UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
+_TIMEOUT_SLACK_MS = 10
 
 
 def num(c: int) -> str:
@@ -298,9 +341,26 @@ class SmtProblem:
         use_opt = self.optimizing if optimize is None else optimize
         # a plain solver without Z3's tactic preprocessing: on difference logic it is the
         # fast path (a 10,000-point network checked in 1.5 s instead of 2.4-4 s)
-        ctx = _CONTEXTS.take()  # a fresh context per solve: the same input gives the same answer
-        solver: Any = z3.Optimize(ctx=ctx) if use_opt else z3.SimpleSolver(ctx=ctx)
-        solver.set("smt.arith.solver", 1)
+        ctx, solver = _CONTEXTS.take()  # fresh per solve: the same input, the same answer
+        if use_opt:
+            solver = z3.Optimize(ctx=ctx)
+            solver.set("smt.arith.solver", 1)
+        result = self._solve_in(ctx, solver, t0, timeout_ms, use_opt, minimize_core, decode)
+        # every other Z3 object of the context is gone with _solve_in's frame (on an
+        # exception they stay referenced by the traceback and are freed here, as usual)
+        _CONTEXTS.dispose(solver, ctx)
+        return result
+
+    def _solve_in(
+        self,
+        ctx: z3.Context,
+        solver: Any,
+        t0: float,
+        timeout_ms: int | None,
+        use_opt: bool,
+        minimize_core: bool,
+        decode: Iterable[str] | None,
+    ) -> SmtResult:
         if timeout_ms is not None:
             solver.set("timeout", max(1, int(timeout_ms)))
         if minimize_core:
@@ -325,7 +385,7 @@ class SmtProblem:
         if answer == z3.unknown and not use_opt:
             result.has_model = False
             return result
-        _decode(model, result, self._ints, self._bools, decode)
+        _decode(model.sexpr(), result, self._ints, self._bools, decode)
         return result
 
     def session(self, timeout_ms: int | None = None, proof_conflicts: int | None = None) -> Session:
@@ -363,12 +423,16 @@ class Session:
         self.problem = problem
         self.proof_conflicts = proof_conflicts
         self._limited = False
+        self._timeout_set = _UNBOUNDED  # the solver's timeout parameter (ms)
         self.deadline = (time.perf_counter() + timeout_ms / 1000.0) if timeout_ms else None
         t0 = time.perf_counter()
-        self.ctx = _CONTEXTS.take()  # fresh, so that the same problem gets the same answer
-        self.solver: Any = z3.SimpleSolver(ctx=self.ctx)
-        self.solver.set("smt.arith.solver", 1)
-        self.ctx_ref = self.solver.ctx.ref()
+        # fresh, so that the same problem gets the same answer
+        self.ctx, self.solver = _CONTEXTS.take()
+        # literals and models are raw handles of Z3's C API, each holding one reference: the
+        # Python objects cost more to make and check than the small checks themselves
+        self._ref = self.solver.ctx.ref()
+        self._s = self.solver.solver
+        self._bool = z3.Z3_mk_bool_sort(self._ref)
         lines = [problem.text(with_objectives=False)]
         self.groups: dict[str, list[tuple[int, str]]] = {}
         for i, (group, expr, weight) in enumerate(problem._soft_terms):
@@ -378,7 +442,7 @@ class Session:
             self.groups.setdefault(group, []).append((weight, name))
         self.solver.from_string("\n".join(lines))
         self.build_seconds = time.perf_counter() - t0
-        self.model: Any = None
+        self._model: Any = None
         self._lits: dict[str, Any] = {}
         self._negs: dict[str, Any] = {}
         self._guards: list[Any] = []  # the bounds in force (assumed in every check)
@@ -387,6 +451,22 @@ class Session:
         self.optimal = True
         self.checks = 0
         self.timed_out = False
+
+    @property
+    def model(self) -> Any:
+        """The current model (an opaque handle), or None."""
+        return self._model
+
+    @model.setter
+    def model(self, model: Any) -> None:
+        if self._model is not None:
+            z3.Z3_model_dec_ref(self._ref, self._model)
+        self._model = model
+
+    def _take_model(self) -> None:
+        model = z3.Z3_solver_get_model(self._ref, self._s)
+        z3.Z3_model_inc_ref(self._ref, model)
+        self.model = model
 
     def _check(self, extra: Sequence[Any] = (), *, proof: bool = False) -> Any:
         """Check under the guards and ``extra``; a ``proof`` check is bounded in effort."""
@@ -399,14 +479,16 @@ class Session:
             if left <= 0:
                 self.timed_out = True
                 return z3.unknown
-            self.solver.set("timeout", max(1, left))
+            # the parameter is set again only when it is 10 ms longer than the time left
+            # (each set costs as much as a small check), so a check overruns by at most that
+            if left + _TIMEOUT_SLACK_MS < self._timeout_set:
+                self._timeout_set = max(1, left)
+                self.solver.set("timeout", self._timeout_set)
         self.checks += 1
-        # straight to Z3's C API: the Python wrapper re-checks the sort of every assumption
-        # on every call, which cost more than the checks themselves on small problems
         lits = [*self._guards, *extra]
-        array = (z3.Ast * len(lits))(*(lit.as_ast() for lit in lits))
+        array = (z3.Ast * len(lits))(*lits)
         answer = z3.CheckSatResult(
-            z3.Z3_solver_check_assumptions(self.ctx_ref, self.solver.solver, len(lits), array)
+            z3.Z3_solver_check_assumptions(self._ref, self._s, len(lits), array)
         )
         if answer == z3.unknown:
             if limited and self.solver.reason_unknown() == "max-conflicts-reached":
@@ -423,19 +505,31 @@ class Session:
         return self._lit(name)
 
     def _cost(self, terms: Sequence[tuple[int, str]]) -> int:
-        m = self.model
-        return sum(w for w, name in terms if z3.is_true(m.eval(self._lit(name), True)))
+        """The model's cost of ``terms`` (the weights of the broken ones)."""
+        ref, m, out = self._ref, self._model, (z3.Ast * 1)()
+        total = 0
+        for w, name in terms:
+            # the value is read at once, before another call may free it
+            if (
+                z3.Z3_model_eval(ref, m, self._lit(name), True, out)
+                and z3.Z3_get_bool_value(ref, out[0]) == z3.Z3_L_TRUE
+            ):
+                total += w
+        return total
 
     def _neg(self, name: str) -> Any:
         lit = self._negs.get(name)
         if lit is None:
-            lit = self._negs[name] = z3.Not(self._lit(name))
+            lit = self._negs[name] = z3.Z3_mk_not(self._ref, self._lit(name))
+            z3.Z3_inc_ref(self._ref, lit)
         return lit
 
     def _lit(self, name: str) -> Any:
         lit = self._lits.get(name)
         if lit is None:
-            lit = self._lits[name] = z3.Bool(name, self.ctx)
+            sym = z3.Z3_mk_string_symbol(self._ref, name)
+            lit = self._lits[name] = z3.Z3_mk_const(self._ref, sym, self._bool)
+            z3.Z3_inc_ref(self._ref, lit)
         return lit
 
     def _fail(self) -> bool:
@@ -452,13 +546,16 @@ class Session:
         but the last of them: one check that usually succeeds.  The rest go group by group:
         all terms kept (one check with assumptions), else a linear search from the current
         model's cost.  A level held at cost 0 is held by assumptions, other levels by a guarded
-        pseudo-Boolean bound.
+        pseudo-Boolean bound.  Checks whose answer is already known are skipped: keeping the
+        last easy group when the first check failed, and a bound below the group's smallest
+        weight once cost 0 has failed (each check costs 0.1-0.3 ms on the hospital).
         """
         groups = list(order) if order is not None else list(self.problem._soft_groups)
         groups += [g for g in self.problem._soft_groups if g not in groups]
         dense = set(dense)
         groups = [g for g in groups if self.groups.get(g)]
         easy = [g for g in groups if g not in dense]
+        unkept: str | None = None  # a group known not to be keepable at cost 0
         for prefix in (easy, easy[:-1]):
             if len(prefix) < 2:
                 continue
@@ -467,31 +564,35 @@ class Session:
             if answer == z3.unknown:
                 return self._fail()
             if answer == z3.sat:
-                self.model = self.solver.model()
+                self._take_model()
                 self._guards.extend(keep)
                 groups = [g for g in groups if g not in prefix]
+                if prefix is not easy:
+                    unkept = easy[-1]  # all of easy failed where all but it succeeded
                 break
         for group in groups:
             terms = self.groups[group]
-            if group not in dense:
+            if group not in dense and group != unkept:
                 keep = [self._neg(n) for _, n in terms]
                 answer = self._check(keep)
                 if answer == z3.unknown:
                     return self._fail()
                 if answer == z3.sat:
-                    self.model = self.solver.model()
+                    self._take_model()
                     self._guards.extend(keep)
                     continue
             if self.model is None:
                 if self._check() != z3.sat:
                     return self._fail()
-                self.model = self.solver.model()
+                self._take_model()
             cost = self._cost(terms)
-            while cost > 0:
+            # below the smallest weight only cost 0 is left, which was just found impossible
+            floor = min(w for w, _ in terms) if group not in dense else 0
+            while cost > 0 and cost - 1 >= floor:
                 bound = self._guarded(_pb_le(terms, cost - 1))
                 answer = self._check([bound], proof=group in dense)
                 if answer == z3.sat:
-                    self.model = self.solver.model()
+                    self._take_model()
                     cost = self._cost(terms)
                     continue
                 if answer == z3.unknown and self.timed_out:
@@ -505,8 +606,21 @@ class Session:
         if self.model is None:
             if self._check() != z3.sat:
                 return self._fail()
-            self.model = self.solver.model()
+            self._take_model()
         return self.optimal
+
+    def close(self) -> None:
+        """End the session: its Z3 objects are freed on the pool's thread (0.4 ms saved).
+
+        The session cannot be used afterwards, and nothing obtained from its solver may be
+        kept (results are decoded into plain Python values, so nothing is).
+        """
+        if self.solver is None:
+            return
+        # the raw handles need no release of their own: deleting the context frees them
+        _CONTEXTS.dispose(self.solver, self.ctx)
+        self._model = self.solver = self.ctx = None
+        self._lits, self._negs, self._guards, self._decoded = {}, {}, [], None
 
     def relax(self) -> None:
         """Take back the bounds of :meth:`minimize_groups` and :meth:`improve`."""
@@ -519,7 +633,7 @@ class Session:
         guard = self._guarded(bound)
         answer = self._check([guard], proof=True)
         if answer == z3.sat:
-            self.model = self.solver.model()
+            self._take_model()
             self._guards.append(guard)
             return True
         if answer == z3.unknown:
@@ -543,7 +657,13 @@ class Session:
             return res
         res.has_model = True
         res.optimal = self.optimal and not self.timed_out
-        _decode(self.model, res, self.problem._ints, self.problem._bools, decode)
+        _decode(
+            z3.Z3_model_to_string(self._ref, self._model),
+            res,
+            self.problem._ints,
+            self.problem._bools,
+            decode,
+        )
         if decode is None:
             self._decoded = (self.model, res)
         return res
@@ -559,7 +679,7 @@ _DEFINE = re.compile(r"\(define-fun (\S+) \(\) (Int|Bool)\s+(\(- \d+\)|\d+|true|
 
 
 def _decode(
-    model: Any,
+    model: str,
     result: SmtResult,
     ints: Sequence[str],
     bools: Sequence[str],
@@ -571,7 +691,7 @@ def _decode(
     cost about 0.1 ms per constant, more than solving a small network.
     """
     values: dict[str, str] = {}
-    for name, _sort, value in _DEFINE.findall(model.sexpr()):
+    for name, _sort, value in _DEFINE.findall(model):
         values[name] = value
     wanted = set(only) if only is not None else None
     for name in ints:

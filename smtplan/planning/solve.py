@@ -28,7 +28,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from smtplan.ddl.model import ConstraintSpec, Role
-from smtplan.encode.smt import SmtResult, and_, implies, or_
+from smtplan.encode.smt import Session, SmtResult, and_, implies, or_
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
 from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
 from smtplan.planning.problem import Origin, Problem, Why
@@ -103,6 +103,14 @@ def plan(problem: Problem) -> Plan:
     graph = prune(unroll(problem))
     enc = encode(graph)
     sess = enc.smt.session(problem.settings.timeout_ms, PROOF_CONFLICTS)
+    try:
+        return _solve(problem, graph, enc, sess, t0)
+    finally:
+        sess.close()
+
+
+def _solve(problem: Problem, graph: Graph, enc: Encoding, sess: Session, t0: float) -> Plan:
+    """The choices, their plan and its explanations, from an open session."""
     # the first group's check finds out whether the hard part is satisfiable at all
     if not sess.minimize_groups(GROUPS, dense=DENSE) and sess.model is None:
         if sess.timed_out:
