@@ -540,9 +540,9 @@ def _bounds(b: _Builder, horizon: int):
     """Exact bounds of every activity in the chosen network (shortest paths)."""
     stn = STN(horizon)
     intervals = {}
+    edges: list = []
     for aid in sorted(b.ids.values()):
-        intervals[aid] = add_interval(stn, f"a{aid}")
-    edges = []
+        intervals[aid] = add_interval(stn, f"a{aid}", batch=edges)
     for c in b.constraints:
         a = intervals[c.frm]
         z = intervals[c.to] if c.to is not None else None

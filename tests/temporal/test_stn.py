@@ -365,3 +365,20 @@ def test_a_plan_built_in_one_batch_or_one_by_one_has_the_reference_bounds(seed: 
         stn.remove_constraint(cid)
     cons = [(c.u, c.v, c.lo, c.hi) for _, c in stn.constraints()]
     assert stn.all_bounds() == bellman_ford_bounds(stn.n_points, cons, 5000)
+
+
+def test_a_batched_interval_is_posted_with_its_batch() -> None:
+    stn = STN(100)
+    batch: list = []
+    a = add_interval(stn, "A", batch=batch)
+    b = add_interval(stn, "B")
+    assert batch == [(a.start, a.end, 0, None, "A: start <= end")]
+    assert stn.bounds(a.end) == (0, 100)  # not posted yet: A.E may precede A.S
+    assert stn.distance(a.start, a.end) == (-100, 100)
+    batch.append((a.end, b.start, 10, None, "A before B"))
+    stn.add_constraints(batch)
+    assert stn.distance(a.start, a.end) == (0, 90)
+    assert stn.bounds(b.start) == (10, 100)
+    with pytest.raises(NegativeCycleError) as err:
+        stn.add_constraints([(a.end, a.start, 1, None, "E before S")])
+    assert "A: start <= end" in err.value.labels
