@@ -1,7 +1,8 @@
 """Every benchmark of the project in one command (issue 9; ``smtplan bench`` calls this).
 
-Runs, each as a subprocess with ``--json experiments/results/bench/<name>.json`` (and
-``--quick`` when given ``--quick``), printing its output as it comes:
+Runs, each as a subprocess with ``--json experiments/results/bench/<name>.json`` (with
+``--quick``, which is passed on: ``experiments/results/bench-quick/``, not committed, so
+that small sizes never replace the README's numbers), printing its output as it comes:
 
 * ``bench_temporal.py``   the temporal core against scipy's Bellman-Ford (issue 3)
 * ``bench_planner.py``    the planner on testSimplePlanner with k robots (issue 4)
@@ -17,7 +18,9 @@ with ``MISS``); it is also written to ``summary.json`` next to the results (a ru
 ``--only`` or ``--skip`` updates the entries of the benchmarks it ran).  The exit status is 1
 when a script failed (a non-zero exit: a crash, or an invalid plan found by the scaling
 runs), else 0; missed targets are reported, not failures.
-``--quick`` is what CI runs to keep the scripts alive (a few minutes on 2 cores).
+``--quick`` is what CI runs to keep the scripts alive (a few minutes on 2 cores).  Last,
+``perf_report.py`` writes ``performance.md`` next to the results and, after a full run into
+the default directory, the README's Performance section: every table there comes from here.
 
     python experiments/bench.py [--quick] [--only scaling peers] [--out DIR]
                                 [--up-python /tmp/upvenv/bin/python]
@@ -39,6 +42,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = ROOT / "experiments" / "results" / "bench"
+QUICK = ROOT / "experiments" / "results" / "bench-quick"  # not committed: small sizes only
 
 _PASS = re.compile(r"\bPASS\b")
 _MISS = re.compile(r"\bMISS\b")
@@ -161,11 +165,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="small sizes (CI; a few minutes)")
     ap.add_argument("--only", nargs="+", choices=names, help="run only these")
     ap.add_argument("--skip", nargs="+", choices=names, default=[], help="do not run these")
-    ap.add_argument("--out", type=Path, default=OUT, help="where the JSON results go")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        help=f"where the JSON results go (default: {_shown(OUT)}; with --quick, {_shown(QUICK)})",
+    )
     ap.add_argument("--timeout-s", type=float, help="stop a benchmark after this long")
     ap.add_argument("--up-python", help="the interpreter with unified-planning (for peers)")
     args = ap.parse_args(argv)
-    args.out = args.out.resolve()
+    args.out = (args.out or (QUICK if args.quick else OUT)).resolve()
     args.out.mkdir(parents=True, exist_ok=True)
     chosen = [(n, s) for n, s in BENCHMARKS if (not args.only or n in args.only)]
     chosen = [(n, s) for n, s in chosen if n not in args.skip]
@@ -191,6 +199,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"    MISS: {m}")
     print(f"total {total:.1f} s")
     _write_summary(args.out / "summary.json", outcomes, args.quick)
+    # the README's Performance section from the JSON (a quick run writes only performance.md)
+    report = [sys.executable, str(HERE / "perf_report.py"), "--dir", str(args.out)]
+    subprocess.run(report + (["--no-readme"] if args.quick else []), check=False)
     return 1 if any(o.status in ("failed", "timeout") for o in outcomes) else 0
 
 

@@ -125,13 +125,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
-    rows = step_latency(5 if args.quick else args.steps)
+    repeats = 5 if args.quick else args.steps
+    rows = step_latency(repeats)
     luc = lucia()
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(
-            json.dumps({"benchmark": "inference-step", "steps": rows, "lucia": luc}, indent=2)
-        )
+        result = {"benchmark": "inference-step", "repeats": repeats, "steps": rows, "lucia": luc}
+        args.json.write_text(json.dumps(result, indent=2))
     return 0
 
 

@@ -167,7 +167,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     script = root / "experiments" / "bench.py"
     if not script.is_file():
         raise SmtPlanError(f"no benchmark driver at {script}")
-    argv = [str(script), *(["--quick"] if args.quick else []), *args.only]
+    argv = [str(script), *(["--quick"] if args.quick else [])]
+    if args.only:
+        argv += ["--only", *args.only]
+    if args.up_python:
+        argv += ["--up-python", args.up_python]
     saved = sys.argv
     try:
         sys.argv = argv
@@ -274,6 +278,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="run every benchmark (experiments/bench.py)")
     bench.add_argument("--quick", action="store_true", help="small sizes only (CI)")
     bench.add_argument("only", nargs="*", metavar="NAME", help="run only these benchmarks")
+    bench.add_argument(
+        "--up-python", metavar="PATH", help="an interpreter with unified-planning (for peers)"
+    )
     bench.set_defaults(func=_cmd_bench)
     return parser
 

@@ -1,0 +1,137 @@
+"""The benchmark driver and the README's Performance section written from its JSON."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "experiments"))
+
+import bench  # noqa: E402
+import perf_report  # noqa: E402
+
+from smtplan.cli import main  # noqa: E402
+
+
+def _write(d: Path, name: str, data: dict) -> None:
+    (d / f"{name}.json").write_text(json.dumps(data))
+
+
+def test_the_report_shows_every_measured_number_and_names_what_is_missing(
+    tmp_path: Path,
+) -> None:
+    _write(
+        tmp_path,
+        "inference",
+        {
+            "repeats": 7,
+            "steps": [
+                {
+                    "domain": "hospital",
+                    "trial": 1,
+                    "norms": "hard",
+                    "extra": e,
+                    "median_ms": m,
+                    "p95_ms": m + 1,
+                }
+                for e, m in ((0, 4.25), (8, 5.5), (32, 6.0), (128, 12.0))
+            ],
+            "lucia": {
+                "ticks": 31,
+                "solves": 15,
+                "solve_median_ms": 3.5,
+                "solve_p95_ms": 9.0,
+                "tick_median_ms": 0.04,
+            },
+        },
+    )
+    _write(
+        tmp_path,
+        "scaling",
+        {
+            "seed": 1,
+            "samples": 12,
+            "machine": {"cpus": 2, "platform": "Linux-test", "python": "3.11.7"},
+            "rows": [
+                {
+                    "children": 32,
+                    "robots": 4,
+                    "median_ms": 150.25,
+                    "p95_ms": 180.0,
+                    "activities": 135.0,
+                    "episodes": 12,
+                    "not_optimal_steps": 2,
+                    "plans_validated": 234,
+                    "validation_failures": 0,
+                    "peak_rss_mb": 97.0,
+                }
+            ],
+            "exponents": {"4": 0.79},
+            "targets": [{"target": "K=32 B=4 median <= 200 ms", "value": 150.2, "pass": True}],
+        },
+    )
+    text = perf_report.report(tmp_path)
+    assert "Measured on 2 cores, Linux-test, Python 3.11.7, Z3 " in text
+    assert "over 7 steps" in text
+    assert (
+        "| hospital | 1 | hard | 4.2 / 5.2 ms | 5.5 / 6.5 ms | 6.0 / 7.0 ms | 12.0 / 13.0 ms |"
+        in text
+    )
+    assert "15 solves, median 3.5 ms, p95 9.0 ms" in text
+    assert "| 32 | 4 | 150.2 ms | 180.0 ms | 135 | 10/12 | 234 | 97 MB |" in text
+    assert "B=4: 0.79" in text
+    assert "K=32 B=4 median <= 200 ms: 150.2 PASS" in text
+    for missing in ("planner", "peers", "temporal", "closed_loop", "sim"):
+        assert f"Not measured: no `{missing}.json`" in text
+    assert "Command: `smtplan bench scaling`" in text
+
+
+def test_the_readme_block_is_replaced_and_nothing_else(tmp_path: Path) -> None:
+    readme = tmp_path / "README.md"
+    readme.write_text(
+        f"# title\n\nbefore\n\n{perf_report.START}\nold numbers\n{perf_report.END}\n\nafter\n"
+    )
+    assert perf_report.update_readme("new numbers\n", readme)
+    assert readme.read_text() == (
+        f"# title\n\nbefore\n\n{perf_report.START}\nnew numbers\n{perf_report.END}\n\nafter\n"
+    )
+    other = tmp_path / "OTHER.md"
+    other.write_text("no block\n")
+    assert not perf_report.update_readme("x\n", other)
+    assert other.read_text() == "no block\n"
+
+
+def test_the_readme_has_a_performance_block() -> None:
+    text = (ROOT / "README.md").read_text()
+    assert text.count(perf_report.START) == 1 and text.count(perf_report.END) == 1
+
+
+def test_bench_runs_the_named_benchmarks_quickly_into_the_quick_directory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert bench.QUICK != bench.OUT
+    out = tmp_path / "quick"
+    assert bench.main(["--quick", "--only", "sim", "--out", str(out)]) == 0
+    assert json.loads((out / "sim.json").read_text())["benchmark"] == "sim"
+    summary = json.loads((out / "summary.json").read_text())
+    assert [b["name"] for b in summary["benchmarks"]] == ["sim"]
+    assert summary["benchmarks"][0]["quick"] is True
+    assert "### The simulated world" in (out / "performance.md").read_text()
+
+
+def test_smtplan_bench_passes_its_options_to_the_driver(monkeypatch) -> None:
+    seen: list[list[str]] = []
+
+    def fake_run_path(path: str, run_name: str) -> None:
+        seen.append(list(sys.argv))
+        raise SystemExit(0)
+
+    monkeypatch.setattr("runpy.run_path", fake_run_path)
+    assert main(["bench", "--quick", "sim", "peers", "--up-python", "/x/python"]) == 0
+    assert seen[0][1:] == ["--quick", "--only", "sim", "peers", "--up-python", "/x/python"]
+    assert main(["bench"]) == 0
+    assert seen[1][1:] == []
