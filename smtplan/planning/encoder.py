@@ -31,7 +31,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from smtplan.ddl.model import ConstraintSpec, Role, SocialNorm
+from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role, SocialNorm
 from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
 from smtplan.planning.problem import NormMode, Problem, Status, Why
 from smtplan.planning.unroll import (
@@ -182,6 +182,14 @@ class _Encoder:
         self.H = self.p.horizon
         self.now = self.p.now
         self.structure = Why("structure", "structure")
+        # the live nodes in id order, and indexed by value and by timeline: the scans by
+        # value below (norms, persistence) were quadratic (a third of encoding 3,800 nodes)
+        self.nodes: list[Node] = list(graph)
+        self.by_ref: dict[ActivityRef, list[Node]] = {}
+        self.by_var: dict[str, list[Node]] = {}
+        for node in self.nodes:
+            self.by_ref.setdefault(node.ref, []).append(node)
+            self.by_var.setdefault(node.ref.variable, []).append(node)
 
     # -- helpers ---------------------------------------------------------------------------
 
@@ -196,7 +204,7 @@ class _Encoder:
         points: the ``Equals`` is made by naming, not by constraints (a smaller problem)."""
         if self.explain:
             return
-        for node in self.g:
+        for node in self.nodes:
             if not node.needs_justification or node.blocked:
                 continue
             live = [k for k in range(len(node.resolvers)) if not self.g.is_dead(node.nid, k)]
@@ -222,13 +230,13 @@ class _Encoder:
     def run(self) -> Encoding:
         g = self.g
         self._aliases()
-        for node in g:
+        for node in self.nodes:
             self._declare(node)
-        for node in g:
+        for node in self.nodes:
             if node.existing is not None:
                 self._existing(node)
         self._existing_constraints()
-        for node in g:
+        for node in self.nodes:
             if node.needs_justification:
                 self._justify(node)
             if node.kind is NodeKind.HEAD and node.role is Role.ACTUATOR:
@@ -297,7 +305,7 @@ class _Encoder:
 
     def _persistence(self) -> None:
         """An ongoing reading lasts through the horizon or its expected end (DESIGN.md)."""
-        for node in self.g:
+        for node in self.nodes:
             ex = node.existing
             if ex is None or not ex.ongoing:
                 continue
@@ -317,10 +325,8 @@ class _Encoder:
             # a planned activity on the same timeline may end it (the plan changes the value)
             cutters = [
                 n.nid
-                for n in self.g
-                if n.existing is None
-                and n.ref.variable == ex.ref.variable
-                and n.ref.value != ex.ref.value
+                for n in self.by_var[ex.ref.variable]
+                if n.existing is None and n.ref.value != ex.ref.value
             ]
             options = [f"(>= {self.e(node.nid)} {end})"]
             for c in cutters:
@@ -472,7 +478,7 @@ class _Encoder:
         """One value at a time on every timeline (the paper's state-variable scheduler)."""
         shared = self.p.settings.shared_timelines
         by_var: dict[str, list[Node]] = {}
-        for node in self.g:
+        for node in self.nodes:
             if node.ref.variable in shared:
                 continue
             by_var.setdefault(node.ref.variable, []).append(node)
@@ -508,7 +514,7 @@ class _Encoder:
         """
         dom = self.p.domain
         users: dict[str, list[tuple[int, int, str]]] = {}
-        for node in self.g:
+        for node in self.nodes:
             for k, res in enumerate(node.resolvers):
                 if res.kind not in ("expand", "achieve") or res.op is None:
                     continue
@@ -575,15 +581,20 @@ class _Encoder:
             if not norm.forbidden:
                 continue
             weight = self._norm_weight(norm)
-            contexts = [n for n in self.g if n.ref == norm.context]
+            contexts = self.by_ref.get(norm.context, [])
             scopes: list[Node | None] = (
-                [n for n in self.g if n.ref == norm.scope] if norm.scope is not None else [None]
+                list(self.by_ref.get(norm.scope, [])) if norm.scope is not None else [None]
             )
-            forbidden = [
-                n
-                for n in self.g
-                if n.existing is None and any(dom.matches(pat, n.ref) for pat in norm.forbidden)
-            ]
+            forbidden = sorted(
+                (
+                    n
+                    for ref, nodes in self.by_ref.items()
+                    if any(dom.matches(pat, ref) for pat in norm.forbidden)
+                    for n in nodes
+                    if n.existing is None
+                ),
+                key=lambda n: n.nid,
+            )
             for window in self._windows(norm):
                 for f in forbidden:
                     for c in contexts:

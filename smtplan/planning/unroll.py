@@ -36,7 +36,15 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain, Operator, Role, SocialNorm
+from smtplan.ddl.model import (
+    ActivityRef,
+    ConstraintSpec,
+    Domain,
+    Operator,
+    Requirement,
+    Role,
+    SocialNorm,
+)
 from smtplan.errors import PlanningError
 from smtplan.planning.problem import Existing, Goal, NormMode, Problem, Status, Why
 from smtplan.temporal.relations import RELATIONS
@@ -182,6 +190,7 @@ class _Unroller:
         self.d: Domain = problem.domain
         self.g = Graph(problem)
         self.queue: list[int] = []
+        self._whys: dict[tuple[int, str], Why] = {}  # by (id of operator, requirement key)
         self._existing_by_ref: dict[ActivityRef, list[int]] = {}
         self._effects_by_ref: dict[ActivityRef, list[int]] = {}
         self._others_by_ref: dict[ActivityRef, list[int]] = {}
@@ -459,12 +468,22 @@ class _Unroller:
             optional_goal=optional_goal,
         )
 
+    def _req_why(self, op: Operator, req: Requirement) -> Why:
+        """The label of an operator's requirement (made once: thousands of nodes share it)."""
+        key = (id(op), req.key)
+        why = self._whys.get(key)
+        if why is None:
+            why = self._whys[key] = Why(
+                "domain", f"{req.key} {req.ref} of operator {op.head}", req.pos
+            )
+        return why
+
     def _expand(self, node: Node, op: Operator) -> Resolver:
         res = Resolver("expand", op=op)
         index = len(node.resolvers)
         for req in op.requirements:
             kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
-            why = Why("domain", f"{req.key} {req.ref} of operator {op.head}", req.pos)
+            why = self._req_why(op, req)
             res.children[req.key] = self._child(node, index, req.ref, kind, req.key, why)
         return res
 
@@ -478,7 +497,7 @@ class _Unroller:
             if req.key == effect_key:
                 continue
             kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
-            rwhy = Why("domain", f"{req.key} {req.ref} of operator {op.head}", req.pos)
+            rwhy = self._req_why(op, req)
             res.children[req.key] = self._child(head, index, req.ref, kind, req.key, rwhy)
             # children hang off the new head but are created by this node's resolver
             self.g.nodes[res.children[req.key]].parent = node.nid
