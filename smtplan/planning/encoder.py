@@ -31,7 +31,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role, SocialNorm
+from smtplan.ddl.model import ActivityRef, ConstraintSpec, Pattern, Role, SocialNorm
 from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
 from smtplan.planning.problem import NormMode, Problem, Status, Why
 from smtplan.planning.unroll import (
@@ -190,6 +190,7 @@ class _Encoder:
         for node in self.nodes:
             self.by_ref.setdefault(node.ref, []).append(node)
             self.by_var.setdefault(node.ref.variable, []).append(node)
+        self._matched: dict[Pattern, list[ActivityRef]] = {}
 
     # -- helpers ---------------------------------------------------------------------------
 
@@ -573,6 +574,15 @@ class _Encoder:
             return [(0, None)]
         return [(w.start, w.end) for w in self.p.norm_windows if w.norm == norm.name]
 
+    def _matching(self, pattern: Pattern) -> list[ActivityRef]:
+        """The values of live nodes that match a norm pattern (once per pattern: the norms of
+        every room share theirs)."""
+        found = self._matched.get(pattern)
+        if found is None:
+            dom = self.p.domain
+            found = self._matched[pattern] = [r for r in self.by_ref if dom.matches(pattern, r)]
+        return found
+
     def _norms(self) -> None:
         if self.p.norms is NormMode.OFF:
             return
@@ -585,14 +595,9 @@ class _Encoder:
             scopes: list[Node | None] = (
                 list(self.by_ref.get(norm.scope, [])) if norm.scope is not None else [None]
             )
+            refs = {ref for pat in norm.forbidden for ref in self._matching(pat)}
             forbidden = sorted(
-                (
-                    n
-                    for ref, nodes in self.by_ref.items()
-                    if any(dom.matches(pat, ref) for pat in norm.forbidden)
-                    for n in nodes
-                    if n.existing is None
-                ),
+                (n for ref in refs for n in self.by_ref[ref] if n.existing is None),
                 key=lambda n: n.nid,
             )
             for window in self._windows(norm):
