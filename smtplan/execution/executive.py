@@ -649,6 +649,7 @@ class Executive:
         # new inferences are committed
         new_inferences = [a for a in result.activities if a.new and a.role is Role.CONTEXT]
         committed: set[int] = set()
+        posted = False
         for a in new_inferences:
             rec = ActivityRecord(
                 a.id,
@@ -693,6 +694,7 @@ class Executive:
                             status="posted",
                             by=rec.label,
                         )
+                        posted = True
         # constraints that tie committed inferences to what exists
         for c in result.constraints:
             ends = [c.frm] + ([c.to] if c.to is not None else [])
@@ -749,6 +751,10 @@ class Executive:
                 self.log.emit(now, "unplanned", activity=u.goal, key=u.key, reason=u.reason)
         self.plan = result
         self.network = _ExecNetwork(result)
+        if posted and quiet:
+            # this plan was made before the goals it posted existed: plan them next tick
+            # (after a full replan the retry tick does that; after the retry nothing would)
+            self._dirty = True
         if not quiet or new_inferences or result.retracted:
             self.log.emit(
                 now,

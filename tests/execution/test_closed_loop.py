@@ -244,3 +244,35 @@ def test_a_contradicted_inference_is_retracted_and_its_goals_dropped(tmp_path: P
     drop = first(r, "drop", "RobotInteraction::Lullaby")
     assert "retracted" in drop["reason"]
     assert r.summary["dispatched"] == [] and r.summary["retracted"] == ["ChildState::Resting"]
+
+
+QUIET = """(Domain Quiet)
+(Sensor S (Values a b))
+(ContextVariable Ctx (Values Late))
+(Actuator R (Values Beep))
+# strictly during the reading: it can only be inferred a tick after the reading arrives
+(Operator
+  (Head Ctx::Late)
+  (RequiredState r1 S::b)
+  (RequiredState r2 R::Beep)
+  (Constraint During(Head, r1))
+)
+(Operator (Head R::Beep) (Constraint Duration[1000, 5000](Head)))
+"""
+
+
+def test_a_goal_posted_on_the_quiet_retry_tick_is_planned(tmp_path: Path) -> None:
+    # regression: the inference is made by the quiet replan one tick after the reading; the
+    # goal it posts was not planned until some later event (here: never)
+    (tmp_path / "quiet.ddl").write_text(QUIET)
+    r = run_text(
+        tmp_path,
+        'domain = "quiet.ddl"\nhorizon = 600000\nend = 20000\n'
+        '[[sensor]]\nname = "S"\nreadings = [[0, "a"], [10000, "b"]]\n',
+    )
+    inf = first(r, "inference", "Ctx::Late")
+    assert inf["t"] == 11000  # the quiet retry after the reading at 10000
+    assert first(r, "goal", "R::Beep")["t"] == 11000
+    assert first(r, "dispatch", "R::Beep")["t"] == 12000  # planned at the next tick
+    assert r.summary["dispatched"] == ["R::Beep"]
+    assert r.summary["goals"] == {f"{inf['id']}/r2": "achieved"}
