@@ -201,8 +201,9 @@ def main(argv: list[str] | None = None) -> int:
     _write_summary(args.out / "summary.json", outcomes, args.quick)
     # the README's Performance section from the JSON (a quick run writes only performance.md)
     report = [sys.executable, str(HERE / "perf_report.py"), "--dir", str(args.out)]
-    subprocess.run(report + (["--no-readme"] if args.quick else []), check=False)
-    return 1 if any(o.status in ("failed", "timeout") for o in outcomes) else 0
+    reported = subprocess.run(report + (["--no-readme"] if args.quick else []), check=False)
+    failed = any(o.status in ("failed", "timeout") for o in outcomes)
+    return 1 if failed or reported.returncode != 0 else 0
 
 
 if __name__ == "__main__":

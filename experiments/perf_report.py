@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import re
+import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -46,6 +48,36 @@ def _command(name: str) -> str:
     return f"`smtplan bench {name}` (`python experiments/bench.py --only {name}`)"
 
 
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _ram_gb() -> str:
+    try:
+        return f"{os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2**30:.0f} GB RAM"
+    except (ValueError, OSError, AttributeError):
+        return "RAM unknown"
+
+
+def _commit() -> str:
+    try:
+        out = subprocess.run(
+            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return out.stdout.strip()
+
+
 def _machine(d: Path) -> str:
     scaling = _load(d, "scaling") or {}
     m = scaling.get("machine", {})
@@ -56,8 +88,9 @@ def _machine(d: Path) -> str:
     except ImportError:  # pragma: no cover - z3 is a dependency
         z3v = "?"
     return (
-        f"{m.get('cpus', '?')} cores, {m.get('platform', platform.platform())}, "
-        f"Python {m.get('python', platform.python_version())}, Z3 {z3v}"
+        f"{m.get('cpus', os.cpu_count())} cores of {_cpu()}, {_ram_gb()}, "
+        f"{m.get('platform', platform.platform())}, Python "
+        f"{m.get('python', platform.python_version())}, Z3 {z3v}, commit {_commit()}"
     )
 
 
@@ -68,8 +101,8 @@ def _inference(data: dict[str, Any]) -> list[str]:
         f"{data.get('repeats', 'repeated')} steps, with 0, 8, 32 and 128 extra irrelevant "
         "activities in the network.  Target: median <= 5 ms, p95 <= 20 ms.",
         "",
-        "| domain | trial | norms | +0 | +8 | +32 | +128 |",
-        "|---|---|---|---|---|---|---|",
+        "| domain | trial | norms | +0 | +8 | +32 | +128 | target |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     rows: dict[tuple[str, int, str], dict[int, dict[str, Any]]] = {}
     for r in data.get("steps", []):
@@ -79,7 +112,10 @@ def _inference(data: dict[str, Any]) -> list[str]:
             f"{_ms(by[x]['median_ms'])} / {_ms(by[x]['p95_ms'])} ms" if x in by else "-"
             for x in (0, 8, 32, 128)
         ]
-        out.append(f"| {dom} | {trial} | {norms} | " + " | ".join(cells) + " |")
+        met = sum(_step_ok(r) for r in by.values())
+        out.append(
+            f"| {dom} | {trial} | {norms} | " + " | ".join(cells) + f" | {met}/{len(by)} met |"
+        )
     lucia = data.get("lucia")
     if lucia:
         out += [
@@ -157,21 +193,127 @@ def _peers(data: dict[str, Any]) -> list[str]:
         "norm: it respects the sleeping norm.",
         "",
         "| problem | smtplan | aries | tamer | smtplan whole | aries whole | tamer whole | "
-        "valid / norm (s, a, t) |",
-        "|---|---|---|---|---|---|---|---|",
+        "valid / norm (s, a, t) | interaction (s; a; t) | same plan every run (s, a, t) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in data.get("rows", []):
-        cells, whole, checks = [], [], []
+        cells, whole, checks, acts, same = [], [], [], [], []
         for eng in ("smtplan", "aries", "tamer"):
             e = r.get(eng) or {}
             solved = e.get("status") == "plan" if eng == "smtplan" else e.get("solved")
-            cells.append(f"{_ms(e.get('solve_ms'))} ms" if solved else "no plan")
+            cells.append(f"{_ms(e.get('solve_ms'))} ms" if solved else _unsolved(e, data))
             whole.append(f"{_ms(e.get('whole_s'), 2)} s" if e.get("whole_s") else "-")
             checks.append(f"{_ok(e.get('valid'))}/{_ok(e.get('norm_ok'))}" if solved else "-")
-        out.append(
-            f"| {r['name']} | " + " | ".join(cells + whole) + " | " + ", ".join(checks) + " |"
-        )
+            acts.append(_interaction(e) if solved else "-")
+            n = e.get("distinct_plans")
+            same.append("-" if not solved or n is None else ("yes" if n == 1 else f"no ({n})"))
+        cols = [*cells, *whole, ", ".join(checks), "; ".join(acts), ", ".join(same)]
+        out.append(f"| {r['name']} | " + " | ".join(cols) + " |")
+
     return out + _targets(data)
+
+
+def _unsolved(e: dict[str, Any], data: dict[str, Any]) -> str:
+    """Why an engine has no plan: the time limit, or an answer without one."""
+    if not e:
+        return "not run"
+    if e.get("skipped"):
+        return f"not run ({e['skipped']})"
+    if e.get("error"):
+        return str(e["error"])
+    limit = data.get("limit_s")
+    ms = e.get("solve_ms")
+    if ms is not None and limit is not None and ms >= 1000 * limit * 0.99:
+        return f"time-out ({limit:.0f} s)"
+    return f"no plan ({e.get('status', '?')})"
+
+
+def _interaction(e: dict[str, Any]) -> str:
+    """The interaction behaviours a plan chose (smtplan's, or the peers' distinct ones)."""
+    if "behaviour" in e:
+        return str(e["behaviour"] or "-")
+    kinds = sorted({b for b in e.get("behaviours", []) if "follow_me" in b})
+    return "/".join(kinds) or "-"
+
+
+def _step_ok(row: dict[str, Any]) -> bool:
+    return row["median_ms"] <= 5 and row["p95_ms"] <= 20
+
+
+def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
+    """Every target of every benchmark: (benchmark, target, measured, met)."""
+    out: list[tuple[str, str, str, bool]] = []
+    inf = _load(d, "inference")
+    if inf:
+        rows = inf.get("steps", [])
+        for dom in dict.fromkeys(r["domain"] for r in rows):
+            mine = [r for r in rows if r["domain"] == dom]
+            medians = [r["median_ms"] for r in mine]
+            out.append(
+                (
+                    "inference",
+                    f"{dom}: a step's median <= 5 ms and p95 <= 20 ms",
+                    f"{sum(map(_step_ok, mine))}/{len(mine)} cases; medians "
+                    f"{min(medians):.1f}-{max(medians):.1f} ms",
+                    all(map(_step_ok, mine)),
+                )
+            )
+        luc = inf.get("lucia")
+        if luc:
+            ok = luc["solve_median_ms"] <= 5 and luc["solve_p95_ms"] <= 20
+            shown = f"{luc['solve_median_ms']:.1f} / {luc['solve_p95_ms']:.1f} ms"
+            out.append(
+                ("inference", "Lucia run: a solve's median <= 5 ms, p95 <= 20 ms", shown, ok)
+            )
+    for r in (_load(d, "planner") or {}).get("rows", []):
+        if r.get("target_ms"):
+            label = f"k = {r['k']} robots in <= {r['target_ms']} ms"
+            ok = r["median_ms"] <= r["target_ms"]
+            out.append(("planner", label, f"{r['median_ms']:.0f} ms", ok))
+    for name in ("scaling", "peers", "temporal"):
+        for t in (_load(d, name) or {}).get("targets", []):
+            label = t["target"]
+            if name == "temporal":
+                label = (
+                    f"{label} on a {t['network']} network of {t['points']} points <= {t['limit']}"
+                )
+            val = t["value"]
+            shown = f"{val:.3g}" if isinstance(val, float) else str(val)
+            out.append((name, label, shown, bool(t["pass"])))
+    cl = (_load(d, "closed_loop") or {}).get("long_run")
+    if cl:
+        ratio = cl["last_hour_median_ms"] / max(cl["first_hour_median_ms"], 1e-9)
+        rate, rss = cl["sim_s_per_wall_s"], cl["peak_rss_mb"]
+        out += [
+            (
+                "closed_loop",
+                "last hour's median tick <= 1.5x the first's",
+                f"{ratio:.2f}x",
+                ratio <= 1.5,
+            ),
+            ("closed_loop", "peak memory < 300 MB", f"{rss:.0f} MB", rss < 300),
+            ("closed_loop", ">= 1,000 simulated s per wall s", f"{rate:.0f}", rate >= 1000),
+        ]
+    for name, v in ((_load(d, "sim") or {}).get("variants") or {}).items():
+        rate = v["summary"]["min_sim_s_per_wall_s"]
+        out.append(("sim", f"{name}: >= 50x real time (slowest trial)", f"{rate:.0f}x", rate >= 50))
+    return out
+
+
+def _summary(d: Path) -> list[str]:
+    rows = _verdicts(d)
+    if not rows:
+        return []
+    met = sum(ok for *_, ok in rows)
+    out = [
+        "",
+        f"### Targets: {met} of {len(rows)} met",
+        "",
+        "| benchmark | target | measured | |",
+        "|---|---|---|---|",
+    ]
+    out += [f"| {b} | {t} | {m} | {'met' if ok else '**missed**'} |" for b, t, m, ok in rows]
+    return out
 
 
 def _temporal(data: dict[str, Any]) -> list[str]:
@@ -261,6 +403,7 @@ def report(d: Path) -> str:
         f"Measured on {_machine(d)}.  `smtplan bench` (or `python experiments/bench.py`) "
         "re-runs every benchmark and rewrites this section; each table names its own command.",
     ]
+    lines += _summary(d)
     for name, title, fn in SECTIONS:
         lines += ["", f"### {title}", ""]
         data = _load(d, name)

@@ -75,7 +75,7 @@ def test_the_report_shows_every_measured_number_and_names_what_is_missing(
         },
     )
     text = perf_report.report(tmp_path)
-    assert "Measured on 2 cores, Linux-test, Python 3.11.7, Z3 " in text
+    assert "Measured on 2 cores of " in text and ", Linux-test, Python 3.11.7, Z3 " in text
     assert "over 7 steps" in text
     assert (
         "| hospital | 1 | hard | 4.2 / 5.2 ms | 5.5 / 6.5 ms | 6.0 / 7.0 ms | 12.0 / 13.0 ms |"
@@ -88,6 +88,15 @@ def test_the_report_shows_every_measured_number_and_names_what_is_missing(
     for missing in ("planner", "peers", "temporal", "closed_loop", "sim"):
         assert f"Not measured: no `{missing}.json`" in text
     assert "Command: `smtplan bench scaling`" in text
+    # the targets summary: the inference row misses (median 12 ms with 128 extra), scaling meets
+    assert "### Targets: 2 of 3 met" in text
+    assert "| inference | hospital: a step's median <= 5 ms and p95 <= 20 ms | 1/4 cases" in text
+    assert "| 1/4 met |" in text
+    assert "| scaling | K=32 B=4 median <= 200 ms | 150 | met |" in text
+    assert (
+        "| inference | Lucia run: a solve's median <= 5 ms, p95 <= 20 ms | 3.5 / 9.0 ms | met |"
+        in text
+    )
 
 
 def test_the_readme_block_is_replaced_and_nothing_else(tmp_path: Path) -> None:
@@ -135,3 +144,51 @@ def test_smtplan_bench_passes_its_options_to_the_driver(monkeypatch) -> None:
     assert seen[0][1:] == ["--quick", "--only", "sim", "peers", "--up-python", "/x/python"]
     assert main(["bench"]) == 0
     assert seen[1][1:] == []
+
+
+def test_peers_rows_say_why_an_engine_has_no_plan(tmp_path: Path) -> None:
+    solved = {
+        "status": "plan",
+        "solve_ms": 5.0,
+        "whole_s": 0.3,
+        "valid": True,
+        "norm_ok": True,
+        "behaviour": "DisplayFollowMe",
+        "distinct_plans": 1,
+    }
+    _write(
+        tmp_path,
+        "peers",
+        {
+            "limit_s": 30.0,
+            "rows": [
+                {
+                    "name": "K=8 B=1",
+                    "smtplan": solved,
+                    "aries": {"solved": False, "status": "TIMEOUT", "solve_ms": 30010.0},
+                    "tamer": {
+                        "solved": True,
+                        "solve_ms": 20.0,
+                        "whole_s": 2.0,
+                        "valid": True,
+                        "norm_ok": False,
+                        "behaviours": ["move", "say_follow_me"],
+                        "distinct_plans": 3,
+                    },
+                },
+                {
+                    "name": "K=16 B=1",
+                    "smtplan": solved,
+                    "aries": {"skipped": "failed on a smaller size"},
+                    "tamer": {"error": "no answer within 210 s"},
+                },
+            ],
+            "targets": [],
+        },
+    )
+    text = perf_report.report(tmp_path)
+    assert (
+        "| K=8 B=1 | 5.0 ms | time-out (30 s) | 20.0 ms | 0.30 s | - | 2.00 s | yes/yes, -, "
+        "yes/no | DisplayFollowMe; -; say_follow_me | yes, -, no (3) |" in text
+    )
+    assert "not run (failed on a smaller size) | no answer within 210 s |" in text
