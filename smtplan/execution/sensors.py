@@ -75,7 +75,8 @@ class KeyboardSensors:
 
     Reads single characters from ``stream`` (a terminal in cbreak mode, or any readable file
     descriptor such as a pseudo-terminal in tests) without blocking; ``q`` asks to stop.
-    ``show`` prints the current sensor values and the keys.
+    All readings of one poll are at ``now`` and a sensor has one value at a time, so of several
+    keys for one sensor pressed within one tick only the last counts (the legend says so).
     """
 
     def __init__(self, domain: Domain, stream=None, out=None) -> None:
@@ -90,7 +91,8 @@ class KeyboardSensors:
         return self.state.quit
 
     def legend(self) -> str:
-        return "  ".join(f"{k} {v}" for k, (_, v) in self.keys.items()) + "  q quit"
+        keys = "  ".join(f"{k} {v}" for k, (_, v) in self.keys.items())
+        return f"{keys}  q quit  (one reading per sensor per tick: the last key wins)"
 
     def _pending_chars(self) -> str:
         try:
@@ -109,14 +111,19 @@ class KeyboardSensors:
         return "".join(chars)
 
     def poll(self, now: int) -> list[Reading]:
-        out: list[Reading] = []
+        last: dict[str, str] = {}  # sensor -> its last key in this poll, in press order
         for ch in self._pending_chars():
             if ch == "q":
                 self.state.quit = True
                 continue
             if ch not in self.keys:
                 continue
-            sensor, value = self.keys[ch]
+            sensor, _ = self.keys[ch]
+            last.pop(sensor, None)
+            last[sensor] = ch
+        out: list[Reading] = []
+        for sensor, ch in last.items():
+            value = self.keys[ch][1]
             self.current[sensor] = value
             out.append(Reading(now, sensor, value, None, f"keyboard '{ch}'"))
         return out

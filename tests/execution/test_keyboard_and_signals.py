@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import pty
@@ -14,7 +15,9 @@ from pathlib import Path
 import pytest
 
 from smtplan.ddl import load_domain
+from smtplan.execution.run import run_scenario
 from smtplan.execution.sensors import keyboard_keys
+from smtplan.scenario.loader import load_scenario
 from tests.execution.helpers import DOMAINS, ROOT
 
 SCENARIO = """domain = "{domain}"
@@ -33,6 +36,34 @@ def test_keyboard_keys_follow_the_paper_experimenter() -> None:
         "s": ("OtherChild", "Sleeping"),
         "n": ("OtherChild", "None"),
     }
+
+
+@pytest.mark.parametrize(
+    ("keys", "value", "first"),
+    [(b"12", "Corridor", "EscortTo::School"), (b"11", "Bedroom", "RobotMoveTo::Bedroom")],
+)
+def test_two_presses_for_one_sensor_in_one_tick_keep_the_last(
+    tmp_path: Path, keys: bytes, value: str, first: str
+) -> None:
+    # regression: both presses became readings at the same time, an error that ended the run
+    scenario = tmp_path / "kb.toml"
+    scenario.write_text(SCENARIO.format(domain=DOMAINS / "hospital.ddl").replace("60000", "2000"))
+    r, w = os.pipe()
+    os.write(w, keys + b"n")
+    os.close(w)
+    with os.fdopen(r, "rb") as stream:
+        status = io.StringIO()
+        res = run_scenario(
+            load_scenario(scenario),
+            sensors="keyboard",
+            keyboard_stream=stream,
+            status_stream=status,
+            timeline=False,
+        )
+    reads = [(e["t"], e["sensor"], e["value"]) for e in res.executive.log.of_type("reading")]
+    assert reads == [(0, "ChildLocation", value), (0, "OtherChild", "None")]
+    assert "last key" in status.getvalue()  # the legend says so
+    assert res.summary["dispatched"][:1] == [first]  # the run reacts to the last key
 
 
 def _wait_for(path: Path, pred, timeout: float = 30.0) -> list[dict]:
