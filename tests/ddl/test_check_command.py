@@ -151,3 +151,22 @@ def test_check_through_a_real_process_has_no_traceback(tmp_path: Path) -> None:
     assert (
         proc.stderr == f"{path}:5:14: unknown relation type 'Durration'; did you mean 'Duration'?\n"
     )
+
+
+def test_check_reports_warnings_on_stderr_and_still_exits_0(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "w.ddl"
+    path.write_text(
+        "(Domain D)\n(Controllable X)\n(SimpleOperator (Head Robot::Go()) "
+        "(RequiredResource arm(1)))\n(Resource arm 1)\n"
+    )
+    assert main(["check", str(path)]) == 0
+    out, err = capsys.readouterr()
+    lines = err.splitlines()
+    assert len(lines) == 2
+    assert all(line.startswith(f"{path}:") for line in lines)
+    assert any("Controllable" in line for line in lines)
+    assert any("Robot" in line for line in lines)
+    assert "Traceback" not in err
+    assert "undeclared variables" in out
