@@ -57,6 +57,7 @@ __all__ = [
 MAX_DEPTH = 64
 
 # One alternative per lexical class; the comment alternative swallows the rest of the line.
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 _TOKEN_RE = re.compile(
     r"(?P<blank>\s+)|(?P<comment>[#;].*)|(?P<punct>[()\[\],])|(?P<atom>[^\s()\[\],#;]+)"
 )
@@ -193,6 +194,13 @@ def parse(
             if len(stack) == 1:
                 suspects.clear()
         elif tok.kind == "atom":
+            bad = _CONTROL.search(tok.text)
+            if bad is not None:
+                # a NUL or other control character would make a name that prints as another
+                raise error(
+                    f"control character U+{ord(bad.group()):04X} in {tok.text!r}",
+                    SourcePos(tok.pos.file, tok.pos.line, tok.pos.col + bad.start()),
+                )
             stack[-1][1].append(Atom(tok.text, tok.pos))
         else:
             stack[-1][1].append(Punct(tok.text, tok.pos))

@@ -34,6 +34,23 @@ class Bad:
 SYN, SEM = DDLSyntaxError, DDLSemanticError
 
 CASES: tuple[Bad, ...] = (
+    # --- characters ------------------------------------------------------------------------
+    Bad(
+        "nul-in-a-name",
+        PRE + "(Actuator Arm\x00x)\n",
+        SYN,
+        6,
+        14,
+        "control character U+0000 in 'Arm\\x00x'",
+    ),
+    Bad(
+        "escape-in-a-value",
+        PRE + "(SimpleOperator (Head Robot::Go\x1b()))\n",
+        SYN,
+        6,
+        32,
+        "control character U+001B in 'Robot::Go\\x1b'",
+    ),
     # --- parentheses ---------------------------------------------------------------------
     Bad(
         "unclosed-at-end",
