@@ -649,7 +649,7 @@ class Executive:
         # new inferences are committed
         new_inferences = [a for a in result.activities if a.new and a.role is Role.CONTEXT]
         committed: set[int] = set()
-        posted = False
+        posted: set[str] = set()  # goals posted now, of contexts that may still hold
         for a in new_inferences:
             rec = ActivityRecord(
                 a.id,
@@ -694,7 +694,9 @@ class Executive:
                             status="posted",
                             by=rec.label,
                         )
-                        posted = True
+                        # a goal of a context that is already over is moot: nothing to plan
+                        if a.end[1] is None or a.end[1] >= now:
+                            posted.add(key)
         # constraints that tie committed inferences to what exists
         for c in result.constraints:
             ends = [c.frm] + ([c.to] if c.to is not None else [])
@@ -751,9 +753,11 @@ class Executive:
                 self.log.emit(now, "unplanned", activity=u.goal, key=u.key, reason=u.reason)
         self.plan = result
         self.network = _ExecNetwork(result)
-        if posted and quiet:
-            # this plan was made before the goals it posted existed: plan them next tick
-            # (after a full replan the retry tick does that; after the retry nothing would)
+        served = {k for rec in self.pending.values() for k in self._goal_keys(rec)}
+        if quiet and posted - served:
+            # the plan that made the inference may leave its goals out (they did not exist
+            # yet): plan them, or say why not, next tick; after a full replan the retry tick
+            # does that, after the retry nothing else would
             self._dirty = True
         if not quiet or new_inferences or result.retracted:
             self.log.emit(
