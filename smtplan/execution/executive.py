@@ -20,11 +20,25 @@ Between changes nothing is solved: the plan's temporal network (a copy of the pl
 updated incrementally as behaviours start and finish, and a behaviour that can no longer start
 in time makes the plan stale, which triggers a replan.
 
-**Long runs.** The network given to the planner holds only the live activities: the current
-reading of every sensor, readings, inferences and behaviours that ended within the memory
-window (``memory_ms``) or that something live still refers to, running behaviours and what was
-done for pending goals.  Everything else is frozen in the history (kept for the timelines and
-the summary) and pruned from the solver's problem, so a tick's cost does not grow with the run.
+**Long runs.** The network given to the planner holds only the live activities:
+
+- what has not ended: the current reading of every sensor, running behaviours, inferences
+  that may still hold, the scenario's facts;
+- readings, inferences and finished behaviours that ended within the memory window
+  (``memory_ms``, 60 s by default; a scenario sets it in ``[executor]``);
+- beyond the window, the *latest* ended activity of every ``Variable::Value`` (so a requirement
+  on the last occurrence of a value, such as "b long after an a", still finds it however old it
+  is; earlier occurrences beyond the window are gone: widen the window to reach them);
+- the last inference of every context variable (a new one must start after it), the inference
+  behind every pending goal, what a kept inference rests on (its links), and finished
+  behaviours done for a pending goal.
+
+Everything else is frozen: it stays in the history (``records``, for the timelines and the
+summary), but leaves the candidates the live set is drawn from, and the constraints that touch
+it are dropped, so it is never looked at again.  Each rule above, once false for an activity,
+stays false (time only moves on, a newer occurrence stays newer, goals never become pending
+again), so freezing loses nothing the rules would keep.  The live set is bounded by the
+domain's values and the window, and a tick's cost does not grow with the length of the run.
 """
 
 from __future__ import annotations
@@ -192,6 +206,9 @@ class Executive:
         self.plan: Plan | None = None
         self.network: _ExecNetwork | None = None
         self.next_id = 0
+        #: records not frozen yet (the live set is drawn from these), in creation order
+        self._unfrozen: dict[int, None] = {}
+        self._by_ref: dict[ActivityRef, list[int]] = {}
         self.norm_windows = self._norm_windows()
         self._dirty = True
         self._retry = 0
@@ -227,6 +244,9 @@ class Executive:
         return norm_windows([n.name for n in self.domain.norms], self.cfg.norm_events)
 
     def _add_record(self, rec: ActivityRecord) -> None:
+        if rec.id not in self.records:
+            self._unfrozen[rec.id] = None
+            self._by_ref.setdefault(rec.ref, []).append(rec.id)
         self.records[rec.id] = rec
         self.next_id = max(self.next_id, rec.id + 1)
 
@@ -476,12 +496,14 @@ class Executive:
     # -- planning ------------------------------------------------------------------------------
 
     def _live(self) -> tuple[list[Existing], list[ExistingConstraint]]:
-        """The live part of the network (see the module docstring)."""
+        """The live part of the network; freeze the rest (see the module docstring)."""
         now, memory = self.now, self.cfg.memory_ms
         keep: set[int] = set()
         pending_goals = {k for k, g in self.goals.items() if g.status == "pending"}
         last_inf: dict[str, ActivityRecord] = {}
-        for rec in self.records.values():
+        latest: dict[ActivityRef, ActivityRecord] = {}  # the last ended one of each value
+        for rid in self._unfrozen:
+            rec = self.records[rid]
             if rec.status in ("retracted", "dropped", "failed", "planned"):
                 continue
             ended = rec.end[1] is not None and rec.end[1] < now and not rec.ongoing
@@ -490,6 +512,10 @@ class Executive:
                 prev = last_inf.get(rec.ref.variable)
                 if prev is None or (rec.start[0] or 0) >= (prev.start[0] or 0):
                     last_inf[rec.ref.variable] = rec
+            if ended and rec.status in ("observed", "inferred", "finished"):
+                prev = latest.get(rec.ref)
+                if prev is None or (rec.end[1], rec.id) >= (prev.end[1], prev.id):
+                    latest[rec.ref] = rec
             if rec.status in ("observed", "inferred"):
                 if recent or rec.ongoing:
                     keep.add(rec.id)
@@ -498,7 +524,7 @@ class Executive:
                 and (recent or any(k in pending_goals for k in self._goal_keys(rec)))
             ):
                 keep.add(rec.id)
-        for rec in last_inf.values():
+        for rec in (*last_inf.values(), *latest.values()):
             keep.add(rec.id)
         for key in pending_goals:
             parent = self.goals[key].goal.parent
@@ -516,6 +542,14 @@ class Executive:
                         "retracted",
                     ):
                         keep.add(linked)
+        frozen = [rid for rid in self._unfrozen if rid not in keep]
+        if frozen:
+            for rid in frozen:
+                del self._unfrozen[rid]
+            gone = set(frozen)
+            self.constraints = [
+                c for c in self.constraints if c.frm not in gone and c.to not in gone
+            ]
         existing: list[Existing] = []
         for rid in sorted(keep):
             rec = self.records[rid]
@@ -904,8 +938,9 @@ class Executive:
 
     def _held(self, ref: ActivityRef, s: int, e: int) -> list[tuple[int, int]]:
         out = []
-        for r in self.records.values():
-            if r.ref != ref or r.status in ("retracted", "dropped", "failed", "planned"):
+        for rid in self._by_ref.get(ref, ()):
+            r = self.records[rid]
+            if r.status in ("retracted", "dropped", "failed", "planned"):
                 continue
             a = r.start[0] if r.start[0] is not None else 0
             b = self.now if (r.ongoing or r.end[0] is None) else r.end[0]

@@ -83,6 +83,7 @@ def config_from_scenario(scenario: Scenario, norms: NormMode | None = None) -> E
         norm_events=tuple((e.at, e.norm, e.enabled) for e in scenario.norm_events),
         settings=scenario.settings,
         default_timeout_ms=scenario.default_timeout_ms,
+        memory_ms=scenario.memory_ms,
         goals=goals,
         facts=tuple(facts),
     )

@@ -26,7 +26,8 @@ The format (DESIGN.md, "Commands")::
     at = 0                           # when the goal is posted (run)
 
     [planner]                        # timeout_ms, max_depth, unavailable, shared_timelines, explain
-    [executor]                       # default_timeout_ms, [[executor.fault]] behaviour/kind/times
+    [executor]                       # default_timeout_ms, memory_ms (ms ended activities stay
+                                     # live), [[executor.fault]] behaviour/kind/times
     [sim]                            # the simulated world (see smtplan.sim)
 
 Every error is one line, ``file:line:col: message`` (the position of the offending key).
@@ -75,7 +76,7 @@ _TOP = {
     "seed",
 }
 _PLANNER = {"timeout_ms", "max_depth", "unavailable", "shared_timelines", "explain", "infer"}
-_EXECUTOR = {"default_timeout_ms", "fault"}
+_EXECUTOR = {"default_timeout_ms", "memory_ms", "fault"}
 _NORMS = {"mode", "weights", "schedule"}
 _CONSTRAINT = re.compile(r"^\s*([A-Za-z]+)\s*((?:\[[^\]]*\]\s*)*)(?:\(\s*([^)]*)\))?\s*$")
 _GROUP = re.compile(r"\[([^\]]*)\]")
@@ -204,7 +205,7 @@ class _Reader:
         facts = tuple(self.fact(f, i, domain) for i, f in enumerate(self._list(data, "fact")))
         goals = tuple(self.goal(g, i, domain) for i, g in enumerate(self._list(data, "goal")))
         settings = self.planner(data.get("planner", {}), domain, weights)
-        default_timeout, faults = self.executor(data.get("executor", {}), domain)
+        default_timeout, memory, faults = self.executor(data.get("executor", {}), domain)
         sim = data.get("sim")
         if sim is not None and not isinstance(sim, dict):
             raise self.fail("[sim] must be a table", ["sim"])
@@ -223,6 +224,7 @@ class _Reader:
             goals=goals,
             settings=settings,
             default_timeout_ms=default_timeout,
+            memory_ms=memory,
             faults=faults,
             sim=sim,
             seed=seed,
@@ -446,6 +448,8 @@ class _Reader:
             raise self.fail("[executor] must be a table", path)
         self.keys(t, _EXECUTOR, path, "[executor]")
         default = self.int_(t, "default_timeout_ms", path, default=60_000, minimum=1)
+        # how long ended activities stay in the planner's network (see the Executive)
+        memory = self.int_(t, "memory_ms", path, default=60_000, minimum=0)
         faults = []
         for i, f in enumerate(t.get("fault", [])):
             fpath: list[str | int] = ["executor", "fault", i]
@@ -460,7 +464,7 @@ class _Reader:
                 )
             times = self.int_(f, "times", fpath, minimum=1) if "times" in f else None
             faults.append(ExecutorFault(ref, kind, times, self.src.locate([*fpath, "behaviour"])))
-        return default, tuple(faults)
+        return default, memory, tuple(faults)
 
 
 def parse_unary_constraint(text: str, pos: SourcePos | None = None) -> ConstraintSpec:

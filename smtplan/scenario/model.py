@@ -81,6 +81,8 @@ class Scenario:
     goals: tuple[GoalSpec, ...] = ()
     settings: Settings = field(default_factory=Settings)
     default_timeout_ms: int = 60_000
+    #: how long the executive keeps ended activities live (``[executor] memory_ms``)
+    memory_ms: int = 60_000
     faults: tuple[ExecutorFault, ...] = ()
     sim: dict[str, Any] | None = field(default=None, compare=False)
     seed: int = 0

@@ -276,3 +276,84 @@ def test_a_goal_posted_on_the_quiet_retry_tick_is_planned(tmp_path: Path) -> Non
     assert first(r, "dispatch", "R::Beep")["t"] == 12000  # planned at the next tick
     assert r.summary["dispatched"] == ["R::Beep"]
     assert r.summary["goals"] == {f"{inf['id']}/r2": "achieved"}
+
+
+LONG_REACH = """(Domain LongReach)
+(Sensor S (Values a b c))
+(ContextVariable Ctx (Values Late))
+(Actuator R (Values Beep))
+# Late: b, long (50 s or more) after an a
+(Operator
+  (Head Ctx::Late)
+  (RequiredState r1 S::a)
+  (RequiredState r2 S::b)
+  (RequiredState r3 R::Beep)
+  (Constraint Before[50000,INF](r1, r2))
+  (Constraint During(Head, r2))
+)
+(Operator (Head R::Beep) (Constraint Duration[1000, 5000](Head)))
+"""
+
+
+def test_a_requirement_reaching_beyond_the_memory_window_finds_the_last_occurrence(
+    tmp_path: Path,
+) -> None:
+    # regression: the a ended 100 s before the b, beyond the 60 s memory window, and was
+    # pruned, so Late was never inferred; the last a of S is kept however old it is
+    (tmp_path / "reach.ddl").write_text(LONG_REACH)
+    r = run_text(
+        tmp_path,
+        'domain = "reach.ddl"\nhorizon = 600000\nend = 120000\n'
+        '[[sensor]]\nname = "S"\nreadings = [[0, "a"], [10000, "c"], [110000, "b"]]\n',
+    )
+    assert r.executive.cfg.memory_ms == 60_000
+    assert first(r, "inference", "Ctx::Late")["t"] == 111000
+    assert r.summary["dispatched"] == ["R::Beep"]
+
+
+def _live_ids(r) -> set[int]:
+    return {e.id for e in r.executive.problem().existing}
+
+
+def test_the_memory_window_is_a_scenario_setting(tmp_path: Path) -> None:
+    (tmp_path / "reach.ddl").write_text(LONG_REACH)
+    text = (
+        'domain = "reach.ddl"\nhorizon = 600000\nend = 100000\n{extra}'
+        '[[sensor]]\nname = "S"\n'
+        'readings = [[0, "a"], [10000, "b"], [20000, "a"], [30000, "c"]]\n'
+    )
+    default = run_text(tmp_path, text.format(extra=""))
+    # at 100 s the first a (ended at 10 s) is out of the 60 s window and is not the last a:
+    # pruned; the b (ended at 20 s) is the last b and stays, as do the last a and the current c
+    reads = {e["time"]: e["id"] for e in events(default, "reading")}
+    assert _live_ids(default) & set(reads.values()) == {reads[10000], reads[20000], reads[30000]}
+    long = run_text(tmp_path, text.format(extra="[executor]\nmemory_ms = 300000\n"))
+    assert long.executive.cfg.memory_ms == 300_000
+    assert set(reads.values()) <= _live_ids(long)
+
+
+def test_the_live_network_stays_bounded_over_a_long_run(tmp_path: Path) -> None:
+    # 15 minutes of a reading every 10 s, a Late episode (and a beep) each minute: the
+    # history grows, the network given to the planner does not
+    (tmp_path / "reach.ddl").write_text(LONG_REACH.replace("50000", "5000"))
+    readings = ", ".join(f'[{t}, "{"acb"[(t // 10000) % 3]}"]' for t in range(0, 900_000, 10000))
+    sizes: list[tuple[int, int, int]] = []
+
+    def sample(ex) -> bool:
+        if ex.now % 10000 == 5000:
+            sizes.append((len(ex.problem().existing), len(ex.constraints), len(ex._unfrozen)))
+        return False
+
+    r = run_text(
+        tmp_path,
+        'domain = "reach.ddl"\nhorizon = 1000000\nend = 900000\n'
+        "[executor]\nmemory_ms = 20000\n"
+        f'[[sensor]]\nname = "S"\nreadings = [{readings}]\n',
+        stop=sample,
+    )
+    assert r.summary["dispatched"].count("R::Beep") >= 25
+    assert len(r.executive.records) > 150  # the history keeps everything
+    half = len(sizes) // 2
+    for k in range(3):  # live activities, constraints among them, not yet frozen
+        early, late = max(s[k] for s in sizes[:half]), max(s[k] for s in sizes[half:])
+        assert late <= early <= 20, (k, early, late)

@@ -189,6 +189,27 @@ CASES = [
         "a fault's kind is fail or timeout, not 'explode'",
     ),
     ("sim not a table", "sim = 3\n", 3, 1, "[sim] must be a table"),
+    (
+        "memory window not an int",
+        '[executor]\nmemory_ms = "long"\n',
+        4,
+        1,
+        "memory_ms must be an integer (ms), not 'long'",
+    ),
+    (
+        "negative memory window",
+        "[executor]\nmemory_ms = -1\n",
+        4,
+        1,
+        "memory_ms must be at least 0, not -1",
+    ),
+    (
+        "unknown executor key",
+        "[executor]\nmemory = 5\n",
+        4,
+        1,
+        "unknown key 'memory' in [executor] (known: default_timeout_ms, fault, memory_ms)",
+    ),
 ]
 
 
@@ -240,3 +261,11 @@ def test_unary_constraint_reader() -> None:
     c = parse_unary_constraint("Duration[ 1500 , INF ]")
     assert (c.type, c.bounds) == ("Duration", ((1500, None),))
     assert parse_unary_constraint("Forever").bounds == ()
+
+
+def test_the_memory_window_is_read(tmp_path: Path) -> None:
+    path = tmp_path / "ok.toml"
+    path.write_text(HEAD.format(domain=DOMAINS / "hospital.ddl") + "[executor]\nmemory_ms = 0\n")
+    assert load_scenario(path).memory_ms == 0
+    path.write_text(HEAD.format(domain=DOMAINS / "hospital.ddl"))
+    assert load_scenario(path).memory_ms == 60_000
