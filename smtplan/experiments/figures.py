@@ -15,10 +15,11 @@ computed by the planner first and then drawn.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from smtplan.viz.timeline import Bar, TimelineData, plot_timeline
+from smtplan.viz.timeline import Bar, NormSpan, TimelineData, plot_timeline
 
 __all__ = [
     "animate_trial",
@@ -30,7 +31,7 @@ __all__ = [
 
 
 def timeline_from_json(data: dict[str, Any], title: str | None = None) -> TimelineData:
-    """Rebuild the :class:`TimelineData` stored in a run's record."""
+    """Rebuild the :class:`TimelineData` stored in a run's record (see ``timeline_to_json``)."""
     bars = tuple(Bar(**b) for b in data["bars"])
     return TimelineData(
         title if title is not None else data["title"],
@@ -39,10 +40,13 @@ def timeline_from_json(data: dict[str, Any], title: str | None = None) -> Timeli
         bars,
         data["now"],
         data["t_max"],
+        tuple(NormSpan(**v) for v in data.get("violations", ())),
+        horizon=data.get("horizon"),
     )
 
 
 def save_timeline(record: dict[str, Any], path: Path, title: str) -> Path:
+    """Draw the timeline stored in one run's record."""
     plot_timeline(timeline_from_json(record["timeline"], title), path=path)
     return path
 
@@ -64,7 +68,9 @@ def world_figure(record: dict[str, Any], path: Path, title: str) -> Path:
     from smtplan.viz.worldmap import render_world
 
     paths = {k: v for k, v in _paths(record).items() if k in ("robot", "Tom")}
-    render_world(path, load_world_config(), trajectories=paths, dpi=150, title=title)
+    render_world(
+        path, load_world_config(), trajectories=paths, dpi=150, title=title, marker_legend=True
+    )
     return path
 
 
@@ -193,12 +199,26 @@ def animate_trial(
                 x, y = pts[-1]
                 colour = {"robot": "#2c3e50", "Tom": "#e67e22", "John": "#8e44ad"}.get(body, "k")
                 ax_world.plot([x], [y], "o", color=colour, markersize=9)
+        # what had happened by t: bars cut at t, windows planned by then, violations so far
         bars = tuple(
-            Bar(b.variable, b.value, b.role, b.start, min(b.end, t), b.status, None, None, b.id)
+            replace(
+                b,
+                end=min(b.end, t),
+                flex_start=None,
+                **(
+                    {}
+                    if b.planned_at is not None and b.planned_at <= t
+                    else {"planned_at": None, "plan_start": None}
+                ),
+            )
             for b in full.bars
             if b.start <= t and b.status != "planned"
         )
-        plot_timeline(TimelineData("", full.rows, full.roles, bars, t, full.t_max), ax=ax_time)
+        viols = tuple(replace(v, end=min(v.end, t)) for v in full.violations if v.start < t)
+        frame_data = TimelineData(
+            "", full.rows, full.roles, bars, t, full.t_max, viols, horizon=full.horizon
+        )
+        plot_timeline(frame_data, ax=ax_time)
         return []
 
     anim = FuncAnimation(fig, frame, frames=len(times), blit=False)

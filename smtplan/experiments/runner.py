@@ -451,7 +451,13 @@ def _update_readme(readme: Path, tables: str) -> None:
 
 
 def _fig1(cfg: ExperimentConfig) -> Path:
-    """Figure 1: the network the planner builds in trial 1 once the robot has a plan."""
+    """Figure 1: the network the planner builds in trial 1 once the robot has a plan.
+
+    The caption under the graph is made from the drawn network (``network_caption``): the
+    paper's Figure 1 also has the robot speak *during* the child's stay in the bedroom, but
+    ``hospital.ddl`` (the paper's operators) relates FollowMe to that stay only through its
+    requirement SkippingSchool, so no such constraint is drawn or claimed.
+    """
     from smtplan.planning.solve import plan
     from smtplan.scenario.loader import load_scenario
     from smtplan.scenario.snapshot import problem_at
@@ -463,8 +469,7 @@ def _fig1(cfg: ExperimentConfig) -> Path:
     plot_network(
         network_from_plan(
             p,
-            "Figure 1: the robot moves to the bedroom before it says 'Follow me', while the "
-            "child is in the bedroom (trial 1 at 2 s)",
+            "Figure 1: the constraint network the planner builds in trial 1 at 2 s",
         ),
         path=path,
     )

@@ -6,7 +6,9 @@ simulated hospital, stops once the episode is over (every goal met or dropped, n
 do, Tom in the school) or at the scenario's end, and returns a JSON-ready record: the outcome
 (which interaction behaviour informed Tom, whether he reached the school and when, whether the
 robot woke John), the norm violations, the replans and planning latencies, and the data the
-figures are drawn from (the timeline and, when asked, the trajectories).
+figures are drawn from (the timeline and, when asked, the trajectories).  A
+:class:`~smtplan.viz.timeline.TimelineRecorder` follows the run tick by tick, so that the
+timeline keeps each behaviour's window as it was planned and each violation's times.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from smtplan.execution.executive import Executive
 from smtplan.execution.run import run_scenario
 from smtplan.planning.problem import NormMode
 from smtplan.scenario.loader import load_scenario
-from smtplan.viz.timeline import timeline_from_executive
+from smtplan.viz.timeline import TimelineRecorder, timeline_from_executive
 
 __all__ = ["TrialSpec", "episode_over", "run_trial", "timeline_to_json"]
 
@@ -58,16 +60,25 @@ def episode_over(ex: Executive) -> bool:
     return loc is not None and ex.records[loc].ref.value == "School"
 
 
-def timeline_to_json(ex: Executive, title: str) -> dict[str, Any]:
-    """The timeline of a run as plain data (what the timeline figures are drawn from)."""
-    data = timeline_from_executive(ex, title=title)
+def timeline_to_json(
+    ex: Executive, title: str, recorder: TimelineRecorder | None = None
+) -> dict[str, Any]:
+    """The timeline of a run as plain data (what the timeline figures are drawn from).
+
+    ``bars`` carry the planned windows the ``recorder`` kept (``planned_at``, ``plan_start``,
+    ``plan_end``, ``plan_latest_end``); ``violations`` are the norm violations with their
+    times in ms (``norm``, ``activity``, ``start``, ``end``, ``weight``, ``mode``).
+    """
+    data = timeline_from_executive(ex, title=title, recorder=recorder)
     return {
         "title": data.title,
         "rows": list(data.rows),
         "roles": list(data.roles),
         "now": data.now,
         "t_max": data.t_max,
+        "horizon": data.horizon,
         "bars": [asdict(b) for b in data.bars],
+        "violations": [asdict(v) for v in data.violations],
     }
 
 
@@ -86,6 +97,12 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
             settings=replace(scenario.settings, norm_weights=weights),
         )
     norms = NormMode(spec.norms) if spec.norms else None
+    recorder = TimelineRecorder()
+
+    def stop(ex: Executive) -> bool:
+        recorder.observe(ex)
+        return episode_over(ex)
+
     t0 = time.perf_counter()
     result = run_scenario(
         scenario,
@@ -95,7 +112,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         seed=spec.seed,
         sim_overrides=spec.sim or None,
         timeline=False,
-        stop=episode_over,
+        stop=stop,
         end=spec.end,
         status_stream=_Null(),
     )
@@ -136,7 +153,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         "sim_time_ms": ex.now,
         "wall_seconds": round(wall, 3),
         "explanations": list(ex.explanations),
-        "timeline": timeline_to_json(ex, spec.label or scenario.name),
+        "timeline": timeline_to_json(ex, spec.label or scenario.name, recorder),
     }
     if spec.keep_trajectory and world is not None:
         record["trajectory"] = [

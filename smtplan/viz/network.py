@@ -1,33 +1,86 @@
 """A plan's constraint network as a graph, like the paper's Figure 1.
 
-Nodes are activities (``Variable::Value`` with their flexible start), placed in layers by role
-(sensors at the bottom, inferred contexts above them, robot behaviours on top) and, within a
-layer, by earliest start.  Edges are the network's Allen constraints, labelled with their type
-(the ones the state-variable scheduler or a norm posted are dotted), and the requirement links
-of operators ("requires"), dashed.  :func:`network_from_plan` extracts the data,
-:func:`plot_network` draws it; plotting never solves.
+Nodes are activities (``Variable::Value`` with the bounds of their start and, when written,
+of their duration), placed in layers by role (sensors at the bottom, inferred contexts above
+them, robot behaviours on top) and, within a layer, by earliest start.  Edges join two
+activities: the network's Allen constraints, solid and labelled with their relation (dotted
+red when the state-variable scheduler or a norm posted them), and the requirement links of
+operators that carry no temporal relation, dashed.  A requirement link that also carries an
+Allen constraint is drawn once, as the constraint.  :func:`network_caption` says in words
+exactly what is drawn.  :func:`network_from_plan` extracts the data, :func:`plot_network` draws
+it; plotting never solves.
 """
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from smtplan.viz.timeline import ROLE_COLOURS
 
-__all__ = ["NetworkData", "network_from_plan", "plot_network"]
+__all__ = [
+    "NetworkData",
+    "NetworkEdge",
+    "NetworkNode",
+    "network_caption",
+    "network_from_plan",
+    "plot_network",
+]
 
 _LAYER = {"sensor": 0, "undeclared": 1, "context": 1, "actuator": 2}
+FONT = 9.0
+
+
+@dataclass(frozen=True)
+class NetworkNode:
+    """An activity: its bounds in ms (``lst``/``dmax`` None: unbounded)."""
+
+    id: int
+    label: str
+    role: str
+    est: int
+    lst: int | None
+    dmin: int | None = None
+    dmax: int | None = None
+
+
+@dataclass(frozen=True)
+class NetworkEdge:
+    """What joins ``frm`` to ``to``: Allen relations (``R(frm, to)``), a requirement link.
+
+    ``kind`` is ``constraint`` (from the domain), ``ordering`` (from the scheduler or a norm)
+    or ``requires`` (a requirement link without a relation); ``both`` marks requirement links
+    that go both ways (drawn as one edge).
+    """
+
+    frm: int
+    to: int
+    relations: tuple[str, ...]
+    requires: bool
+    kind: str
+    both: bool = False
+
+    @property
+    def label(self) -> str:
+        if self.relations:
+            return ", ".join(self.relations)
+        return "requires each other" if self.both else "requires"
 
 
 @dataclass(frozen=True)
 class NetworkData:
-    """Nodes ``(id, label, role, est, lst)`` and edges ``(from, to, label, kind)``."""
+    """Nodes and edges of one plan's network, and its time (``now``, ``horizon``, ms)."""
 
     title: str
-    nodes: tuple[tuple[int, str, str, int, int | None], ...]
-    edges: tuple[tuple[int, int, str, str], ...]
+    nodes: tuple[NetworkNode, ...]
+    edges: tuple[NetworkEdge, ...]
+    now: int = 0
+    horizon: int | None = None
+
+    def node(self, nid: int) -> NetworkNode:
+        return next(n for n in self.nodes if n.id == nid)
 
 
 def network_from_plan(
@@ -35,49 +88,137 @@ def network_from_plan(
 ) -> NetworkData:
     """The graph of a plan's activities, constraints and requirement links."""
     keep = {a.id for a in plan.activities if variables is None or a.ref.variable in variables}
-    nodes = tuple(
-        (a.id, f"{a.ref.variable}::{a.ref.value}", a.role.value, a.start[0] or 0, a.start[1])
-        for a in plan.activities
-        if a.id in keep
-    )
-    edges: list[tuple[int, int, str, str]] = []
-    seen: set[tuple[int, int, str]] = set()
+    durations: dict[int, tuple[int, int | None]] = {}
+    relations: dict[tuple[int, int], list[str]] = {}
+    domain: dict[tuple[int, int], bool] = {}
     for c in plan.constraints:
-        if c.to is None or c.frm not in keep or c.to not in keep:
+        if c.frm not in keep:
             continue
-        kind = "ordering" if c.why.kind in ("scheduler", "norm", "resource") else "constraint"
-        key = (c.frm, c.to, c.spec.type)
-        if key in seen:
+        if c.to is None:
+            if c.spec.type == "Duration" and c.spec.bounds:
+                lo, hi = c.spec.bounds[0]
+                old_lo, old_hi = durations.get(c.frm, (0, None))
+                new_hi = hi if old_hi is None else (old_hi if hi is None else min(hi, old_hi))
+                durations[c.frm] = (max(lo or 0, old_lo), new_hi)
             continue
-        seen.add(key)
-        edges.append((c.frm, c.to, c.spec.type, kind))
+        if c.to not in keep:
+            continue
+        rels = relations.setdefault((c.frm, c.to), [])
+        if c.spec.type not in rels:
+            rels.append(c.spec.type)
+        if c.why.kind not in ("scheduler", "norm", "resource"):
+            domain[(c.frm, c.to)] = True
+    links: set[tuple[int, int]] = set()
     for a in plan.activities:
         if a.id not in keep:
             continue
         for _, target in a.links:
             if target in keep and target != a.id:
-                edges.append((a.id, target, "requires", "requires"))
-    return NetworkData(title, nodes, tuple(edges))
+                links.add((a.id, target))
+    nodes = tuple(
+        NetworkNode(
+            a.id,
+            f"{a.ref.variable}::{a.ref.value}",
+            a.role.value,
+            a.start[0] or 0,
+            a.start[1],
+            *durations.get(a.id, (None, None)),
+        )
+        for a in plan.activities
+        if a.id in keep
+    )
+    edges: list[NetworkEdge] = []
+    for (frm, to), rels in relations.items():
+        kind = "constraint" if domain.get((frm, to)) else "ordering"
+        edges.append(NetworkEdge(frm, to, tuple(rels), (frm, to) in links, kind))
+    done: set[tuple[int, int]] = set()
+    for frm, to in sorted(links):
+        if (frm, to) in relations or (frm, to) in done:
+            continue
+        both = (to, frm) in links and (to, frm) not in relations
+        if both:
+            done.add((to, frm))
+        edges.append(NetworkEdge(frm, to, (), True, "requires", both))
+    return NetworkData(title, nodes, tuple(edges), plan.now, plan.horizon)
+
+
+def _secs(ms: int | None) -> str:
+    """Milliseconds as readable seconds: one decimal under 10 s, whole seconds above."""
+    if ms is None:
+        return "∞"
+    s = ms / 1000
+    return f"{s:.1f}".removesuffix(".0") if abs(s) < 10 else f"{s:.0f}"
+
+
+def network_caption(data: NetworkData, width: int = 96) -> str:
+    """What the drawn network holds, in words: every edge and what the bounds mean."""
+    name = {n.id: n.label for n in data.nodes}
+    layer = {n.id: _LAYER.get(n.role, 1) for n in data.nodes}
+    # the behaviours' edges first, then down the layers
+    edges = sorted(data.edges, key=lambda e: (-layer.get(e.frm, 0), -layer.get(e.to, 0), e.frm))
+    allen = [e for e in edges if e.relations]
+    links = [e for e in edges if not e.relations]
+    parts = []
+    if allen:
+        each = all(e.requires for e in allen)
+        items = []
+        for e in allen:
+            rel = " and ".join(f"{r}({name[e.frm]}, {name[e.to]})" for r in e.relations)
+            items.append(rel + (" (also a requirement link)" if e.requires and not each else ""))
+        head = "Allen constraints" + (", each on a requirement link" if each else "")
+        parts.append(f"{head}: {'; '.join(items)}.")
+    if links:
+        items = [
+            f"{name[e.frm]} and {name[e.to]} require each other"
+            if e.both
+            else f"{name[e.frm]} requires {name[e.to]}"
+            for e in links
+        ]
+        parts.append(f"Requirement links with no temporal relation: {'; '.join(items)}.")
+    bounds = f"Bounds in seconds at t = {_secs(data.now)} s"
+    if data.horizon is not None:
+        bounds += f" (the horizon is {_secs(data.horizon)} s)"
+    parts.append(bounds + ".")
+    return "\n".join(textwrap.fill(p, width) for p in parts)
 
 
 def _layout(data: NetworkData) -> dict[int, tuple[float, float]]:
-    layers: dict[int, list[tuple[int, int, int]]] = {}
-    for nid, _, role, est, _lst in data.nodes:
-        layers.setdefault(_LAYER.get(role, 1), []).append((est, nid, nid))
+    layers: dict[int, list[tuple[int, int]]] = {}
+    for n in data.nodes:
+        layers.setdefault(_LAYER.get(n.role, 1), []).append((n.est, n.id))
     pos: dict[int, tuple[float, float]] = {}
     for layer, items in layers.items():
         items.sort()
-        n = len(items)
-        for i, (_, _, nid) in enumerate(items):
-            x = (i + 0.5) / n if n else 0.5
+        k = len(items)
+        for i, (_, nid) in enumerate(items):
+            x = (i + 0.5) / k if k else 0.5
             # stagger crowded layers so labels do not collide
-            y = layer * 1.0 + (0.22 if (n > 3 and i % 2) else 0.0)
+            y = layer * 1.0 + (0.22 if (k > 3 and i % 2) else 0.0)
             pos[nid] = (x * 10.0, y * 2.2)
     return pos
 
 
+def _node_text(n: NetworkNode) -> str:
+    lines = [n.label, f"start [{_secs(n.est)}, {_secs(n.lst)}] s"]
+    if n.dmin is not None:
+        lines.append(f"lasts [{_secs(n.dmin)}, {_secs(n.dmax)}] s")
+    return "\n".join(lines)
+
+
+_STYLES = {
+    "constraint": ("-", "#222222"),
+    "ordering": (":", "#c0392b"),
+    "requires": ("--", "#7f8c8d"),
+}
+_LEGEND = {
+    "constraint": "Allen constraint R(A, B): A → B",
+    "ordering": "scheduler / norm ordering R(A, B): A → B",
+    "requires": "requirement link, no temporal relation",
+}
+
+
 def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = None) -> Any:
-    """Draw the network on ``ax`` (or a new figure saved to ``path``)."""
+    """Draw the network on ``ax`` (or a new 7 in figure with its caption, saved to ``path``)."""
     import matplotlib
 
     if ax is None:
@@ -86,81 +227,99 @@ def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = No
     from matplotlib.patches import FancyArrowPatch
 
     own = ax is None
+    caption = network_caption(data)
     if own:
-        fig, ax = plt.subplots(figsize=(11, 6.5), dpi=150)
+        lines = caption.count("\n") + 1
+        width, graph_in, legend_in = 7.0, 4.3, 0.7
+        caption_in = 0.2 + 0.17 * lines
+        height = graph_in + legend_in + caption_in + (0.35 if data.title else 0.1)
+        fig = plt.figure(figsize=(width, height), dpi=150)
+        bottom = (legend_in + caption_in) / height
+        ax = fig.add_axes((0.01, bottom, 0.98, graph_in / height))
     else:
         fig = ax.figure
     pos = _layout(data)
-    styles = {
-        "constraint": ("-", "#333333"),
-        "ordering": (":", "#c0392b"),
-        "requires": ("--", "#7f8c8d"),
-    }
-    for a, b, label, kind in data.edges:
-        if a not in pos or b not in pos:
-            continue
-        (x0, y0), (x1, y1) = pos[a], pos[b]
-        ls, colour = styles[kind]
-        rad = 0.18 if kind == "requires" else -0.12
-        arrow = FancyArrowPatch(
-            (x0, y0),
-            (x1, y1),
-            arrowstyle="-|>",
-            mutation_scale=12,
-            linestyle=ls,
-            color=colour,
-            linewidth=1.1,
-            shrinkA=30,
-            shrinkB=30,
-            connectionstyle=f"arc3,rad={rad}",
-        )
-        ax.add_patch(arrow)
-        mx, my = (x0 + x1) / 2, (y0 + y1) / 2 + (0.25 if kind == "requires" else -0.1)
-        ax.text(
-            mx,
-            my,
-            label,
-            fontsize=7.5,
-            color=colour,
-            ha="center",
-            va="center",
-            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8},
-        )
-    for nid, label, role, est, lst in data.nodes:
-        x, y = pos[nid]
-        hi = "INF" if lst is None else f"{lst / 1000:g}"
-        text = f"{label}\nstart [{est / 1000:g}, {hi}] s"
-        ax.text(
+    ax.set_xlim(-0.3, 10.3)
+    ys = [p[1] for p in pos.values()] or [0.0]
+    ax.set_ylim(min(ys) - 0.8, max(ys) + 0.8)
+    ax.axis("off")
+    if data.title:
+        fig.suptitle(data.title, fontsize=10, y=1 - 0.12 / fig.get_figheight())
+    boxes = {}
+    for n in data.nodes:
+        x, y = pos[n.id]
+        boxes[n.id] = ax.text(
             x,
             y,
-            text,
+            _node_text(n),
             ha="center",
             va="center",
-            fontsize=8,
+            fontsize=FONT,
+            zorder=3,
             bbox={
                 "boxstyle": "round,pad=0.4",
-                "fc": ROLE_COLOURS.get(role, "#dddddd"),
+                "fc": ROLE_COLOURS.get(n.role, "#dddddd"),
                 "ec": "#333333",
             },
         )
-    ax.set_xlim(-0.8, 10.8)
-    ys = [p[1] for p in pos.values()] or [0.0]
-    ax.set_ylim(min(ys) - 1.0, max(ys) + 1.0)
-    ax.axis("off")
-    if data.title:
-        ax.set_title(data.title, fontsize=11)
+    # place the boxes first: each arrow is then cut where it leaves and enters them, so its
+    # head shows
+    fig.canvas.draw()
+    for e in data.edges:
+        if e.frm not in pos or e.to not in pos:
+            continue
+        ls, colour = _STYLES[e.kind]
+        arrow = FancyArrowPatch(
+            pos[e.frm],
+            pos[e.to],
+            arrowstyle="<|-|>" if e.both else "-|>",
+            mutation_scale=14,
+            linestyle=ls,
+            color=colour,
+            linewidth=1.2,
+            patchA=boxes[e.frm].get_bbox_patch(),
+            patchB=boxes[e.to].get_bbox_patch(),
+            shrinkA=3,
+            shrinkB=3,
+            zorder=4,
+        )
+        ax.add_patch(arrow)
+        (x0, y0), (x1, y1) = pos[e.frm], pos[e.to]
+        ax.text(
+            (x0 + x1) / 2,
+            (y0 + y1) / 2,
+            e.label,
+            fontsize=FONT,
+            color=colour,
+            ha="center",
+            va="center",
+            zorder=5,
+            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.9},
+        )
     if own:
         from matplotlib.lines import Line2D
+        from matplotlib.patches import Patch
 
-        handles = [Line2D([0], [0], color=c, linestyle=ls) for ls, c in styles.values()]
-        ax.legend(
+        kinds = [k for k in _STYLES if any(e.kind == k for e in data.edges)]
+        handles: list[Any] = [
+            Patch(facecolor=ROLE_COLOURS[r], edgecolor="#333333")
+            for r in ("sensor", "context", "actuator")
+        ]
+        labels = ["sensor reading", "inferred context", "robot behaviour"]
+        for k in kinds:
+            ls, colour = _STYLES[k]
+            handles.append(Line2D([0], [0], color=colour, linestyle=ls, linewidth=1.2))
+            labels.append(_LEGEND[k])
+        fig.legend(
             handles,
-            ["Allen constraint", "scheduler / norm ordering", "requires"],
-            loc="lower right",
-            fontsize=8,
+            labels,
+            loc="upper center",
+            bbox_to_anchor=(0.5, bottom),
+            ncol=2,
+            fontsize=FONT,
             frameon=False,
         )
-        fig.tight_layout()
+        fig.text(0.02, 0.12 / fig.get_figheight(), caption, fontsize=FONT, va="bottom")
         if path is not None:
             fig.savefig(path)
             plt.close(fig)

@@ -2,24 +2,46 @@
 
 The original renderer (``metacsp-semantics.md`` section 9) draws one row per variable with a
 labelled bar per value at its earliest times, yellow for one value, blue for unified duplicates,
-and a ``Time`` row for now.  This one keeps the layout and improves it: colours by role (sensor,
-context, behaviour), the flexible part of a planned activity shown as a lighter band from its
-earliest to its latest times, failed behaviours outlined in red, norm violations as red spans,
-and a "now" line; it is readable at print size.
+and a ``Time`` row for now.  This one keeps the layout and improves it:
+
+* colours by role (sensor, inferred context, robot behaviour);
+* flexible bounds: behind each behaviour a light band from its earliest start to its latest
+  end as they were when the step was first planned (a dark tick marks the earliest start, a
+  ``>`` at the right edge a latest end beyond the axis); an inference whose start is only
+  known within bounds has a dotted band over that part of its bar;
+* steps planned but not started hatched, failed behaviours outlined in red (consecutive failed
+  attempts of one value share one label, ``DisplayFollowMe ×3 (failed)``);
+* norm violations, at the times they happened, on a ``Violations`` row and hatched in red over
+  the behaviour that broke the norm;
+* a ``now`` line and a ``Time`` row (past grey, future yellow);
+* readable at print size: 7 in wide, 9 pt text, labels placed where they fit and never on top
+  of each other, a legend for every style.
 
 Data and drawing are apart: :func:`timeline_from_executive` and :func:`timeline_from_plan`
 extract a :class:`TimelineData` (plain values, testable), :func:`plot_timeline` draws one.
-Plotting never solves.
+:class:`TimelineRecorder` follows a closed-loop run for the two things the executive keeps
+only for a moment (the window of a planned step, the times of a violation).  Plotting never
+solves.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Bar", "TimelineData", "plot_timeline", "timeline_from_executive", "timeline_from_plan"]
+__all__ = [
+    "Bar",
+    "NormSpan",
+    "PlannedWindow",
+    "TimelineData",
+    "TimelineRecorder",
+    "plot_timeline",
+    "timeline_from_executive",
+    "timeline_from_plan",
+    "violation_spans",
+]
 
 ROLE_COLOURS = {
     "sensor": "#6fb4ee",  # the original's light blue
@@ -27,11 +49,37 @@ ROLE_COLOURS = {
     "actuator": "#7fd18b",
     "undeclared": "#cfcfcf",
 }
+#: darker shades of the role colours, for the ticks and arrows of planned windows
+ROLE_EDGES = {
+    "sensor": "#2f6fa8",
+    "context": "#9a9620",
+    "actuator": "#2e7d3a",
+    "undeclared": "#777777",
+}
+#: light tints of the role colours, opaque so that overlapping planned windows do not darken
+ROLE_TINTS = {
+    "sensor": "#dcecfa",
+    "context": "#f8f7d4",
+    "actuator": "#d9f1dc",
+    "undeclared": "#eeeeee",
+}
+FAILED = "#c0392b"
+VIOLATION = "#e74c3c"
+NOW = "#2c3e50"
+FONT = 9.0
+VIOLATIONS_ROW = "Violations"
 
 
 @dataclass(frozen=True)
 class Bar:
-    """One activity on one row: its value and times (``flex_end`` the latest end, if later)."""
+    """One activity on one row: its value, times and, for a behaviour, its planned window.
+
+    ``flex_start`` is the latest start when later than ``start`` (an inference's start is only
+    known within bounds; a planned step's start is flexible); ``flex_end`` a planned step's
+    latest end.  ``planned_at`` is when the step was first planned and ``plan_start``,
+    ``plan_end``, ``plan_latest_end`` its earliest start, earliest end and latest end then
+    (``plan_latest_end`` None: unbounded).
+    """
 
     variable: str
     value: str
@@ -42,6 +90,36 @@ class Bar:
     flex_start: int | None = None
     flex_end: int | None = None
     id: int = -1
+    planned_at: int | None = None
+    plan_start: int | None = None
+    plan_end: int | None = None
+    plan_latest_end: int | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.variable}::{self.value}"
+
+
+@dataclass(frozen=True)
+class NormSpan:
+    """A norm violation as it happened: which norm, which behaviour, from when to when (ms)."""
+
+    norm: str
+    activity: str
+    start: int
+    end: int
+    weight: int | None = None
+    mode: str | None = None  # the norm mode of the run: the weight is paid under "soft"
+
+
+@dataclass(frozen=True)
+class PlannedWindow:
+    """A planned step's bounds when it was first planned (``latest_end`` None: unbounded)."""
+
+    planned_at: int
+    start: int
+    end: int | None
+    latest_end: int | None
 
 
 @dataclass(frozen=True)
@@ -54,17 +132,204 @@ class TimelineData:
     bars: tuple[Bar, ...]
     now: int
     t_max: int
-    violations: tuple[tuple[str, int, int], ...] = ()
+    violations: tuple[NormSpan, ...] = ()
     notes: tuple[str, ...] = field(default=())
+    horizon: int | None = None
 
     def values(self, variable: str) -> tuple[str, ...]:
         """The values drawn on one row, in time order."""
+        return tuple(b.value for b in self.on(variable))
+
+    def on(self, variable: str) -> tuple[Bar, ...]:
+        """The bars of one row, in time order."""
         return tuple(
-            b.value
-            for b in sorted(
-                (b for b in self.bars if b.variable == variable), key=lambda b: (b.start, b.id)
-            )
+            sorted((b for b in self.bars if b.variable == variable), key=lambda b: (b.start, b.id))
         )
+
+
+# -- what the executive keeps only for a moment ---------------------------------------------------
+
+_NOT_HELD = ("retracted", "dropped", "failed", "planned")
+
+
+@dataclass(frozen=True)
+class _Period:
+    ref: str
+    status: str
+    start: int | None
+    end: int | None
+    latest_end: int | None
+    ongoing: bool
+
+
+def _snapshot(ex: Any) -> tuple[_Period, ...]:
+    """The records a norm's context or scope can match, as they are now."""
+    refs: set[str] = set()
+    for norm in ex.domain.norms:
+        refs.add(str(norm.context))
+        if norm.scope is not None:
+            refs.add(str(norm.scope))
+    return tuple(
+        _Period(str(r.ref), r.status, r.start[0], r.end[0], r.end[1], r.ongoing)
+        for r in ex.records.values()
+        if str(r.ref) in refs
+    )
+
+
+def _held(
+    periods: Sequence[_Period], ref: str, s: int, e: int, now: int, horizon: int
+) -> list[tuple[int, int]]:
+    # the rule of Executive._held: an ongoing record (or an inference whose end is only
+    # bounded by the horizon) holds until now
+    out = []
+    for p in periods:
+        if p.ref != ref or p.status in _NOT_HELD:
+            continue
+        a = p.start if p.start is not None else 0
+        b = now if (p.ongoing or p.end is None) else p.end
+        if p.status == "inferred" and p.latest_end is not None and p.latest_end >= horizon:
+            b = now
+        if a < e and s < b:
+            out.append((a, b))
+    return out
+
+
+def _norm_spans(
+    norm: Any, periods: Sequence[_Period], s: int, e: int, now: int, horizon: int
+) -> list[tuple[int, int]]:
+    """The overlaps of a behaviour ``[s, e]`` with a norm's context (within its scope), in the
+    order the executive measures them (Executive._actual_violations)."""
+    out = []
+    for c in _held(periods, str(norm.context), s, e, now, horizon):
+        scopes = (
+            _held(periods, str(norm.scope), s, e, now, horizon) if norm.scope is not None else [c]
+        )
+        for sc in scopes:
+            lo, hi = max(c[0], sc[0]), min(c[1], sc[1])
+            if lo >= hi or not (s < hi and lo < e):
+                continue
+            out.append((max(s, lo), min(e, hi)))
+    return out
+
+
+def _match(violations: Sequence[dict[str, Any]], spans: list[tuple[int, int]]) -> list[NormSpan]:
+    """Give each measured violation its span: the first one left of the same duration, else
+    the first one left (then it is drawn with the measured duration from that start)."""
+    left = list(spans)
+    out = []
+    for v in violations:
+        d = int(v["duration_ms"])
+        pick = next((sp for sp in left if sp[1] - sp[0] == d), left[0] if left else None)
+        if pick is None:
+            continue
+        left.remove(pick)
+        out.append(
+            NormSpan(v["norm"], v["activity"], pick[0], pick[0] + d, v.get("weight"), v.get("mode"))
+        )
+    return out
+
+
+def _grouped(violations: Iterable[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for v in violations:
+        groups.setdefault((v["activity"], v["norm"]), []).append(v)
+    return groups
+
+
+class TimelineRecorder:
+    """Follows a closed-loop run tick by tick for what the executive keeps only for a moment.
+
+    Call :meth:`observe` after every tick (``run_scenario(stop=...)`` calls its ``stop`` then).
+
+    * **Planned windows.**  ``ex.plan`` lists every step still to dispatch with its flexible
+      bounds; once dispatched, the step's record has its start fixed and the window is gone.
+      A step is followed across replans by its value and goal (a replan renumbers the steps
+      it keeps) and closed by its dispatch; :attr:`windows` keeps, per dispatched activity
+      id, its bounds in the first plan that had it, :attr:`pending` those of the steps not
+      dispatched yet.
+    * **Violation times.**  The executive measures a violation when a behaviour finishes, as
+      the overlap of the behaviour with the norm's context within its scope, and keeps only
+      the duration.  :attr:`spans` holds each with its times, computed by the same rule from
+      the records as they were at the end of the previous tick (what the executive saw when
+      it measured).
+    """
+
+    def __init__(self) -> None:
+        self.windows: dict[int, PlannedWindow] = {}
+        self.pending: dict[int, PlannedWindow] = {}
+        self.spans: list[NormSpan] = []
+        self._open: dict[tuple[str, str | None], PlannedWindow] = {}
+        self._seen = 0
+        self._periods: tuple[_Period, ...] = ()
+
+    def observe(self, ex: Any) -> None:
+        """Take what the tick that just ended left in ``ex`` (an :class:`Executive`)."""
+        self._follow_plan(ex)
+        self._follow_violations(ex)
+        self._periods = _snapshot(ex)
+
+    def _follow_plan(self, ex: Any) -> None:
+        plan = ex.plan
+        current: dict[tuple[str, str | None], PlannedWindow] = {}
+        self.pending = {}
+        if plan is not None and plan.status != "no-plan":
+            for a in plan.activities:
+                if not a.new or a.role.value != "actuator" or a.id in self.windows:
+                    continue
+                key = (str(a.ref), a.goal)
+                w = current.get(key) or self._open.get(key)
+                if w is None:
+                    est = a.start[0] if a.start[0] is not None else plan.now
+                    w = PlannedWindow(plan.now, est, a.end[0], a.end[1])
+                if a.id in ex.records:  # dispatched this tick
+                    self.windows[a.id] = w
+                else:
+                    current[key] = w
+                    self.pending[a.id] = w
+        self._open = current
+
+    def _follow_violations(self, ex: Any) -> None:
+        new = ex.violations[self._seen :]
+        self._seen = len(ex.violations)
+        if not new:
+            return
+        norms = {n.name: n for n in ex.domain.norms}
+        for (label, name), vs in _grouped(new).items():
+            recs = [
+                r
+                for r in ex.records.values()
+                if str(r.ref) == label and r.status == "finished" and r.end[0] == ex.now
+            ]
+            norm = norms.get(name)
+            spans: list[tuple[int, int]] = []
+            if recs and norm is not None:
+                rec = recs[-1]
+                s, e = rec.start[0] or 0, rec.end[0] or 0
+                spans = _norm_spans(norm, self._periods, s, e, ex.now, ex.cfg.horizon)
+            self.spans.extend(_match(vs, spans))
+
+
+def violation_spans(ex: Any) -> tuple[NormSpan, ...]:
+    """The executive's violations with their times, computed after the run from its final
+    records (when no :class:`TimelineRecorder` followed it): exact unless a norm's context
+    changed in the very tick the violating behaviour finished."""
+    periods = _snapshot(ex)
+    norms = {n.name: n for n in ex.domain.norms}
+    out: list[NormSpan] = []
+    for (label, name), vs in _grouped(ex.violations).items():
+        norm = norms.get(name)
+        if norm is None:
+            continue
+        spans: list[tuple[int, int]] = []
+        for r in ex.records.values():
+            if str(r.ref) == label and r.status == "finished":
+                s, e = r.start[0] or 0, r.end[0] or 0
+                spans += _norm_spans(norm, periods, s, e, ex.now, ex.cfg.horizon)
+        out += _match(vs, spans)
+    return tuple(sorted(out, key=lambda v: (v.start, v.norm)))
+
+
+# -- extraction -----------------------------------------------------------------------------------
 
 
 def _rows(domain: Any, variables: Sequence[str]) -> list[str]:
@@ -76,10 +341,42 @@ def _rows(domain: Any, variables: Sequence[str]) -> list[str]:
     return [v for v in order if v in variables]
 
 
-def timeline_from_executive(ex: Any, title: str = "") -> TimelineData:
-    """The timeline of a closed-loop run so far (an :class:`Executive`'s history)."""
+def _windowed(bar: Bar, w: PlannedWindow | None) -> Bar:
+    if w is None:
+        return bar
+    return Bar(
+        bar.variable,
+        bar.value,
+        bar.role,
+        bar.start,
+        bar.end,
+        bar.status,
+        bar.flex_start,
+        bar.flex_end,
+        bar.id,
+        w.planned_at,
+        w.start,
+        w.end,
+        w.latest_end,
+    )
+
+
+def timeline_from_executive(
+    ex: Any, title: str = "", recorder: TimelineRecorder | None = None
+) -> TimelineData:
+    """The timeline of a closed-loop run so far (an :class:`Executive`'s history).
+
+    With the ``recorder`` that followed the run, behaviours carry their planned windows and
+    violations their times as they were measured; without, only the steps still planned have
+    a window (their current one) and violations are placed from the final records
+    (:func:`violation_spans`).
+    """
     now = ex.now
     horizon = ex.cfg.horizon
+    windows: dict[int, PlannedWindow] = {}
+    if recorder is not None:
+        windows.update(recorder.windows)
+        windows.update(recorder.pending)
     bars: list[Bar] = []
     for rec in ex.history():
         if rec.status in ("retracted", "dropped"):
@@ -87,23 +384,22 @@ def timeline_from_executive(ex: Any, title: str = "") -> TimelineData:
         s = rec.start[0] if rec.start[0] is not None else 0
         if rec.status == "planned":
             e = rec.end[0] if rec.end[0] is not None else s
-            flex_start = rec.start[1]
             flex_end = rec.end[1]
             if flex_end is not None and flex_end >= horizon:
                 flex_end = None
-            bars.append(
-                Bar(
-                    rec.ref.variable,
-                    rec.ref.value,
-                    rec.role.value,
-                    s,
-                    e,
-                    "planned",
-                    flex_start,
-                    flex_end,
-                    rec.id,
-                )
+            w = windows.get(rec.id) or PlannedWindow(rec.created, s, rec.end[0], rec.end[1])
+            bar = Bar(
+                rec.ref.variable,
+                rec.ref.value,
+                rec.role.value,
+                s,
+                e,
+                "planned",
+                rec.start[1],
+                flex_end,
+                rec.id,
             )
+            bars.append(_windowed(bar, w))
             continue
         if rec.ongoing or rec.status == "running":
             e = now
@@ -114,29 +410,30 @@ def timeline_from_executive(ex: Any, title: str = "") -> TimelineData:
         # an inference only knows its start within bounds: keep the latest start to show it
         lst = rec.start[1]
         flex = lst if rec.status == "inferred" and lst is not None and lst > s else None
-        bars.append(
-            Bar(
-                rec.ref.variable,
-                rec.ref.value,
-                rec.role.value,
-                s,
-                max(s, e),
-                rec.status,
-                flex,
-                None,
-                rec.id,
-            )
+        bar = Bar(
+            rec.ref.variable,
+            rec.ref.value,
+            rec.role.value,
+            s,
+            max(s, e),
+            rec.status,
+            flex,
+            None,
+            rec.id,
         )
+        bars.append(_windowed(bar, windows.get(rec.id)))
     variables = list(dict.fromkeys(b.variable for b in bars))
     rows = _rows(ex.domain, variables)
     roles = tuple(ex.domain.role(v).value for v in rows)
-    t_max = max([now] + [b.end for b in bars] + [b.flex_end or 0 for b in bars])
-    viols = tuple((v["norm"], 0, 0) for v in ex.violations)
-    return TimelineData(title, tuple(rows), roles, tuple(bars), now, t_max, viols)
+    # the axis covers what happened and the earliest schedule of what is planned; latest
+    # ends (often the horizon) run off its right edge
+    t_max = max([now] + [b.end for b in bars])
+    viols = tuple(recorder.spans) if recorder is not None else violation_spans(ex)
+    return TimelineData(title, tuple(rows), roles, tuple(bars), now, t_max, viols, horizon=horizon)
 
 
 def timeline_from_plan(plan: Any, domain: Any, title: str = "") -> TimelineData:
-    """The timeline of one plan: activities at their earliest times, flexible bands."""
+    """The timeline of one plan: activities at their earliest times, planned windows."""
     bars = []
     for a in plan.activities:
         s = a.start[0] if a.start[0] is not None else 0
@@ -149,43 +446,212 @@ def timeline_from_plan(plan: Any, domain: Any, title: str = "") -> TimelineData:
             else ("inferred" if a.origin.value == "inferred" else "observed")
         )
         flex_end = a.end[1] if a.end[1] is not None and a.end[1] < plan.horizon else None
-        bars.append(
-            Bar(
-                a.ref.variable,
-                a.ref.value,
-                a.role.value,
-                s,
-                e,
-                status,
-                a.start[1] if status == "planned" else None,
-                flex_end if status == "planned" else None,
-                a.id,
-            )
+        bar = Bar(
+            a.ref.variable,
+            a.ref.value,
+            a.role.value,
+            s,
+            e,
+            status,
+            a.start[1] if status == "planned" else None,
+            flex_end if status == "planned" else None,
+            a.id,
         )
+        if status == "planned":
+            bar = _windowed(bar, PlannedWindow(plan.now, s, a.end[0], a.end[1]))
+        bars.append(bar)
     variables = list(dict.fromkeys(b.variable for b in bars))
     rows = _rows(domain, variables)
     roles = tuple(domain.role(v).value for v in rows)
     t_max = max([plan.now] + [b.end for b in bars])
-    return TimelineData(title, tuple(rows), roles, tuple(bars), plan.now, t_max)
+    return TimelineData(
+        title, tuple(rows), roles, tuple(bars), plan.now, t_max, horizon=plan.horizon
+    )
 
 
-def _label(
-    ax: Any, label: str, x0: float, x1: float, y: float, right: float, char_w: float
-) -> None:
-    """Write a bar's value inside it if it fits, else beside it, never off the axis."""
-    width = char_w * (len(label) + 1)
-    if x1 - x0 >= width:
-        ax.text(x0 + 0.5 * char_w, y, label, va="center", ha="left", fontsize=8)
-    elif x1 + width <= right:
-        ax.text(x1 + 0.5 * char_w, y, label, va="center", ha="left", fontsize=8)
-    else:
-        ax.text(x1 - 0.5 * char_w, y, label, va="center", ha="right", fontsize=8)
+# -- drawing --------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Label:
+    text: str
+    x0: float  # the extent of what it labels
+    x1: float
+    inner: float  # where a label inside may start (after an uncertainty band)
+    colour: str = "black"
+    inside_only: bool = False
+    #: shorter texts to try when ``text`` fits nowhere
+    shorter: tuple[str, ...] = ()
+
+
+def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
+    """One label per bar, but one for each run of consecutive failed attempts of one value."""
+    out: list[_Label] = []
+    run: list[Bar] = []
+
+    def flush() -> None:
+        if not run:
+            return
+        n, value = len(run), run[0].value
+        times = f" ×{n}" if n > 1 else ""
+        out.append(
+            _Label(
+                f"{value}{times} (failed)",
+                run[0].start / scale,
+                run[-1].end / scale,
+                run[0].start / scale,
+                FAILED,
+                shorter=(f"{value}{times}",),
+            )
+        )
+        run.clear()
+
+    for b in bars:
+        if b.status == "failed":
+            if run and run[-1].value != b.value:
+                flush()
+            run.append(b)
+            continue
+        flush()
+        inner = b.start
+        if b.flex_start is not None and b.flex_start > b.start and b.status != "planned":
+            inner = b.flex_start
+        out.append(_Label(b.value, b.start / scale, b.end / scale, inner / scale))
+    flush()
+    return out
+
+
+class _Placer:
+    """Puts labels inside their bar, else right of it, else left of it, only where they touch
+    no other bar of the row and no other label; a label that fits nowhere is left out."""
+
+    def __init__(self, ax: Any, xmax: float) -> None:
+        from matplotlib import patheffects
+        from matplotlib.font_manager import FontProperties
+
+        self.ax = ax
+        self.xmax = xmax
+        self.renderer = _renderer(ax.figure)
+        x0, x1 = ax.transData.transform([(0.0, 0.0), (1.0, 0.0)])[:, 0]
+        self.px_per_unit = max(x1 - x0, 1e-9)
+        self.font = FontProperties(size=FONT)
+        self.pad = self.width("n") * 0.6
+        self.skipped: list[str] = []
+        # a thin white halo keeps a label readable where the now line or a tick crosses it
+        self.halo = [patheffects.withStroke(linewidth=2.2, foreground="white")]
+
+    def width(self, text: str) -> float:
+        w, _, _ = self.renderer.get_text_width_height_descent(text, self.font, ismath=False)
+        return w / self.px_per_unit
+
+    def place(
+        self, y: float, labels: Sequence[_Label], obstacles: Sequence[tuple[float, float]]
+    ) -> None:
+        taken: list[tuple[float, float]] = []
+        for lab in labels:
+            spot, text = None, lab.text
+            for text in (lab.text, *lab.shorter):
+                spot = self._spot(lab, self.width(text), obstacles, taken)
+                if spot is not None:
+                    break
+            if spot is None:
+                self.skipped.append(lab.text)
+                continue
+            taken.append(spot)
+            inside = lab.x0 <= spot[0] and spot[1] <= lab.x1
+            self.ax.text(
+                spot[0],
+                y,
+                text,
+                va="center",
+                ha="left",
+                fontsize=FONT,
+                color=lab.colour,
+                zorder=6,
+                path_effects=None if inside else self.halo,
+            )
+
+    def _spot(
+        self,
+        lab: _Label,
+        w: float,
+        obstacles: Sequence[tuple[float, float]],
+        taken: Sequence[tuple[float, float]],
+    ) -> tuple[float, float] | None:
+        pad = self.pad
+
+        def free(a: float, b: float) -> bool:
+            if a < 0 or b > self.xmax:
+                return False
+            for o0, o1 in obstacles:
+                # the bars it labels may be under it; no other bar
+                outside = o1 <= lab.x0 + 1e-9 or o0 >= lab.x1 - 1e-9
+                if outside and a < o1 and o0 < b:
+                    return False
+            return all(not (a < t1 + pad and t0 - pad < b) for t0, t1 in taken)
+
+        spots = []
+        if lab.x1 - lab.inner >= w + 2 * pad:
+            spots.append((lab.inner + pad, lab.inner + pad + w))
+        if not lab.inside_only:
+            spots.append((lab.x1 + pad, lab.x1 + pad + w))
+            spots.append((lab.x0 - pad - w, lab.x0 - pad))
+        return next((sp for sp in spots if free(*sp)), None)
+
+
+def _renderer(fig: Any) -> Any:
+    """A renderer to measure text with before anything is drawn (Agg canvases have one)."""
+    get = getattr(fig.canvas, "get_renderer", None)
+    return get() if get is not None else fig._get_renderer()
+
+
+def _violation_labels(violations: Sequence[NormSpan], scale: float) -> list[_Label]:
+    out = []
+    for v in sorted(violations, key=lambda v: v.start):
+        paid = f", cost {v.weight}" if v.weight is not None and v.mode == "soft" else ""
+        text = f"{v.norm} ({_fmt_s(v.end - v.start)} s{paid})"
+        out.append(_Label(text, v.start / scale, v.end / scale, v.start / scale, "#7b1d12"))
+    return out
+
+
+def _xmax(ax: Any, data: TimelineData, scale: float) -> float:
+    """The right end of the axis: a little after the last time, and far enough for the label
+    of each row's last bar to fit inside it or right of it (labels beside a bar that ends at
+    now are written in the future part of the axis)."""
+    from matplotlib.font_manager import FontProperties
+
+    t_end = max(data.t_max, data.now, 1) / scale
+    renderer = _renderer(ax.figure)
+    axis_px = max(ax.get_window_extent(renderer).width, 1.0)
+    font = FontProperties(size=FONT)
+
+    def px(text: str) -> float:
+        return renderer.get_text_width_height_descent(text, font, ismath=False)[0]
+
+    pad = 1.2 * px("n")
+    lasts = [_groups(data.on(var), scale)[-1:] for var in data.rows]
+    lasts.append(_violation_labels(data.violations, scale)[-1:])
+    xmax = 1.05 * t_end
+    for _ in range(3):
+        need = 1.05 * t_end
+        for lab in (labs[0] for labs in lasts if labs):
+            w = px(lab.text) + pad
+            if (lab.x1 - lab.inner) * axis_px / xmax >= w:
+                continue  # it fits inside
+            need = max(need, lab.x1 / max(1.0 - w / axis_px, 0.5))
+        xmax = min(need, 1.5 * t_end)
+    return xmax
+
+
+def _fmt_s(ms: int) -> str:
+    s = ms / 1000
+    return f"{s:.1f}".removesuffix(".0") if s < 10 else f"{s:.0f}"
 
 
 def plot_timeline(
-    data: TimelineData, ax: Any = None, path: str | Path | None = None, *, width: float = 11.0
+    data: TimelineData, ax: Any = None, path: str | Path | None = None, *, width: float = 7.0
 ) -> Any:
-    """Draw ``data`` on ``ax`` (or a new figure, saved to ``path`` when given)."""
+    """Draw ``data`` on ``ax`` (or a new figure ``width`` inches wide, saved to ``path``)."""
     import matplotlib
 
     if ax is None:
@@ -193,113 +659,250 @@ def plot_timeline(
     import matplotlib.pyplot as plt
     from matplotlib.patches import Rectangle
 
-    n = len(data.rows) + 1
+    rows = [*data.rows, VIOLATIONS_ROW]
+    n = len(rows) + 1  # and the Time row
     own = ax is None
     if own:
-        fig, ax = plt.subplots(figsize=(width, 0.55 * n + 1.2), dpi=150)
+        # fixed margins in inches, so that labels can be measured before saving
+        row_in, left_in, right_in = 0.34, 1.3, 0.2
+        top_in = 0.42 if data.title else 0.15
+        axis_in, legend_in = 0.45, 0.78
+        fig_h = top_in + n * row_in + axis_in + legend_in
+        fig = plt.figure(figsize=(width, fig_h), dpi=150)
+        ax = fig.add_axes(
+            (
+                left_in / width,
+                (axis_in + legend_in) / fig_h,
+                1 - (left_in + right_in) / width,
+                n * row_in / fig_h,
+            )
+        )
     else:
         fig = ax.figure
     scale = 1000.0  # draw in seconds
-    t_max = max(data.t_max, data.now, 1) / scale
-    pad = 0.02 * t_max
+    xmax = _xmax(ax, data, scale)
     height = 0.62
-    # the width of one character of an 8 pt label, in seconds on this axis
-    data_inches = ax.get_position().width * fig.get_figwidth()
-    char_w = 0.072 * (t_max + pad) / max(data_inches, 1.0)
+    ax.set_xlim(0, xmax)
+    ax.set_ylim(-0.6, n - 0.4)
+    ax.set_yticks(range(n))
+    ax.set_yticklabels(["Time", *reversed(rows)], fontsize=FONT)
+    ax.tick_params(axis="x", labelsize=FONT)
+    ax.set_xlabel("time (s)", fontsize=FONT)
+    if data.title:
+        ax.set_title(data.title, fontsize=10)
+    ax.grid(axis="x", color="#dddddd", linewidth=0.5)
+    ax.set_axisbelow(True)
+    placer = _Placer(ax, xmax)
+    span_of: dict[str, list[Bar]] = {}  # a behaviour's label -> its bars, to hatch violations
     for i, var in enumerate(data.rows):
         y = n - 1 - i
         role = data.roles[i]
         colour = ROLE_COLOURS.get(role, "#cccccc")
-        for b in (b for b in data.bars if b.variable == var):
+        dark = ROLE_EDGES.get(role, "#777777")
+        bars = data.on(var)
+        for b in bars:
+            span_of.setdefault(b.label, []).append(b)
+            if b.planned_at is not None and b.plan_start is not None:
+                _window(ax, b, y, height, xmax, ROLE_TINTS.get(role, "#eeeeee"), dark, scale)
+        for b in bars:
             x0, x1 = b.start / scale, b.end / scale
+            w = max(x1 - x0, 0.002 * xmax)
             if b.status == "planned":
-                lo = b.start / scale
-                hi = (b.flex_end / scale) if b.flex_end is not None else t_max + pad
-                ax.add_patch(
-                    Rectangle(
-                        (lo, y - height / 2),
-                        hi - lo,
-                        height,
-                        facecolor=colour,
-                        alpha=0.25,
-                        edgecolor="none",
-                    )
-                )
                 ax.add_patch(
                     Rectangle(
                         (x0, y - height / 2),
-                        max(x1 - x0, 0.05),
+                        w,
                         height,
                         facecolor=colour,
                         edgecolor="#555555",
                         hatch="//",
                         linewidth=0.8,
+                        zorder=2,
                     )
                 )
-            else:
-                if b.flex_start is not None and b.flex_start > b.start:
-                    # the start is only known to lie in [start, flex_start]
-                    ax.add_patch(
-                        Rectangle(
-                            (x0, y - height / 2),
-                            (b.flex_start - b.start) / scale,
-                            height,
-                            facecolor="white",
-                            alpha=0.55,
-                            edgecolor="none",
-                            hatch="..",
-                            zorder=3,
-                        )
-                    )
-                edge = "#c0392b" if b.status == "failed" else "#333333"
+                continue
+            failed = b.status == "failed"
+            ax.add_patch(
+                Rectangle(
+                    (x0, y - height / 2),
+                    w,
+                    height,
+                    facecolor=colour,
+                    edgecolor=FAILED if failed else "#333333",
+                    linewidth=1.6 if failed else 0.7,
+                    zorder=2,
+                )
+            )
+            if b.flex_start is not None and b.flex_start > b.start:
+                # the start is only known to lie in [start, flex_start]
                 ax.add_patch(
                     Rectangle(
                         (x0, y - height / 2),
-                        max(x1 - x0, 0.05),
+                        (b.flex_start - b.start) / scale,
                         height,
-                        facecolor=colour,
-                        edgecolor=edge,
-                        linewidth=1.6 if b.status == "failed" else 0.8,
+                        facecolor="white",
+                        alpha=0.55,
+                        edgecolor="#333333",
+                        hatch="..",
+                        linewidth=0.0,
+                        zorder=3,
                     )
                 )
-            label = b.value + (" (failed)" if b.status == "failed" else "")
-            _label(ax, label, x0, x1, y, t_max + pad, char_w)
-    # the Time row: now and the future
+        placer.place(y, _groups(bars, scale), [(b.start / scale, b.end / scale) for b in bars])
+    # the violations: their own row, and hatched over the behaviour that broke the norm
+    yv = 1
+    for v in data.violations:
+        x0, x1 = v.start / scale, v.end / scale
+        ax.add_patch(
+            Rectangle(
+                (x0, yv - height / 2),
+                max(x1 - x0, 0.002 * xmax),
+                height,
+                facecolor=VIOLATION,
+                edgecolor="#7b1d12",
+                linewidth=0.7,
+                zorder=2,
+            )
+        )
+        row = next((k for k, r in enumerate(data.rows) if v.activity.startswith(f"{r}::")), None)
+        if row is not None and any(b.start <= v.start < b.end for b in span_of.get(v.activity, [])):
+            y = n - 1 - row
+            ax.add_patch(
+                Rectangle(
+                    (x0, y - height / 2),
+                    x1 - x0,
+                    height,
+                    facecolor="none",
+                    edgecolor=VIOLATION,
+                    hatch="xxxx",
+                    linewidth=0.0,
+                    zorder=4,
+                )
+            )
+    if data.violations:
+        placer.place(
+            yv,
+            _violation_labels(data.violations, scale),
+            [(v.start / scale, v.end / scale) for v in data.violations],
+        )
+    else:
+        ax.text(
+            placer.pad,
+            yv,
+            "none",
+            va="center",
+            ha="left",
+            fontsize=FONT,
+            color="#777777",
+            style="italic",
+        )
+    # the Time row: the past grey, the future yellow (as the original), and the now line
+    t_now = data.now / scale
     ax.add_patch(
         Rectangle(
-            (data.now / scale, -height / 2),
-            t_max + pad - data.now / scale,
+            (0, -height / 2),
+            t_now,
             height,
-            facecolor="#eeea6f",
-            edgecolor="#333333",
-            linewidth=0.8,
+            facecolor="#eeeeee",
+            edgecolor="#999999",
+            linewidth=0.6,
+            zorder=2,
         )
     )
-    ax.text(data.now / scale + 0.005 * t_max, 0, "Future", va="center", fontsize=8)
-    ax.axvline(data.now / scale, color="#c0392b", linewidth=1.0, linestyle="--")
-    ax.set_yticks(range(n))
-    ax.set_yticklabels(["Time", *reversed(data.rows)], fontsize=9)
-    ax.set_ylim(-0.7, n - 0.3)
-    ax.set_xlim(0, t_max + pad)
-    ax.set_xlabel("time (s)")
-    if data.title:
-        ax.set_title(data.title, fontsize=11)
-    ax.grid(axis="x", color="#dddddd", linewidth=0.5)
-    ax.set_axisbelow(True)
-    if own:
-        handles = [
-            Rectangle((0, 0), 1, 1, facecolor=c, edgecolor="#333333") for c in ROLE_COLOURS.values()
-        ][:3]
-        ax.legend(
-            handles,
-            ["sensor", "context", "behaviour"],
-            loc="upper left",
-            bbox_to_anchor=(1.0, 1.0),
-            fontsize=8,
-            frameon=False,
+    ax.add_patch(
+        Rectangle(
+            (t_now, -height / 2),
+            xmax - t_now,
+            height,
+            facecolor=ROLE_COLOURS["context"],
+            edgecolor="#333333",
+            linewidth=0.7,
+            zorder=2,
         )
-        fig.tight_layout()
+    )
+    placer.place(0, [_Label("Future", t_now, xmax, t_now, inside_only=True)], [])
+    ax.axvline(t_now, color=NOW, linewidth=1.1, linestyle="--", zorder=5)
+    if own:
+        _legend(fig)
         if path is not None:
             fig.savefig(path)
             plt.close(fig)
     return ax
+
+
+def _window(
+    ax: Any, b: Bar, y: float, height: float, xmax: float, tint: str, dark: str, scale: float
+) -> None:
+    """A behaviour's planned window, behind its bar: a light band from the earliest start to
+    the latest end when it was first planned, a tick at the earliest start, ``>`` at the
+    right edge when the latest end lies beyond the axis."""
+    from matplotlib.patches import Rectangle
+
+    lo = (b.plan_start or 0) / scale
+    beyond = b.plan_latest_end is None or b.plan_latest_end / scale > xmax
+    hi = xmax if beyond else (b.plan_latest_end or 0) / scale
+    ax.add_patch(
+        Rectangle(
+            (lo, y - height / 2),
+            max(hi - lo, 0.0),
+            height,
+            facecolor=tint,
+            edgecolor="none",
+            zorder=1,
+        )
+    )
+    ax.plot([lo, lo], [y - height / 2, y + height / 2], color=dark, linewidth=1.2, zorder=1.5)
+    if beyond:
+        ax.plot(
+            [xmax],
+            [y],
+            marker=">",
+            color=dark,
+            markersize=5,
+            linestyle="none",
+            clip_on=False,
+            zorder=1.5,
+        )
+    else:
+        ax.plot([hi, hi], [y - height / 2, y + height / 2], color=dark, linewidth=1.2, zorder=1.5)
+
+
+def _legend(fig: Any) -> None:
+    """Every style of the figure, in three columns under the axis."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    green = ROLE_COLOURS["actuator"]
+    handles = [
+        Patch(facecolor=ROLE_COLOURS["sensor"], edgecolor="#333333"),
+        Patch(facecolor=ROLE_COLOURS["context"], edgecolor="#333333"),
+        Patch(facecolor=green, edgecolor="#333333"),
+        Patch(facecolor="white", edgecolor="#333333", hatch="..", linewidth=0.7),
+        Patch(facecolor=ROLE_TINTS["actuator"], edgecolor="none"),
+        Patch(facecolor=green, edgecolor="#555555", hatch="//"),
+        Patch(facecolor=green, edgecolor=FAILED, linewidth=1.6),
+        Patch(facecolor=VIOLATION, edgecolor="#7b1d12"),
+        Line2D([0], [0], color=NOW, linestyle="--", linewidth=1.1),
+    ]
+    labels = [
+        "sensor reading",
+        "inferred context",
+        "robot behaviour",
+        "start known only within bounds",
+        "window when first planned: earliest\nstart to latest end (▸ beyond axis)",
+        "planned, not started yet",
+        "failed",
+        "norm violated",
+        "now",
+    ]
+    fig.legend(
+        handles,
+        labels,
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.0),
+        ncol=3,
+        fontsize=FONT,
+        frameon=False,
+        handlelength=1.8,
+        columnspacing=1.4,
+    )

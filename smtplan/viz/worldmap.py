@@ -44,6 +44,7 @@ def draw_world(
     show_places: bool = True,
     show_bodies: bool = True,
     title: str | None = None,
+    marker_legend: bool = False,
 ) -> Axes:
     """Draw the building, its furniture and bodies, and optionally recorded trajectories.
 
@@ -63,6 +64,8 @@ def draw_world(
         Draw the robot and the children as circles with a heading tick.
     title:
         An optional title.
+    marker_legend:
+        Also explain the start and end markers of the trajectories in the legend.
 
     Returns
     -------
@@ -237,7 +240,16 @@ def draw_world(
     if title:
         ax.set_title(title)
     if trajectories is not None:
-        ax.legend(loc="lower right", fontsize=7, framealpha=0.8)
+        handles, labels = ax.get_legend_handles_labels()
+        if marker_legend:
+            from matplotlib.lines import Line2D
+
+            for marker, text in (("o", "start of a path"), ("s", "end of a path")):
+                handles.append(
+                    Line2D([0], [0], marker=marker, color="#555555", linestyle="none", ms=5)
+                )
+                labels.append(text)
+        ax.legend(handles, labels, loc="lower right", fontsize=7, framealpha=0.8)
     return ax
 
 

@@ -1,5 +1,6 @@
 """The experiments command on a reduced configuration: every result file and figure, and the
-figures' data and the results table checked against the runs."""
+figures' data (what each plot function was given) and the results table checked against the
+runs."""
 
 from __future__ import annotations
 
@@ -7,11 +8,16 @@ import csv
 import json
 import struct
 from pathlib import Path
+from typing import Any
 
 import pytest
 
+import smtplan.experiments.figures as figures_module
+import smtplan.viz.network as network_module
 from smtplan.experiments.figures import timeline_from_json
 from smtplan.experiments.runner import ExperimentConfig, run_experiments
+from smtplan.viz.network import NetworkData
+from smtplan.viz.timeline import TimelineData
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -42,6 +48,10 @@ def _gif_size(path: Path) -> tuple[int, int]:
     return struct.unpack("<HH", data[6:10])
 
 
+#: what the plot functions were given in the run, by the name of the file they drew
+DRAWN: dict[str, tuple[Any, Any]] = {}
+
+
 @pytest.fixture(scope="module")
 def experiment(tmp_path_factory: pytest.TempPathFactory) -> ExperimentConfig:
     out = tmp_path_factory.mktemp("exp")
@@ -54,7 +64,23 @@ def experiment(tmp_path_factory: pytest.TempPathFactory) -> ExperimentConfig:
         sweep=(2, 10),
         gif_step_ms=10000,
     )
-    run_experiments(cfg, progress=None)
+    real_timeline, real_network = figures_module.plot_timeline, network_module.plot_network
+
+    def spy_timeline(data: TimelineData, ax: Any = None, path: Any = None, **kw: Any) -> Any:
+        drawn = real_timeline(data, ax, path, **kw)
+        if path is not None:
+            DRAWN[Path(path).name] = (data, drawn)
+        return drawn
+
+    def spy_network(data: NetworkData, ax: Any = None, path: Any = None) -> Any:
+        drawn = real_network(data, ax, path)
+        DRAWN[Path(path).name] = (data, drawn)
+        return drawn
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(figures_module, "plot_timeline", spy_timeline)
+        mp.setattr(network_module, "plot_network", spy_network)
+        run_experiments(cfg, progress=None)
     return cfg
 
 
@@ -69,7 +95,9 @@ def test_every_result_file_and_figure_is_written(experiment: ExperimentConfig) -
         path = experiment.figures / name
         assert path.stat().st_size > 1000, name
         sizes[name] = _gif_size(path) if name.endswith(".gif") else _png_size(path)
-    assert sizes["fig3_trial1_timeline.png"] == (1650, 840)  # 11 x 5.6 in at 150 dpi
+    w, h = sizes["fig3_trial1_timeline.png"]
+    assert w == 1050 and 600 < h < 900  # 7 in wide at 150 dpi: printable at 6.5 in
+    assert sizes["fig1_network.png"][0] == 1050
     assert sizes["trial1.gif"] == (720, 640)  # 9 x 8 in at 80 dpi
     w, h = sizes["fig2_world.png"]
     assert w > 1000 and h > 300
@@ -89,6 +117,71 @@ def test_timeline_figures_are_drawn_from_the_right_networks(experiment: Experime
     assert t2.values("SocialContext") == ("Silent",) and t1.values("SocialContext") == (
         "NoContext",
     )
+
+
+def test_fig3_and_fig4_are_drawn_from_trial_1_and_trial_2(experiment: ExperimentConfig) -> None:
+    fig3, _ = DRAWN["fig3_trial1_timeline.png"]
+    fig4, _ = DRAWN["fig4_trial2_timeline.png"]
+    assert fig3.title.startswith("Figure 3") and fig4.title.startswith("Figure 4")
+    assert fig3.values("RobotInteraction") == ("FollowMe", "Welcome")
+    assert fig4.values("RobotInteraction") == ("DisplayFollowMe", "Welcome")
+    assert fig3.values("OtherChild") == ("None",) and fig4.values("OtherChild") == ("Sleeping",)
+    # the very data stored in the runs' records
+    for data, name in ((fig3, "trial1-hospital-hard"), (fig4, "trial2-hospital-hard")):
+        stored = timeline_from_json(_record(experiment, name)["timeline"], data.title)
+        assert data == stored
+
+
+def test_planned_windows_are_recorded_and_drawn(experiment: ExperimentConfig) -> None:
+    for name in ("fig3_trial1_timeline.png", "fig4_trial2_timeline.png"):
+        data, ax = DRAWN[name]
+        behaviours = [b for b in data.bars if b.role == "actuator"]
+        assert behaviours
+        for b in behaviours:
+            assert b.planned_at is not None and b.planned_at <= b.start
+            assert b.plan_start is not None and b.plan_start <= b.start
+        # the interaction was planned at once, to start after the move; it started later
+        first = data.on("RobotInteraction")[0]
+        assert first.plan_start < first.start
+        starts = {round(p.get_x(), 6) for p in ax.patches if p.get_zorder() == 1}
+        assert {round(b.plan_start / 1000, 6) for b in behaviours} <= starts
+
+
+def test_violations_have_their_real_times(experiment: ExperimentConfig) -> None:
+    rec = _record(experiment, "norms-off")
+    (v,) = rec["timeline"]["violations"]
+    assert v["norm"] == "QuietNearSleepers" and v["activity"] == "RobotInteraction::FollowMe"
+    assert v["end"] - v["start"] == rec["violation_ms"] > 0
+    data = timeline_from_json(rec["timeline"])
+    (follow,) = [b for b in data.bars if b.value == "FollowMe"]
+    (silent,) = [b for b in data.bars if b.value == "Silent"]
+    (bedroom,) = [b for b in data.bars if b.label == "ChildLocation::Bedroom"]
+    for bar in (follow, silent, bedroom):  # inside the behaviour, the context and the scope
+        assert bar.start <= v["start"] < v["end"] <= bar.end
+    # drawn: the figure was given it, and shows it on the Violations row
+    drawn, ax = DRAWN["timeline_norms-off.png"]
+    assert [(s.start, s.end) for s in drawn.violations] == [(v["start"], v["end"])]
+    assert any(t.get_text().startswith("QuietNearSleepers") for t in ax.texts)
+    # the paper's trials under hard norms break none
+    for name in ("trial1-hospital-hard", "trial2-hospital-hard"):
+        assert _record(experiment, name)["timeline"]["violations"] == []
+
+
+def test_failed_attempts_share_one_label(experiment: ExperimentConfig) -> None:
+    for mode in ("hard", "soft"):
+        data, ax = DRAWN[f"timeline_screen-broken-{mode}.png"]
+        failed = [b for b in data.bars if b.status == "failed"]
+        assert [b.value for b in failed] == ["DisplayFollowMe"] * 3
+        labels = [t.get_text() for t in ax.texts if "DisplayFollowMe" in t.get_text()]
+        assert len(labels) == 1 and "×3" in labels[0]
+
+
+def test_fig1_caption_is_the_drawn_network(experiment: ExperimentConfig) -> None:
+    data, ax = DRAWN["fig1_network.png"]
+    assert "while" not in data.title and "During" not in data.title
+    caption = " ".join(ax.figure.texts[-1].get_text().split())
+    assert "After(RobotInteraction::FollowMe, RobotMoveTo::Bedroom)" in caption
+    assert "During" not in caption
 
 
 def test_the_results_table_agrees_with_the_runs(experiment: ExperimentConfig) -> None:

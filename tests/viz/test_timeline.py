@@ -1,0 +1,243 @@
+"""The timeline figure: its data (planned windows, violations with their times, recorded while
+a run goes) and its drawing (bands under labels, merged failed attempts, a complete legend,
+readable at print size)."""
+
+from __future__ import annotations
+
+import io
+import struct
+from dataclasses import asdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import pytest
+from matplotlib.patches import Rectangle
+
+from smtplan.execution.run import run_scenario
+from smtplan.scenario.loader import load_scenario
+from smtplan.viz.timeline import (
+    FONT,
+    ROLE_TINTS,
+    VIOLATION,
+    Bar,
+    NormSpan,
+    TimelineData,
+    TimelineRecorder,
+    plot_timeline,
+    timeline_from_executive,
+    violation_spans,
+)
+
+ROOT = Path(__file__).resolve().parents[2]
+TRIALS = ROOT / "experiments" / "trials"
+
+
+def _data() -> TimelineData:
+    """A screen-broken run in miniature: three failed displays, then the robot speaks."""
+    bars = (
+        Bar("ChildLocation", "Bedroom", "sensor", 0, 30000, "observed", id=0),
+        Bar("OtherChild", "Sleeping", "sensor", 0, 17500, "observed", id=1),
+        Bar("OtherChild", "None", "sensor", 17500, 30000, "observed", id=2),
+        Bar("SocialContext", "Silent", "context", 1, 17500, "inferred", 1000, id=3),
+        Bar("RobotMoveTo", "Bedroom", "actuator", 1000, 13000, "finished", id=4,
+            planned_at=1000, plan_start=1000, plan_end=2500, plan_latest_end=597999),
+        *(
+            Bar("RobotInteraction", "DisplayFollowMe", "actuator", t, t + 1000, "failed",
+                id=5 + i, planned_at=t, plan_start=t, plan_end=t + 2000, plan_latest_end=None)
+            for i, t in enumerate((14000, 15000, 16000))
+        ),
+        Bar("RobotInteraction", "FollowMe", "actuator", 17000, 19000, "finished", id=8,
+            planned_at=17000, plan_start=17000, plan_end=19000, plan_latest_end=26000),
+        Bar("EscortTo", "School", "actuator", 31000, 35000, "planned", 31000, 590000, id=9,
+            planned_at=30000, plan_start=31000, plan_end=35000, plan_latest_end=None),
+    )  # fmt: skip
+    return TimelineData(
+        "miniature",
+        ("ChildLocation", "OtherChild", "SocialContext", "RobotMoveTo", "RobotInteraction",
+         "EscortTo"),
+        ("sensor", "sensor", "context", "actuator", "actuator", "actuator"),
+        bars,
+        30000,
+        35000,
+        (NormSpan("QuietNearSleepers", "RobotInteraction::FollowMe", 17000, 17500, 10, "soft"),),
+        horizon=600000,
+    )  # fmt: skip
+
+
+@pytest.fixture
+def drawn() -> tuple[TimelineData, object]:
+    data = _data()
+    ax = plot_timeline(data)
+    ax.figure.canvas.draw()
+    yield data, ax
+    plt.close(ax.figure)
+
+
+def _labels(ax) -> list:
+    return [t for t in ax.texts if t.get_text() != "none"]
+
+
+def test_printable_size_and_fonts(drawn) -> None:
+    _, ax = drawn
+    fig = ax.figure
+    assert fig.get_figwidth() == pytest.approx(7.0)
+    texts = [*ax.texts, *ax.get_yticklabels(), *ax.get_xticklabels(), ax.xaxis.label]
+    texts += fig.legends[0].get_texts()
+    assert min(t.get_fontsize() for t in texts) >= FONT >= 9
+
+
+def test_consecutive_failed_attempts_share_one_label(drawn) -> None:
+    _, ax = drawn
+    display = [t.get_text() for t in ax.texts if "DisplayFollowMe" in t.get_text()]
+    assert len(display) == 1 and "×3" in display[0]
+
+
+def test_labels_never_overlap(drawn) -> None:
+    _, ax = drawn
+    renderer = ax.figure.canvas.get_renderer()
+    boxes = [(t, t.get_window_extent(renderer)) for t in _labels(ax)]
+    for i, (a, ba) in enumerate(boxes):
+        for b, bb in boxes[i + 1 :]:
+            assert not ba.overlaps(bb), (a.get_text(), b.get_text())
+    # every label inside the axis
+    axis = ax.get_window_extent(renderer)
+    for t, box in boxes:
+        assert axis.x0 - 1 <= box.x0 and box.x1 <= axis.x1 + 1, t.get_text()
+
+
+def test_uncertainty_bands_lie_under_the_labels(drawn) -> None:
+    _, ax = drawn
+    dotted = [p for p in ax.patches if p.get_hatch() == ".."]
+    assert dotted
+    assert max(p.get_zorder() for p in dotted) < min(t.get_zorder() for t in _labels(ax))
+    # and the label of the inference starts after its band
+    silent = next(t for t in ax.texts if t.get_text() == "Silent")
+    assert silent.get_position()[0] > 1.0
+
+
+def test_legend_explains_every_style(drawn) -> None:
+    _, ax = drawn
+    labels = " | ".join(t.get_text() for t in ax.figure.legends[0].get_texts())
+    for word in (
+        "sensor",
+        "context",
+        "behaviour",
+        "start known only within bounds",
+        "window when first planned",
+        "planned, not started",
+        "failed",
+        "norm violated",
+        "now",
+    ):
+        assert word in labels, word
+
+
+def test_violations_are_drawn_at_their_times(drawn) -> None:
+    data, ax = drawn
+    assert [(v.start, v.end) for v in data.violations] == [(17000, 17500)]
+    red = [
+        p
+        for p in ax.patches
+        if isinstance(p, Rectangle)
+        and p.get_facecolor()[:3] == pytest.approx(matplotlib.colors.to_rgb(VIOLATION))
+    ]
+    assert [(p.get_x(), p.get_width()) for p in red] == [(17.0, pytest.approx(0.5))]
+    assert any(t.get_text().startswith("QuietNearSleepers (0.5 s, cost 10)") for t in ax.texts)
+    # hatched over the behaviour that broke the norm, on its row
+    hatched = [p for p in ax.patches if p.get_hatch() == "xxxx"]
+    assert [(p.get_x(), p.get_width()) for p in hatched] == [(17.0, pytest.approx(0.5))]
+    ticks = [t.get_text() for t in ax.get_yticklabels()]
+    assert "Violations" in ticks
+
+
+def test_planned_windows_are_drawn_behind_the_bars(drawn) -> None:
+    data, ax = drawn
+    tint = matplotlib.colors.to_rgb(ROLE_TINTS["actuator"])
+    bands = [
+        p
+        for p in ax.patches
+        if isinstance(p, Rectangle) and p.get_facecolor()[:3] == pytest.approx(tint)
+    ]
+    windowed = [b for b in data.bars if b.planned_at is not None]
+    assert sorted(p.get_x() for p in bands) == sorted(b.plan_start / 1000 for b in windowed)
+    follow = next(p for p in bands if p.get_x() == 17.0)
+    assert follow.get_width() == pytest.approx(26.0 - 17.0)  # its latest end is on the axis
+    bars = [p for p in ax.patches if p.get_zorder() == 2]
+    assert max(p.get_zorder() for p in bands) < min(p.get_zorder() for p in bars)
+
+
+def test_saved_figure_is_seven_inches_wide(tmp_path: Path) -> None:
+    path = tmp_path / "t.png"
+    plot_timeline(_data(), path=path)
+    width, height = struct.unpack(">II", path.read_bytes()[16:24])
+    assert width == 1050 and 600 < height < 900
+
+
+def test_data_round_trips_through_json() -> None:
+    from smtplan.experiments.figures import timeline_from_json
+
+    data = _data()
+    record = {
+        "title": data.title,
+        "rows": list(data.rows),
+        "roles": list(data.roles),
+        "now": data.now,
+        "t_max": data.t_max,
+        "horizon": data.horizon,
+        "bars": [asdict(b) for b in data.bars],
+        "violations": [asdict(v) for v in data.violations],
+    }
+    assert timeline_from_json(record) == data
+
+
+def _run(name: str, end: int = 60000):
+    recorder = TimelineRecorder()
+
+    def stop(ex) -> bool:
+        recorder.observe(ex)
+        return False
+
+    scenario = load_scenario(TRIALS / f"{name}.toml")
+    result = run_scenario(
+        scenario, None, stop=stop, timeline=False, end=end, status_stream=io.StringIO()
+    )
+    return result.executive, recorder
+
+
+def test_recorder_keeps_each_behaviour_window_as_first_planned() -> None:
+    ex, recorder = _run("trial1")
+    data = timeline_from_executive(ex, "t", recorder)
+    behaviours = [b for b in data.bars if b.role == "actuator"]
+    assert behaviours and all(b.planned_at is not None for b in behaviours)
+    for b in behaviours:
+        assert b.planned_at <= b.start and b.plan_start <= b.start
+        assert b.plan_end is not None and b.plan_start < b.plan_end
+    (follow,) = [b for b in behaviours if b.value == "FollowMe"]
+    # planned at the first plan (1 s) to start once the 1.5 s move is done; it started later,
+    # when the robot had reached the bedroom
+    assert follow.planned_at == 1000 and follow.plan_start == 2501 < follow.start
+    assert follow.plan_latest_end == ex.cfg.horizon
+    # without the recorder the record's start is fixed at the dispatch: nothing to show
+    bare = timeline_from_executive(ex, "t")
+    assert all(b.planned_at is None for b in bare.bars if b.status != "planned")
+
+
+def test_recorder_gives_violations_their_times() -> None:
+    ex, recorder = _run("norms_off")
+    (v,) = ex.violations
+    (span,) = recorder.spans
+    assert span.norm == v["norm"] and span.activity == v["activity"]
+    assert span.end - span.start == v["duration_ms"] > 0
+    data = timeline_from_executive(ex, "t", recorder)
+    (follow,) = [b for b in data.bars if b.value == "FollowMe"]
+    (silent,) = [b for b in data.bars if b.value == "Silent"]
+    assert follow.start <= span.start < span.end <= follow.end
+    assert silent.start <= span.start and span.end <= silent.end
+    assert data.violations == (span,)
+    # computed again after the run from the final records, they agree here
+    assert violation_spans(ex) == (span,)
+    assert timeline_from_executive(ex, "t").violations == (span,)
