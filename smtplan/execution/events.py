@@ -5,11 +5,17 @@ Every event has ``t`` (simulated ms) and ``type``; events about one activity als
 ``drop``, ``plan``, ``replan``, ``unplanned``, ``explanation``, ``dispatch``, ``feedback``,
 ``timeout``, ``violation``, ``norm``, ``warning``, ``world`` (events of the simulated world).
 Because each line is flushed at once, a run that is killed keeps everything up to the kill.
+
+Other sources of events (the simulated world) are *fed* into the log: before each event is
+written, every feed is asked for the events it produced since, and those are written first.
+The world never runs ahead of the executive's clock, so its events, written this way, land
+in time order among the executive's.
 """
 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, Any
 
@@ -22,11 +28,26 @@ class EventLog:
     def __init__(self, path: str | Path | None = None) -> None:
         self.events: list[dict[str, Any]] = []
         self._file: IO[str] | None = None
+        self._feeds: list[Callable[[], Iterable[dict[str, Any]]]] = []
         if path is not None:
             self._file = Path(path).open("w", encoding="utf-8")  # noqa: SIM115 - closed in close()
 
+    def feed(self, source: Callable[[], Iterable[dict[str, Any]]]) -> None:
+        """Write the events ``source()`` returns (each with ``t`` and ``type``) before each
+        event emitted from now on, and at :meth:`drain`."""
+        self._feeds.append(source)
+
+    def drain(self) -> None:
+        """Write what the feeds produced since they were last asked."""
+        for source in self._feeds:
+            for event in source():
+                self._write(event)
+
     def emit(self, t: int, type_: str, **fields: Any) -> dict[str, Any]:
-        event = {"t": t, "type": type_, **fields}
+        self.drain()
+        return self._write({"t": t, "type": type_, **fields})
+
+    def _write(self, event: dict[str, Any]) -> dict[str, Any]:
         self.events.append(event)
         if self._file is not None:
             self._file.write(json.dumps(event, sort_keys=False) + "\n")
@@ -37,6 +58,7 @@ class EventLog:
         return [e for e in self.events if e["type"] in types]
 
     def close(self) -> None:
+        self.drain()
         if self._file is not None:
             self._file.close()
             self._file = None

@@ -6,6 +6,13 @@ simulated world) and executor (the built-in one or the simulated world) to an
 ``events.jsonl`` (flushed as it goes), ``summary.json`` and ``timeline.png`` (and, in the
 simulated world, ``trajectory.csv``).  Ctrl-C stops the run cleanly: the event log is complete
 and the summary is written, marked ``interrupted``.
+
+In the simulated world both the world's events (``world`` events in ``events.jsonl``) and the
+trajectories are streamed: the events are written before each of the executive's (the world
+never runs ahead of the tick, so the log is in time order), the trajectory samples at every
+tick, so a run that is killed keeps both up to its last tick.  (The one exception: with a tick
+that is not a multiple of the world's step ``dt_ms``, the world lags the tick by less than a
+step, and what a dispatch makes happen there is stamped that much before the dispatch.)
 """
 
 from __future__ import annotations
@@ -113,6 +120,55 @@ class _Status:
             self.stream.flush()
 
 
+class _WorldStream:
+    """Streams the simulated world's events into the event log and its trajectory samples
+    into ``trajectory.csv`` (the same bytes as ``SimWorld.write_trajectory_csv``)."""
+
+    def __init__(self, world: Any, log: EventLog, csv_path: Path | None) -> None:
+        from smtplan.sim.recording import CSV_HEADER
+
+        self.world = world
+        self._events = 0
+        self._samples = 0
+        self._csv = None
+        if csv_path is not None:
+            self._csv = csv_path.open("w", encoding="utf-8", newline="\n")
+            self._csv.write(",".join(CSV_HEADER) + "\n")
+        log.feed(self.events)
+        self.log = log
+
+    def events(self) -> list[dict[str, Any]]:
+        """The world's events since the last call, as ``world`` events of the log."""
+        new = self.world.events_since(self._events)
+        self._events += len(new)
+        return [
+            {
+                "t": int(e["t"]),
+                "type": "world",
+                **{k: v for k, v in e.items() if k not in ("t", "type")},
+                "what": e.get("type"),
+            }
+            for e in new
+        ]
+
+    def flush(self) -> None:
+        """Write what the world produced since the last flush (events and samples)."""
+        from smtplan.sim.recording import format_trajectory_row
+
+        self.log.drain()
+        if self._csv is not None:
+            new = self.world.trajectory_since(self._samples)
+            self._samples += len(new)
+            self._csv.write("".join(format_trajectory_row(s) for s in new))
+            self._csv.flush()
+
+    def close(self) -> None:
+        self.flush()
+        if self._csv is not None:
+            self._csv.close()
+            self._csv = None
+
+
 def run_scenario(
     scenario: Scenario,
     out: str | Path | None = None,
@@ -143,6 +199,7 @@ def run_scenario(
     log = EventLog(outdir / "events.jsonl" if outdir is not None else None)
     cfg = config_from_scenario(scenario, norms)
     world = None
+    stream: _WorldStream | None = None
     executor: Any
     source: Any
     if sim:
@@ -169,6 +226,7 @@ def run_scenario(
         )
         executor = world.executor
         source = world.sensors
+        stream = _WorldStream(world, log, outdir / "trajectory.csv" if outdir else None)
     else:
         fl = list(faults or []) + [Fault(f.behaviour, f.kind, f.times) for f in scenario.faults]
         executor = BuiltinExecutor(fl)
@@ -186,6 +244,8 @@ def run_scenario(
         live = view(world, scenario.name)
 
     def on_tick(e: Executive) -> None:
+        if stream is not None:
+            stream.flush()
         status(e)
         if live is not None:
             live.update(e)
@@ -228,19 +288,12 @@ def run_scenario(
         summary["sim"] = sim
         if world is not None:
             summary["world"] = world.summary() if hasattr(world, "summary") else {}
-            for event in getattr(world, "events", lambda: [])():
-                log.emit(
-                    int(event.get("t", ex.now)),
-                    "world",
-                    **{k: v for k, v in event.items() if k not in ("t", "type")},
-                    what=event.get("type"),
-                )
+        if stream is not None:
+            stream.close()
         if outdir is not None:
             (outdir / "summary.json").write_text(
                 json.dumps(summary, indent=2) + "\n", encoding="utf-8"
             )
-            if world is not None:
-                world.write_trajectory_csv(outdir / "trajectory.csv")
             if timeline:
                 from smtplan.viz.timeline import plot_timeline, timeline_from_executive
 

@@ -20,6 +20,7 @@ __all__ = [
     "CSV_HEADER",
     "TrajectorySample",
     "format_trajectory_csv",
+    "format_trajectory_row",
     "read_trajectory_csv",
     "trajectories_by_body",
 ]
@@ -39,13 +40,18 @@ class TrajectorySample:
     room: str
 
 
+def format_trajectory_row(s: TrajectorySample) -> str:
+    """Return one CSV line of a sample (``\\n`` included); the header is ``CSV_HEADER``."""
+    # written by hand, not with csv.writer, to fix the number format and the line ends
+    return f"{s.t_ms},{s.body},{s.x:.4f},{s.y:.4f},{s.angle:.4f},{s.room}\n"
+
+
 def format_trajectory_csv(samples: Iterable[TrajectorySample]) -> str:
     """Return the CSV text of ``samples`` (header included, ``\\n`` line ends)."""
     out = io.StringIO()
-    # written by hand, not with csv.writer, to fix the number format and the line ends
     out.write(",".join(CSV_HEADER) + "\n")
     for s in samples:
-        out.write(f"{s.t_ms},{s.body},{s.x:.4f},{s.y:.4f},{s.angle:.4f},{s.room}\n")
+        out.write(format_trajectory_row(s))
     return out.getvalue()
 
 

@@ -514,6 +514,10 @@ class SimWorld:
         """Return a copy of the world events so far, in time order."""
         return [dict(e) for e in self._events]
 
+    def events_since(self, index: int) -> list[Event]:
+        """Return a copy of the world events from the ``index``-th on (to stream them)."""
+        return [dict(e) for e in self._events[index:]]
+
     def summary(self) -> dict[str, Any]:
         """Return the world's state now, JSON-ready (for a run's ``summary.json``)."""
         counts: dict[str, int] = {}
@@ -542,6 +546,10 @@ class SimWorld:
     def trajectory(self) -> list[TrajectorySample]:
         """Return every recorded sample, in time then body order."""
         return list(self._samples)
+
+    def trajectory_since(self, index: int) -> list[TrajectorySample]:
+        """Return the recorded samples from the ``index``-th on (to stream them)."""
+        return self._samples[index:]
 
     def trajectories(self) -> dict[str, list[Point]]:
         """Return the recorded ``[(x, y), ...]`` line of each body."""
