@@ -13,6 +13,9 @@ never runs ahead of the tick, so the log is in time order), the trajectory sampl
 tick, so a run that is killed keeps both up to its last tick.  (The one exception: with a tick
 that is not a multiple of the world's step ``dt_ms``, the world lags the tick by less than a
 step, and what a dispatch makes happen there is stamped that much before the dispatch.)
+
+The scenario's warnings (``scenario.diagnostics``: unknown sensor values, readings out of
+order in a trace, ...) open the log as ``warning`` events at time 0.
 """
 
 from __future__ import annotations
@@ -197,6 +200,8 @@ def run_scenario(
     if outdir is not None:
         outdir.mkdir(parents=True, exist_ok=True)
     log = EventLog(outdir / "events.jsonl" if outdir is not None else None)
+    for diag in scenario.diagnostics:
+        log.emit(0, "warning", text=str(diag))
     cfg = config_from_scenario(scenario, norms)
     world = None
     stream: _WorldStream | None = None

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from smtplan.errors import SmtPlanError
+from smtplan.scenario.loader import load_scenario
 from tests.execution.helpers import DOMAINS, SCENARIOS, TRIALS, events, first, run_file, run_text
 
 PAPER = {
@@ -162,7 +163,13 @@ def test_readings_out_of_order_in_a_trace_are_applied_in_time_order(tmp_path: Pa
     r = run_text(tmp_path, text)
     reads = [e["value"] for e in events(r, "reading") if e["sensor"] == "ChildLocation"]
     assert reads == ["Bedroom", "Corridor"]
-    assert any("out of order" in str(d) for d in r.executive.cfg.domain.diagnostics) or True
+    # the trace reader's warning is the scenario's, and the run logs it
+    (diag,) = load_scenario(tmp_path / "scenario.toml").diagnostics
+    assert str(diag) == (
+        f"{tmp_path / 'loc.st'}:3:22: warning: the reading at time 0 comes after the reading "
+        "at time 20000 (line 2) in the file; readings are sorted by time"
+    )
+    assert {"t": 0, "type": "warning", "text": str(diag)} in events(r, "warning")
     assert r.summary["dispatched"][:2] == ["RobotMoveTo::Bedroom", "RobotInteraction::FollowMe"]
 
 
