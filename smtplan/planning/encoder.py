@@ -14,7 +14,12 @@ literal ``r<n>_<k>``.  The encoding states:
 * one value at a time on every timeline (except shared ones), reusable resources within their
   capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.solve`);
 * hard norms forbid overlaps of new forbidden behaviours with the norm's context and scope;
-  soft norms pay their weight for such an overlap; obligations are goals (hard) or weighted.
+  soft norms pay their weight for such an overlap;
+* an obligation is *due* (literal ``od<i>``) exactly when its context and scope triggers are
+  present, overlap, and their common period is still to come (it ends after ``now``, and
+  starts before the end of the norm's enabled period); an alternative is planned only while it
+  is due, under the norm's constraints; a due obligation without an alternative costs a goal
+  (a hard norm) or the norm's weight (a soft one).
 
 The objective is lexicographic (each group is a MaxSAT objective of Z3's ``Optimize``):
 keep committed inferences, adopt every inference that can be justified, plan as many goals as
@@ -38,6 +43,8 @@ from smtplan.planning.unroll import (
     Graph,
     Node,
     NodeKind,
+    Obligation,
+    applies_while,
     goal_parent_constraints,
     obligation_constraints,
     resolver_constraints,
@@ -45,7 +52,7 @@ from smtplan.planning.unroll import (
 from smtplan.temporal.relations import RELATIONS
 from smtplan.temporal.stn import symbolic_differences
 
-__all__ = ["Encoding", "NormInstance", "encode", "relation_atoms"]
+__all__ = ["Encoding", "NormInstance", "ObligationInstance", "encode", "relation_atoms"]
 
 GROUPS = ("keep", "infer", "goals", "cost", "new")
 #: groups whose terms cannot all hold in any useful plan (every new activity breaks one)
@@ -68,6 +75,16 @@ class NormInstance:
     violation: str | None  # the literal that is true when the overlap happens (soft norms)
 
 
+@dataclass(frozen=True)
+class ObligationInstance:
+    """One obligation encoded: its weight (None: hard) and the literal that is true exactly
+    when it is due (see the module docstring)."""
+
+    obligation: Obligation
+    weight: int | None
+    due: str
+
+
 @dataclass
 class Encoding:
     """An encoded graph: the SMT problem and the names needed to decode its model."""
@@ -78,7 +95,7 @@ class Encoding:
     choice: dict[tuple[int, int], str] = field(default_factory=dict)
     new_lit: dict[int, str] = field(default_factory=dict)
     norm_instances: list[NormInstance] = field(default_factory=list)
-    obligation_lits: dict[tuple[str, int], str] = field(default_factory=dict)
+    obligations: list[ObligationInstance] = field(default_factory=list)
     exclusive_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_users: dict[str, list[tuple[int, int, str]]] = field(default_factory=dict)
@@ -659,23 +676,30 @@ class _Encoder:
         )
 
     def _obligations(self) -> None:
-        for (name, cid), alts in self.g.obligations.items():
-            norm = self.p.domain.norm(name)
-            assert norm is not None
-            pc = self.enc.p(cid)
-            lits = [self.enc.p(a) for a in alts]
-            ok = or_(*lits)
-            self.enc.obligation_lits[(name, cid)] = implies(pc, ok)
-            for a in alts:
-                self.smt.add(implies(self.enc.p(a), pc))
-                self.hard(
-                    implies(self.enc.p(a), f"(>= {self.e(cid)} {self.now})"),
-                    Why("moot", f"norm {name} only obliges while {norm.context} holds"),
-                )
-                for spec, x, y, why in obligation_constraints(norm, a, cid):
-                    self.hard(implies(self.enc.p(a), and_(*self.atoms(spec, x, y))), why)
+        for ob in self.g.obligations:
+            name = ob.norm.name
+            triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
+            # the period in which the norm applies: both triggers hold and it is enabled; it is
+            # due if that period is not empty and ends after now
+            period = [f"(< {self.s(x)} {self.e(y)})" for x in triggers for y in triggers]
+            period += [f"(< {self.now} {self.e(y)})" for y in triggers]
+            if ob.window[1] is not None:
+                period += [f"(< {self.s(x)} {ob.window[1]})" for x in triggers]
+            due = self.smt.bool(f"od{len(self.enc.obligations)}")
+            self.smt.add(f"(= {due} {and_(*(self.enc.p(x) for x in triggers), *period)})")
+            why = Why(
+                "moot",
+                f"norm {name} only obliges while {applies_while(ob.norm)} (and it is enabled), "
+                "from now on",
+            )
+            lits = [self.enc.p(a) for a in ob.alternatives]
+            for a, lit in zip(ob.alternatives, lits, strict=True):
+                self.hard(implies(lit, due), why)
+                for spec, x, y, cwhy in obligation_constraints(ob, a):
+                    self.hard(implies(lit, and_(*self.atoms(spec, x, y))), cwhy)
             # at most one alternative is planned per obligation
             self.smt.add(at_most_one(lits))
+            self.enc.obligations.append(ObligationInstance(ob, self._norm_weight(ob.norm), due))
 
     # -- objectives --------------------------------------------------------------------------
 
@@ -694,14 +718,12 @@ class _Encoder:
                 lit = enc.choice.get((node.parent, node.parent_resolver or 0), "false")
                 live = f"(>= {self.e(parent.nid)} {self.now})"
                 smt.soft(implies(and_(lit, live), enc.p(node.nid)), 1, "goals")
-        for (name, _cid), ok in enc.obligation_lits.items():
-            norm = self.p.domain.norm(name)
-            assert norm is not None
-            w = self._norm_weight(norm)
-            if w is None:
-                smt.soft(ok, 1, "goals")
+        for inst in enc.obligations:
+            met = implies(inst.due, or_(*(enc.p(a) for a in inst.obligation.alternatives)))
+            if inst.weight is None:
+                smt.soft(met, 1, "goals")
             else:
-                smt.soft(ok, w, "cost")
+                smt.soft(met, inst.weight, "cost")
         dom = self.p.domain
         for node in g:
             if node.existing is not None:

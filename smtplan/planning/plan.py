@@ -4,7 +4,8 @@ A :class:`Plan` holds every activity of the chosen network (existing ones, new i
 behaviours) with the bounds ``[est, lst]`` of its start and ``[eet, let]`` of its end in the
 minimal network, the constraints that justify them, the norms it breaks (soft norms) with their
 price, the goals it could not plan with the reason, and whether optimality was proven.
-``to_json`` gives exactly the ``plan --json`` contract of DESIGN.md (plus ``optimal``);
+``to_json`` gives exactly the ``plan --json`` contract of DESIGN.md (plus ``optimal``; a
+constraint's ``bounds`` are those in force: the written ones, else the relation's defaults);
 ``to_text`` a table grouped by timeline.
 """
 
@@ -15,6 +16,7 @@ from typing import Any
 
 from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role
 from smtplan.planning.problem import NormMode, Origin, Why
+from smtplan.temporal.relations import RELATIONS
 
 __all__ = ["Plan", "PlanActivity", "PlanConstraint", "Unplanned", "Violation"]
 
@@ -64,7 +66,13 @@ class PlanConstraint:
 
 @dataclass(frozen=True)
 class Violation:
-    """A soft norm the plan breaks: its weight, the activities, how long (earliest schedule)."""
+    """A soft norm the plan breaks: its weight, the activities, how long (earliest schedule).
+
+    For a forbidden behaviour: the behaviour, the context and the scope, and how long the
+    behaviour overlaps the period in which the norm applies.  For an obligation left unmet: the
+    context and the scope, and the length of that period from ``now`` on (the time in which
+    the obliged behaviour was due and did not happen).
+    """
 
     norm: str
     weight: int
@@ -164,7 +172,7 @@ class Plan:
                     "type": c.spec.type,
                     "from": c.frm,
                     "to": c.to,
-                    "bounds": [list(b) for b in c.spec.bounds],
+                    "bounds": [list(b) for b in _effective_bounds(c.spec)],
                 }
                 for c in self.constraints
             ],
@@ -225,6 +233,15 @@ class Plan:
         for x in self.explanation:
             lines.append(f"explanation: {x}")
         return "\n".join(lines)
+
+
+def _effective_bounds(spec: ConstraintSpec) -> tuple[tuple[int | None, int | None], ...]:
+    """The bound groups a constraint has in force: as written, else its relation's defaults
+    (``After`` gives ``[[1, null]]``), so the JSON says what the network holds."""
+    if spec.bounds:
+        return spec.bounds
+    rel = RELATIONS.get(spec.type)
+    return rel.defaults if rel is not None else ()
 
 
 def _b(v: int | None) -> str:

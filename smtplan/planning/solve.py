@@ -14,10 +14,13 @@ The steps of :func:`plan`:
    every disjunction (the order of two values on one timeline, of two users of a resource, the
    side of a norm's context a behaviour keeps to) posted as ``BeforeOrMeets`` constraints, so
    that *every* schedule of the flexible plan is free of conflicts, not only the earliest one;
-5. compute the exact bounds of that network with the temporal core's shortest paths;
+5. compute the exact bounds of that network with the temporal core's shortest paths, and report
+   the soft norms the plan breaks: a forbidden behaviour overlapping the norm's period, or an
+   obligation due and unmet (see :func:`_broken_obligations` for its duration);
 6. explain each goal left unplanned by a tracked solve with the goal forced and the other
-   decisions fixed: the unsat core names the norms, readings and domain lines that block it;
-   an inconsistent set of observations and commitments gives ``no-plan`` with its core.
+   decisions fixed: the unsat core names the norms, readings and domain lines that block it
+   (an unmet hard obligation is such a goal, and its reason starts with the norm and its
+   line); an inconsistent set of observations and commitments gives ``no-plan`` with its core.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from smtplan.planning.unroll import (
     Graph,
     Node,
     NodeKind,
+    Obligation,
     goal_parent_constraints,
     obligation_constraints,
     prune,
@@ -425,12 +429,10 @@ def _build(graph: Graph, m: _Model) -> _Built:
             if m.present(x) and (y is None or m.present(y)):
                 b.post(spec, x, y, why)
     # obligations: the norm's constraints on the chosen alternative
-    for (name, cid), alts in graph.obligations.items():
-        norm = p.domain.norm(name)
-        assert norm is not None
-        for a in alts:
+    for ob in graph.obligations:
+        for a in ob.alternatives:
             if m.present(a):
-                for spec, x, y, why in obligation_constraints(norm, a, cid):
+                for spec, x, y, why in obligation_constraints(ob, a):
                     b.post(spec, x, y, why)
     # the model's choices for every disjunction
     for x, y, why in m.enc.exclusive_pairs:
@@ -484,6 +486,7 @@ def _build(graph: Graph, m: _Model) -> _Built:
                 inst.norm.name, inst.weight or 0, tuple(b.ids[r] for r in reps), max(0, hi - lo)
             )
         )
+    violations += _broken_obligations(b, m, est)
     activities, cost, moot = _activities(graph, m, b, bounds)
     retracted = tuple(
         n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
@@ -500,6 +503,33 @@ def _build(graph: Graph, m: _Model) -> _Built:
         stn,
         intervals,
     )
+
+
+def _broken_obligations(b: _Builder, m: _Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
+    """The soft obligations the plan leaves unmet while they are due.
+
+    A broken obligation is reported with its context and scope activities; its violated
+    duration is the length of the part of the period in which the norm applies (context and
+    scope both hold, the norm is enabled) from ``now`` on, in the earliest schedule of the plan:
+    the time in which the obliged behaviour was due and did not happen.
+    """
+    out: list[Violation] = []
+    now = b.p.now
+    for inst in m.enc.obligations:
+        ob = inst.obligation
+        if inst.weight is None or not m.true(inst.due):
+            continue
+        if any(m.present(a) for a in ob.alternatives):
+            continue
+        triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
+        reps = [b.representative(x) for x in triggers]
+        if any(r not in b.ids for r in reps):
+            continue
+        aids = [b.ids[r] for r in reps]
+        lo = max([est[a][0] for a in aids] + [now, ob.window[0]])
+        hi = min([est[a][1] for a in aids] + ([ob.window[1]] if ob.window[1] is not None else []))
+        out.append(Violation(ob.norm.name, inst.weight, tuple(aids), max(0, hi - lo)))
+    return out
 
 
 def _resource_orders(b: _Builder, m: _Model) -> None:
@@ -566,20 +596,19 @@ def _activities(graph: Graph, m: _Model, b: _Builder, bounds):
     cost = 0
     moot: list[str] = []
     nid_of = {aid: nid for nid, aid in b.ids.items()}
+    obligations = {ob.key: ob for ob in graph.obligations}
 
     def key_of(node: Node) -> str | None:
         k = node.goal_key
         if k is None:
             return None
+        if k in obligations:  # an obligation's alternative, or what it requires
+            return _obligation_key(obligations[k], b.ids)
         # keys of goals posted by hypotheses name the hypothesis node: use its new id
         if k.startswith("h") and "/" in k:
             hid, rest = k[1:].split("/", 1)
             if hid.isdigit() and int(hid) in b.ids:
                 return f"{b.ids[int(hid)]}/{rest}"
-        if "@h" in k:
-            name, hid = k.split("@h", 1)
-            if hid.isdigit() and int(b.representative(int(hid))) in b.ids:
-                return f"{name}@x{b.ids[b.representative(int(hid))]}"
         if k.startswith("n") and "/" in k:
             hid, rest = k[1:].split("/", 1)
             if hid.isdigit() and b.representative(int(hid)) in b.ids:
@@ -675,6 +704,19 @@ def _activities(graph: Graph, m: _Model, b: _Builder, bounds):
     return tuple(out), cost, tuple(moot)
 
 
+def _obligation_key(ob: Obligation, ids: dict[int, int]) -> str:
+    """The goal key of an obligation, with hypotheses named by the ids they get in the plan
+    (``Norm@x<context id>`` or ``Norm@x<context id>&x<scope id>``)."""
+
+    def tag(nid: int, written: str) -> str:
+        return f"x{ids[nid]}" if written.startswith("h") and nid in ids else written
+
+    name, tags = ob.key.split("@", 1)
+    parts = tags.split("&")
+    nids = [ob.context] + ([ob.scope] if ob.scope is not None else [])
+    return f"{name}@" + "&".join(tag(n, t) for n, t in zip(nids, parts, strict=True))
+
+
 # -- unplanned goals and their reasons -------------------------------------------------------------
 
 
@@ -701,20 +743,13 @@ def _missing_goals(graph: Graph, m: _Model, built: _Built) -> list[tuple[int, st
             c = graph.node(child)
             if c.optional_goal and not m.present(child):
                 out.append((child, f"{built.ids[h.nid]}/{c.key}"))
-    for (name, cid), alts in graph.obligations.items():
-        if not m.present(cid) or m.e(cid) < p.now:
+    # hard obligations that are due and unmet (broken soft ones are violations)
+    for inst in m.enc.obligations:
+        ob = inst.obligation
+        if inst.weight is not None or not ob.alternatives or not m.true(inst.due):
             continue
-        norm = p.domain.norm(name)
-        assert norm is not None
-        if any(m.present(a) for a in alts):
-            continue
-        weight = (
-            None
-            if p.norms.value == "hard"
-            else dict(p.settings.norm_weights).get(name, norm.weight)
-        )
-        if weight is None and alts:
-            out.append((alts[0], f"{name}@{cid}"))
+        if not any(m.present(a) for a in ob.alternatives):
+            out.append((ob.alternatives[0], _obligation_key(ob, built.ids)))
     return out
 
 
@@ -733,6 +768,11 @@ def _unplanned(graph: Graph, m: _Model, built: _Built) -> tuple[Unplanned, ...]:
                 text = f"{graph.node(alt_nid).ref}: {text}"
             reasons.append(text)
         goal_ref = graph.node(alternatives[0][0]).ref if alternatives else node.ref
+        if node.obligation is not None:
+            # the goal is the norm's: say so first, with the norm's line
+            ob_why = graph.obligations[node.obligation].why
+            reasons.insert(0, str(ob_why))
+            causes.insert(0, ob_why)
         out.append(Unplanned(str(goal_ref), key, "; ".join(reasons), tuple(causes)))
     return tuple(out)
 
@@ -743,7 +783,7 @@ def _alternatives(graph: Graph, m: _Model, nid: int) -> list[tuple[int, dict[str
     # pruned encoding and in the full one used for explanations
     node = graph.node(nid)
     if node.obligation is not None:
-        alts = graph.obligations[node.obligation]
+        alts = graph.obligations[node.obligation].alternatives
         return [(a, {f"p{a}": True}) for a in alts]
     if node.kind is NodeKind.GOAL and node.goal_key in graph.goal_groups:
         return [(a, {f"p{a}": True}) for a in graph.goal_groups[node.goal_key]]

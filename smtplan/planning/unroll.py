@@ -20,6 +20,15 @@ current state (a fact or observation) and planned effects, which the original ca
 ``TestCausalPlanning`` fails for that reason), but two planned requirements on it are never
 merged, as in the original.
 
+A norm's obligation (:class:`Obligation`) is instantiated for every pair of a *trigger* of its
+``Context`` and one of its ``Scope`` (when it has one): existing activities that may still hold
+at ``now`` and context hypotheses (a planned activity never triggers an obligation).  The
+obligation applies while both hold, the norm is enabled and part of that period is still to
+come; then one of its alternative nodes (one per obliged value) must be in the plan, placed by
+the norm's constraints, whose arguments ``Obliged``, ``Context`` and ``Scope`` name the
+alternative, the context trigger and the scope trigger.  A norm without constraints does not
+place the obliged activity.
+
 The graph is finite: a node is never expanded by an operator whose head value already appears
 on its path of ancestors (such a requirement can only be met by unification: "to achieve X,
 first achieve X" is circular), and paths are bounded by ``Settings.max_depth`` (reaching it is
@@ -32,7 +41,7 @@ once.
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
@@ -53,9 +62,12 @@ __all__ = [
     "Graph",
     "Node",
     "NodeKind",
+    "Obligation",
     "Resolver",
+    "applies_while",
     "goal_parent_constraints",
     "obligation_constraints",
+    "obligation_why",
     "prune",
     "resolver_constraints",
     "unroll",
@@ -123,8 +135,8 @@ class Node:
     resolvers: list[Resolver] = field(default_factory=list)
     #: why some resolvers are missing (unavailable value, excluded, cut cycle, never observed)
     blocked: list[Why] = field(default_factory=list)
-    #: the obligation this node is an alternative of: (norm name, context node id)
-    obligation: tuple[str, int] | None = None
+    #: the obligation this node is an alternative of (its index in ``Graph.obligations``)
+    obligation: int | None = None
 
     @property
     def optional(self) -> bool:
@@ -142,6 +154,35 @@ class Node:
         return self.existing is None and self.role is Role.ACTUATOR
 
 
+@dataclass(frozen=True)
+class Obligation:
+    """One instance of a norm's obligation: its context and scope triggers (node ids), the
+    enabled period of the norm that contains ``now`` (``[start, end)``, ``end`` None: open),
+    the alternative nodes (one per obliged value, at most one is planned), the goal key of its
+    alternatives, and what it says in plain words (with the norm's line)."""
+
+    norm: SocialNorm
+    context: int
+    scope: int | None
+    window: tuple[int, int | None]
+    alternatives: tuple[int, ...]
+    key: str
+    why: Why
+
+
+def applies_while(norm: SocialNorm) -> str:
+    """When a norm applies, in words: ``C holds`` or ``C and S hold``."""
+    if norm.scope is not None:
+        return f"{norm.context} and {norm.scope} hold"
+    return f"{norm.context} holds"
+
+
+def obligation_why(norm: SocialNorm, values: Sequence[ActivityRef]) -> Why:
+    """The label of an obligation of ``norm`` to plan one of ``values``."""
+    what = " or ".join(str(v) for v in values)
+    return Why("norm", f"norm {norm.name} obliges {what} while {applies_while(norm)}", norm.pos)
+
+
 @dataclass
 class Graph:
     """The unrolled candidates of one problem."""
@@ -151,8 +192,8 @@ class Graph:
     by_existing: dict[int, int] = field(default_factory=dict)
     hypotheses: list[int] = field(default_factory=list)
     goals: list[int] = field(default_factory=list)
-    #: obligation instances: (norm, context node) -> alternative nodes
-    obligations: dict[tuple[str, int], list[int]] = field(default_factory=dict)
+    #: obligation instances, in the order they were made
+    obligations: list[Obligation] = field(default_factory=list)
     #: goal key -> the goal nodes that are alternatives of one goal (at most one is planned)
     goal_groups: dict[str, list[int]] = field(default_factory=dict)
     #: after :func:`prune`: the nodes that can be present (None: all) and the unpruned graph
@@ -244,12 +285,14 @@ class _Unroller:
         return self.g
 
     def _obligations(self) -> None:
-        """For each norm obligation and each context activity that holds now or later, one
-        alternative node per obliged value."""
+        """For each norm obligation and each pair of a context and a scope trigger (existing
+        activities that may still hold now, hypotheses), one alternative node per obliged
+        value."""
         if self.p.norms is NormMode.OFF:
             return
         for norm in self.d.norms:
-            if not norm.obliged or not self._enabled_now(norm.name):
+            window = self._window_now(norm.name)
+            if not norm.obliged or window is None:
                 continue
             values: list[ActivityRef] = []
             for pat in norm.obliged:
@@ -260,46 +303,59 @@ class _Unroller:
                 for ref in cands:
                     if ref not in values:
                         values.append(ref)
-            contexts = [
-                n.nid
-                for n in self.g.nodes
-                if n.ref == norm.context
-                and (
-                    n.kind is NodeKind.HYPOTHESIS
-                    or (n.existing is not None and _holds_from(n.existing, self.p.now))
-                )
-            ]
+            contexts = self._triggers(norm.context)
+            scopes: list[int | None] = (
+                list(self._triggers(norm.scope)) if norm.scope is not None else [None]
+            )
             for cid in contexts:
-                cnode = self.g.nodes[cid]
-                tag = f"x{cnode.existing.id}" if cnode.existing is not None else f"h{cid}"
-                key = f"{norm.name}@{tag}"
-                alts = []
-                for ref in values:
-                    why = Why(
-                        "norm",
-                        f"norm {norm.name} obliges {ref} while {norm.context} holds",
-                        norm.pos,
-                    )
-                    alts.append(
+                for sid in scopes:
+                    key = f"{norm.name}@{self._tag(cid)}"
+                    if sid is not None:
+                        key += f"&{self._tag(sid)}"
+                    index = len(self.g.obligations)
+                    alts = tuple(
                         self._new(
                             ref,
                             NodeKind.OBLIGATION,
-                            why,
+                            obligation_why(norm, [ref]),
                             goal_key=key,
-                            obligation=(norm.name, cid),
+                            obligation=index,
                             path=(ref,),
                         )
+                        for ref in values
                     )
-                self.g.obligations[(norm.name, cid)] = alts
+                    self.g.obligations.append(
+                        Obligation(norm, cid, sid, window, alts, key, obligation_why(norm, values))
+                    )
 
-    def _enabled_now(self, name: str) -> bool:
+    def _triggers(self, ref: ActivityRef) -> list[int]:
+        """The nodes that may make a norm's context or scope hold from now on."""
+        return [
+            n.nid
+            for n in self.g.nodes
+            if n.ref == ref
+            and (
+                n.kind is NodeKind.HYPOTHESIS
+                or (n.existing is not None and _holds_from(n.existing, self.p.now))
+            )
+        ]
+
+    def _tag(self, nid: int) -> str:
+        """A node in a goal key: ``x`` and the id of an existing activity, ``h`` and the node
+        id of a hypothesis (the plan renames it after the id the hypothesis gets)."""
+        ex = self.g.nodes[nid].existing
+        return f"x{ex.id}" if ex is not None else f"h{nid}"
+
+    def _window_now(self, name: str) -> tuple[int, int | None] | None:
+        """The enabled period of a norm that contains ``now`` (None: disabled now)."""
         windows = self.p.norm_windows
         if windows is None:
-            return True
+            return (0, None)
         now = self.p.now
-        return any(
-            w.norm == name and w.start <= now and (w.end is None or now < w.end) for w in windows
-        )
+        for w in windows:
+            if w.norm == name and w.start <= now and (w.end is None or now < w.end):
+                return (w.start, w.end)
+        return None
 
     def _hypotheses(self) -> None:
         """One hypothesis per context value heading an operator, unless it is current."""
@@ -566,16 +622,23 @@ def goal_parent_constraints(graph: Graph, node: Node) -> list[Placed]:
     return out
 
 
-def obligation_constraints(norm: SocialNorm, alternative: int, context: int) -> list[Placed]:
-    """A norm's constraints on one alternative of its obligation (Obliged, Context)."""
-    return [
-        _placed(
-            spec,
-            [alternative if a == "Obliged" else context for a in spec.args],
-            Why("norm", f"{spec} of norm {norm.name}", spec.pos),
-        )
-        for spec in norm.constraints
-    ]
+def obligation_constraints(ob: Obligation, alternative: int) -> list[Placed]:
+    """A norm's constraints on one alternative of an obligation: ``Obliged``, ``Context`` and
+    ``Scope`` name the alternative, the context trigger and the scope trigger."""
+    nodes = {"Obliged": alternative, "Context": ob.context}
+    if ob.scope is not None:
+        nodes["Scope"] = ob.scope
+    out = []
+    for spec in ob.norm.constraints:
+        missing = [a for a in spec.args if a not in nodes]
+        if missing:
+            # the DDL reader refuses these; a norm built in code may still have them
+            raise PlanningError(
+                f"{spec} of norm {ob.norm.name} relates {missing[0]}, which the norm lacks"
+            )
+        ids = [nodes[a] for a in spec.args]
+        out.append(_placed(spec, ids, Why("norm", f"{spec} of norm {ob.norm.name}", spec.pos)))
+    return out
 
 
 def prune(graph: Graph) -> Graph:

@@ -86,20 +86,22 @@ def test_only_persistence_keeps_followme_from_waiting_for_john_to_wake() -> None
 
 
 @pytest.mark.parametrize("domain", ENCODINGS)
+@pytest.mark.parametrize("norms", MODES)
 @pytest.mark.parametrize("n", [1, 2])
-def test_corridor_then_school(domain: str, n: int) -> None:
-    p = trial(n, 25000, domain, "hard")
+def test_corridor_then_school(domain: str, norms: str, n: int) -> None:
+    p = trial(n, 25000, domain, norms)
     assert p.status == "plan"
     assert values(p, "ChildState")[-1] == "Engaged"
     assert ids(p, "EscortTo::School")
     # the interaction goal of the ended SkippingSchool is moot: nothing to say any more
     assert ids(p, "RobotInteraction::FollowMe") == ids(p, "RobotInteraction::DisplayFollowMe") == []
-    p = trial(n, 50000, domain, "hard")
+    p = trial(n, 50000, domain, norms)
     assert p.status == "plan"
     assert values(p, "ChildState")[-1] == "InTheSchool"
-    # Welcome is a sound, allowed in the schoolroom even while John still sleeps (trial 2)
-    assert ids(p, "RobotInteraction::Welcome")
-    assert p.violations == ()
+    # Welcome is a sound, allowed in the schoolroom even while John still sleeps (trial 2);
+    # one Welcome serves both InTheSchool's requirement and the WelcomeAtSchool obligation
+    assert len(ids(p, "RobotInteraction::Welcome")) == 1
+    assert p.violations == () and p.cost_violations == 0
 
 
 SOFT = """domain = "{domain}"

@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
+import json
+import time
 from pathlib import Path
 
+import pytest
+
+from smtplan.encode.smt import Session
 from smtplan.planning.solve import plan
+from smtplan.scenario.loader import load_scenario
+from smtplan.scenario.snapshot import problem_at
+from smtplan.temporal.relations import RELATIONS
 from tests.planning.helpers import ids, plan_text
 
 DOMAIN = """
@@ -19,6 +27,8 @@ DOMAIN = """
 (SimpleOperator (Head Tool::Saw) (RequiredResource bench(1)) (Constraint Duration[5,INF](Head)))
 (Actuator Big (Values Crane))
 (SimpleOperator (Head Big::Crane) (RequiredResource power(7)))
+(Actuator Cam (Values Shoot))
+(SimpleOperator (Head Cam::Shoot) (RequiredState req1 Arm::Up) (Constraint After(Head, req1)))
 """
 
 
@@ -82,7 +92,8 @@ def test_inconsistent_observations_give_no_plan(tmp_path: Path) -> None:
     assert p.to_json()["status"] == "no-plan"
 
 
-def test_the_time_limit_returns_a_plan_marked_not_optimal(tmp_path: Path) -> None:
+def _many_robots(tmp_path: Path, timeout_ms: int) -> Path:
+    """Forty robots that share one localisation (a problem with much to optimise)."""
     goals = [f"Robot{i}::MoveTo()" for i in range(1, 41)]
     lines = ["(Domain Many)", "(Resource power 5)", "(Resource serialport 1)"]
     lines += [f"(Actuator Robot{i})" for i in range(1, 41)]
@@ -101,13 +112,15 @@ def test_the_time_limit_returns_a_plan_marked_not_optimal(tmp_path: Path) -> Non
     ]
     (tmp_path / "many.ddl").write_text("\n".join(lines), encoding="utf-8")
     body = "\n".join(f'[[goal]]\nactivity = "{g}"\n' for g in goals)
-    (tmp_path / "s.toml").write_text(
-        f'domain = "many.ddl"\nhorizon = 100000\n[planner]\ntimeout_ms = 1\n{body}'
+    path = tmp_path / "s.toml"
+    path.write_text(
+        f'domain = "many.ddl"\nhorizon = 100000\n[planner]\ntimeout_ms = {timeout_ms}\n{body}'
     )
-    from smtplan.scenario.loader import load_scenario
-    from smtplan.scenario.snapshot import problem_at
+    return path
 
-    p = plan(problem_at(load_scenario(tmp_path / "s.toml")))
+
+def test_a_one_ms_time_limit_is_a_normal_outcome(tmp_path: Path) -> None:
+    p = plan(problem_at(load_scenario(_many_robots(tmp_path, 1))))
     assert not p.optimal
     if p.status == "partial":  # no model at all within the limit
         assert all("time limit" in u.reason for u in p.unplanned)
@@ -115,8 +128,37 @@ def test_the_time_limit_returns_a_plan_marked_not_optimal(tmp_path: Path) -> Non
         assert len(ids(p, "Robot1::MoveTo()")) == 1
 
 
+def test_the_time_limit_after_a_model_returns_the_best_plan_so_far(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # the limit expires as soon as the first model is found (whatever the machine's speed):
+    # the optimisation of the later levels is cut off, the plan found so far is returned
+    problem = problem_at(load_scenario(_many_robots(tmp_path, 60_000)))
+    take = Session._take_model
+    models = []
+
+    def take_then_expire(self: Session) -> None:
+        take(self)
+        models.append(self.checks)
+        self.deadline = time.perf_counter() - 1.0
+
+    monkeypatch.setattr(Session, "_take_model", take_then_expire)
+    p = plan(problem)
+    assert len(models) == 1  # no check after the limit found another model
+    assert p.status == "plan" and not p.optimal and p.unplanned == ()
+    for i in range(1, 41):
+        assert len(ids(p, f"Robot{i}::MoveTo()")) == 1
+    assert ids(p, "LaserScanner1::On()")
+    assert "optimal: not proven" in p.to_text()
+    assert p.to_json()["optimal"] is False
+    monkeypatch.undo()
+    # without the limit the same problem is solved to proven optimality
+    best = plan(problem)
+    assert best.status == "plan" and best.optimal
+
+
 def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
-    p = plan_text(tmp_path, _scenario(tmp_path, ["Arm::Up", "Big::Crane"]))
+    p = plan_text(tmp_path, _scenario(tmp_path, ["Cam::Shoot", "Big::Crane"]))
     data = p.to_json()
     assert set(data) == {
         "status",
@@ -130,9 +172,39 @@ def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
         "explanation",
         "optimal",
     }
-    a = data["activities"][0]
-    assert set(a) == {"id", "variable", "value", "role", "origin", "start", "end"}
-    c = data["constraints"][0]
-    assert set(c) == {"type", "from", "to", "bounds"}
-    assert set(data["cost"]) == {"violations", "behaviours"}
-    assert set(data["unplanned"][0]) == {"goal", "reason"}
+    assert (data["status"], data["now"], data["norms"]) == ("partial", 0, "hard")
+    (shoot,), (up,) = ids(p, "Cam::Shoot"), ids(p, "Arm::Up")
+    acts = {a["id"]: a for a in data["activities"]}
+    assert set(acts) == {shoot, up}
+    assert acts[up] == {
+        "id": up,
+        "variable": "Arm",
+        "value": "Up",
+        "role": "actuator",
+        "origin": "planned",
+        "start": [0, 989],
+        "end": [10, 999],
+    }
+    assert acts[shoot] == {
+        "id": shoot,
+        "variable": "Cam",
+        "value": "Shoot",
+        "role": "actuator",
+        "origin": "goal",
+        "start": [11, 1000],
+        "end": [11, 1000],
+    }
+    by = {(c["type"], c["from"], c["to"]): c["bounds"] for c in data["constraints"]}
+    # default bounds are written out: After's gap [1, INF] (DESIGN.md's example)
+    assert by[("After", shoot, up)] == [[1, None]]
+    assert by[("Duration", up, None)] == [[10, None]]
+    assert by[("Release", up, None)] == [[0, None]]
+    for c in data["constraints"]:
+        assert set(c) == {"type", "from", "to", "bounds"}
+        assert len(c["bounds"]) == RELATIONS[c["type"]].params
+    assert data["violations"] == []
+    assert data["cost"] == {"violations": 0, "behaviours": 0}
+    assert data["unplanned"] == [{"goal": "Big::Crane", "reason": p.unplanned[0].reason}]
+    assert "needs 7 of power, more than its capacity 5" in data["unplanned"][0]["reason"]
+    assert data["explanation"] == [] and data["optimal"] is True
+    json.dumps(data)  # plain JSON
