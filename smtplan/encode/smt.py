@@ -66,7 +66,11 @@ class _Contexts:
         return ctx, solver
 
     def _run(self) -> None:
-        """The worker: make a spare when asked (first), free what was handed over (then)."""
+        """The worker: make a spare when asked (first), free what was handed over (then).
+
+        Whatever happens in Z3, the flags are reset and waiters woken, so a failure here
+        costs a synchronous context in :meth:`take`, never a hang.
+        """
         cond = self._cond
         while True:
             with cond:
@@ -77,28 +81,31 @@ class _Contexts:
                 if not make:
                     trash, self._trash = self._trash, []
                 self._busy = True
-            if make:
-                spare = self._fresh()
+            spare = None
+            try:
+                if make:
+                    spare = self._fresh()
+                else:
+                    trash.clear()  # the last references: Z3 frees them here, off the planner
+            except Exception:  # pragma: no cover - e.g. Z3 out of memory; take() makes its own
+                spare = None
+            finally:
                 with cond:
-                    self._spare, self._make, self._busy = spare, False, False
-                    cond.notify_all()
-                del spare
-            else:
-                trash.clear()  # the last references: Z3 frees them here, off the planner's thread
-                with cond:
+                    if make:
+                        self._spare, self._make = spare, False
                     self._busy = False
                     cond.notify_all()
+            del spare
 
     def take(self) -> tuple[z3.Context, Any]:
         """A context that no solve has used, with a difference-logic ``SimpleSolver`` in it;
         asks the worker for the next one."""
+        # (a fork that bypassed os.fork's hooks, e.g. from C code, is caught here)
         if self._pid != os.getpid():
             self.reset()
         cond = self._cond
         with cond:
-            if self._worker is None:
-                self._worker = threading.Thread(target=self._run, name="z3-contexts", daemon=True)
-                self._worker.start()
+            self._start()
             while self._make:  # the spare is being made
                 cond.wait()
             spare, self._spare = self._spare, None
@@ -112,9 +119,18 @@ class _Contexts:
         The caller hands over its last references: nothing of their context may be used on
         this thread afterwards, since a Z3 context is not safe to use from two threads.
         """
+        if self._pid != os.getpid():
+            self.reset()
         with self._cond:
+            self._start()
             self._trash.extend(objects)
             self._cond.notify_all()
+
+    def _start(self) -> None:
+        """Start the worker if there is none (called with the lock held)."""
+        if self._worker is None:
+            self._worker = threading.Thread(target=self._run, name="z3-contexts", daemon=True)
+            self._worker.start()
 
     def before_fork(self) -> None:
         """Wait until the worker is idle (a child must not inherit a half-made context)."""
@@ -138,6 +154,17 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 
 
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
+
+
+def _bool_const(ref: Any, bool_sort: Any, name: str) -> Any:
+    """A Boolean constant as a raw C-API handle holding one reference (freed with its
+    context): cheaper than Z3's Python objects, whose making and checking cost more than
+    the small checks of a planning step."""
+    ast = z3.Z3_mk_const(ref, z3.Z3_mk_string_symbol(ref, name), bool_sort)
+    z3.Z3_inc_ref(ref, ast)
+    return ast
+
+
 _TIMEOUT_SLACK_MS = 10
 
 
@@ -341,14 +368,16 @@ class SmtProblem:
         use_opt = self.optimizing if optimize is None else optimize
         # a plain solver without Z3's tactic preprocessing: on difference logic it is the
         # fast path (a 10,000-point network checked in 1.5 s instead of 2.4-4 s)
-        ctx, solver = _CONTEXTS.take()  # fresh per solve: the same input, the same answer
+        ctx, spare = _CONTEXTS.take()  # fresh per solve: the same input, the same answer
+        solver = spare
         if use_opt:
             solver = z3.Optimize(ctx=ctx)
             solver.set("smt.arith.solver", 1)
         result = self._solve_in(ctx, solver, t0, timeout_ms, use_opt, minimize_core, decode)
         # every other Z3 object of the context is gone with _solve_in's frame (on an
         # exception they stay referenced by the traceback and are freed here, as usual)
-        _CONTEXTS.dispose(solver, ctx)
+        _CONTEXTS.dispose(solver, spare, ctx)
+        del solver, spare, ctx
         return result
 
     def _solve_in(
@@ -378,9 +407,7 @@ class SmtProblem:
             bool_sort = z3.Z3_mk_bool_sort(ref)
             array = (z3.Ast * len(self._tracks))()
             for i, lit in enumerate(self._tracks):
-                ast = z3.Z3_mk_const(ref, z3.Z3_mk_string_symbol(ref, lit), bool_sort)
-                z3.Z3_inc_ref(ref, ast)  # freed with the context
-                array[i] = ast
+                array[i] = _bool_const(ref, bool_sort, lit)
             t1 = time.perf_counter()
             answer = z3.CheckSatResult(
                 z3.Z3_solver_check_assumptions(ref, solver.solver, len(self._tracks), array)
@@ -469,12 +496,16 @@ class Session:
         self.timed_out = False
 
     @property
-    def model(self) -> Any:
-        """The current model (an opaque handle), or None."""
-        return self._model
+    def has_model(self) -> bool:
+        """Whether a model has been found (and not forgotten)."""
+        return self._model is not None
 
-    @model.setter
-    def model(self, model: Any) -> None:
+    def forget_model(self) -> None:
+        """Drop the current model (before re-optimising from scratch)."""
+        self._set_model(None)
+
+    def _set_model(self, model: Any) -> None:
+        # a raw handle holding one reference; the previous one is released
         if self._model is not None:
             z3.Z3_model_dec_ref(self._ref, self._model)
         self._model = model
@@ -482,10 +513,11 @@ class Session:
     def _take_model(self) -> None:
         model = z3.Z3_solver_get_model(self._ref, self._s)
         z3.Z3_model_inc_ref(self._ref, model)
-        self.model = model
+        self._set_model(model)
 
     def _check(self, extra: Sequence[Any] = (), *, proof: bool = False) -> Any:
         """Check under the guards and ``extra``; a ``proof`` check is bounded in effort."""
+        self._open()
         limited = proof and self.proof_conflicts is not None
         if limited != self._limited:
             self.solver.set("smt.max_conflicts", self.proof_conflicts if limited else _UNBOUNDED)
@@ -543,10 +575,13 @@ class Session:
     def _lit(self, name: str) -> Any:
         lit = self._lits.get(name)
         if lit is None:
-            sym = z3.Z3_mk_string_symbol(self._ref, name)
-            lit = self._lits[name] = z3.Z3_mk_const(self._ref, sym, self._bool)
-            z3.Z3_inc_ref(self._ref, lit)
+            self._open()
+            lit = self._lits[name] = _bool_const(self._ref, self._bool, name)
         return lit
+
+    def _open(self) -> None:
+        if self.solver is None:
+            raise RuntimeError("this session is closed (its Z3 context is freed)")
 
     def _fail(self) -> bool:
         self.optimal = False
@@ -597,7 +632,7 @@ class Session:
                     self._take_model()
                     self._guards.extend(keep)
                     continue
-            if self.model is None:
+            if self._model is None:
                 if self._check() != z3.sat:
                     return self._fail()
                 self._take_model()
@@ -619,7 +654,7 @@ class Session:
                 self._guards.extend(self._neg(n) for _, n in terms)
             else:
                 self._guards.append(self._guarded(_pb_le(terms, cost)))
-        if self.model is None:
+        if self._model is None:
             if self._check() != z3.sat:
                 return self._fail()
             self._take_model()
@@ -635,7 +670,7 @@ class Session:
             return
         # the raw handles need no release of their own: deleting the context frees them
         _CONTEXTS.dispose(self.solver, self.ctx)
-        self._model = self.solver = self.ctx = None
+        self._model = self.solver = self.ctx = self._ref = self._s = None
         self._lits, self._negs, self._guards, self._decoded = {}, {}, [], None
 
     def relax(self) -> None:
@@ -662,14 +697,14 @@ class Session:
 
     def result(self, decode: Iterable[str] | None = None) -> SmtResult:
         """The current model, decoded (once per model)."""
-        if self._decoded is not None and self._decoded[0] is self.model and decode is None:
+        if self._decoded is not None and self._decoded[0] is self._model and decode is None:
             res = self._decoded[1]
             res.optimal = self.optimal and not self.timed_out
             return res
         res = SmtResult(
-            status="sat" if self.model is not None else "unknown", build_seconds=self.build_seconds
+            status="sat" if self._model is not None else "unknown", build_seconds=self.build_seconds
         )
-        if self.model is None:
+        if self._model is None:
             return res
         res.has_model = True
         res.optimal = self.optimal and not self.timed_out
@@ -681,7 +716,7 @@ class Session:
             decode,
         )
         if decode is None:
-            self._decoded = (self.model, res)
+            self._decoded = (self._model, res)
         return res
 
 

@@ -495,12 +495,9 @@ class _Encoder:
     def _exclusivity(self) -> None:
         """One value at a time on every timeline (the paper's state-variable scheduler)."""
         shared = self.p.settings.shared_timelines
-        by_var: dict[str, list[Node]] = {}
-        for node in self.nodes:
-            if node.ref.variable in shared:
+        for var, nodes in self.by_var.items():
+            if var in shared:
                 continue
-            by_var.setdefault(node.ref.variable, []).append(node)
-        for var, nodes in by_var.items():
             why = Why("scheduler", f"one value at a time on {var}")
             for i, a in enumerate(nodes):
                 for b in nodes[i + 1 :]:

@@ -116,7 +116,7 @@ def plan(problem: Problem) -> Plan:
 def _solve(problem: Problem, graph: Graph, enc: Encoding, sess: Session, t0: float) -> Plan:
     """The choices, their plan and its explanations, from an open session."""
     # the first group's check finds out whether the hard part is satisfiable at all
-    if not sess.minimize_groups(GROUPS, dense=DENSE) and sess.model is None:
+    if not sess.minimize_groups(GROUPS, dense=DENSE) and not sess.has_model:
         if sess.timed_out:
             return _timed_out(graph, time.perf_counter() - t0)
         return _no_plan(graph, time.perf_counter() - t0)
@@ -129,9 +129,9 @@ def _solve(problem: Problem, graph: Graph, enc: Encoding, sess: Session, t0: flo
         sess.relax()
         for members in crit:
             sess.add(_together_forbidden(members))
-        sess.model = None
+        sess.forget_model()
         sess.minimize_groups(GROUPS, dense=DENSE)
-        if sess.model is None:
+        if not sess.has_model:
             return _timed_out(graph, time.perf_counter() - t0)
         res = sess.result()
     model = _Model(enc, res)
@@ -232,6 +232,10 @@ def _has_choices(graph: Graph, m: _Model) -> bool:
     way, or some disjunction (an order on a timeline or a resource, a side of a norm's
     period) is in play.  Without any, the makespan is fixed and proving it costs a check."""
     enc = m.enc
+    # a choice among alternatives (of a goal, of an obligation) can change the end too
+    groups = [*graph.goal_groups.values(), *(ob.alternatives for ob in graph.obligations)]
+    if any(sum(1 for n in alts if graph.is_alive(n)) > 1 for alts in groups):
+        return True
     for node in graph:
         if not m.present(node.nid) or not node.needs_justification:
             continue

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import itertools
 import multiprocessing
+import threading
 from typing import Any
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from smtplan.encode import smt as smt_module
 from smtplan.encode.smt import SmtProblem, at_most_one, diff_le, not_, or_
 
 GROUPS = ("a", "b", "c")
@@ -77,7 +79,7 @@ def test_session_and_optimize_reach_the_brute_force_optimum(
     sess = smt.session()
     proven = sess.minimize_groups(GROUPS, dense=dense)
     if oracle is None:
-        assert sess.model is None and not proven
+        assert not sess.has_model and not proven
         assert smt.solve().status == "unsat"
         return
     assert proven
@@ -120,7 +122,7 @@ def _pigeons(pigeons: int, holes: int) -> SmtProblem:
 def test_a_proof_cut_off_by_the_conflict_bound_keeps_its_model_and_is_not_optimal() -> None:
     sess = _pigeons(10, 9).session(proof_conflicts=50)
     assert not sess.minimize_groups(["new"], dense=["new"])
-    assert sess.model is not None and not sess.timed_out
+    assert sess.has_model and not sess.timed_out
     res = sess.result()
     assert not res.optimal
     # the model is a real one: at most one pigeon per hole
@@ -165,3 +167,38 @@ def test_worker_processes_get_the_same_model(start: str) -> None:
     mine = _answer(0)
     with multiprocessing.get_context(start).Pool(2) as pool:
         assert set(pool.map(_answer, [0, 0, 0], chunksize=1)) == {mine}
+
+
+def test_a_closed_session_refuses_to_work_instead_of_touching_a_freed_context() -> None:
+    sess = _pigeons(3, 3).session()
+    assert sess.minimize_groups(["new"])
+    sess.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        sess.minimize_groups(["new"])
+    sess.close()  # closing twice is harmless
+
+
+def test_a_failing_worker_costs_a_synchronous_context_not_a_hang(monkeypatch) -> None:
+    pool = smt_module._Contexts()
+    real = smt_module._Contexts._fresh
+
+    def fresh():
+        if threading.current_thread().name == "z3-contexts":  # the pool's worker
+            raise MemoryError("no memory for a context")
+        return real()
+
+    monkeypatch.setattr(pool, "_fresh", fresh)
+    answers: list[object] = []
+
+    def use() -> None:
+        for _ in range(3):
+            _ctx, solver = pool.take()
+            solver.from_string("(declare-const x Int)(assert (> x 2))")
+            answers.append(str(solver.check()))
+
+    t = threading.Thread(target=use, daemon=True)
+    t.start()
+    t.join(timeout=30)
+    assert not t.is_alive(), "take() hung after the worker failed"
+    assert answers == ["sat", "sat", "sat"]
+    pool.before_fork()  # returns: the worker is idle again

@@ -217,3 +217,21 @@ def test_an_inferred_context_names_its_obligation_by_its_plan_id() -> None:
     (welcome,) = ids(p, "RobotInteraction::Welcome")
     assert f"WelcomeAtSchool@x{school}" in p.activity(welcome).goals
     assert constraint(p, "During", welcome, school)
+
+
+def test_the_quicker_of_two_obliged_values_is_chosen_for_the_earliest_end(tmp_path: Path) -> None:
+    # the only choice is between the obligation's alternatives: Greet lasts 5 s, Wave 0.1 s;
+    # both cost nothing, so the earliest makespan decides (it was skipped: no other choice)
+    (tmp_path / "duty.ddl").write_text(
+        "(Domain Duty)\n(Sensor Place (Values Hall Room))\n"
+        "(Actuator Robot (Values Greet Wave))\n"
+        "(Operator (Head Robot::Greet) (Constraint Duration[5000, 5000](Head)))\n"
+        "(Operator (Head Robot::Wave) (Constraint Duration[100, 100](Head)))\n"
+        "(SocialNorm Acknowledge (Context Place::Hall) (Obliged Robot::Greet Robot::Wave))\n",
+        encoding="utf-8",
+    )
+    text = 'domain = "duty.ddl"\nhorizon = 100000\n' + FACT.format(ref="Place::Hall", s=0, e=10000)
+    p = plan_text(tmp_path, text, at=0)
+    robot = [a.ref for a in p.activities if a.ref.variable == "Robot"]
+    assert [str(r) for r in robot] == ["Robot::Wave"]
+    assert p.optimal
