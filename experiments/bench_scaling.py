@@ -97,7 +97,12 @@ class PhaseTimer:
         self._wrap(solve, "encode", "encode")
         self._wrap(solve, "_build", "build")
         self._wrap(z3.Solver, "from_string", "z3_parse")
+        # the planner checks and reads models through Z3's C API (smtplan.encode.smt calls
+        # these module functions), the Python methods are left for other callers
+        self._wrap(z3, "Z3_solver_check_assumptions", "z3_check")
         self._wrap(z3.Solver, "check", "z3_check")
+        self._wrap(z3, "Z3_solver_get_model", "z3_model")
+        self._wrap(z3, "Z3_model_to_string", "z3_model")
         self._wrap(z3.Solver, "model", "z3_model")
 
     def uninstall(self) -> None:

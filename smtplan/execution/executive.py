@@ -25,10 +25,11 @@ in time makes the plan stale, which triggers a replan.
 - what has not ended: the current reading of every sensor, running behaviours, inferences
   that may still hold, the scenario's facts;
 - readings, inferences and finished behaviours that ended within the memory window
-  (``memory_ms``, 60 s by default; a scenario sets it in ``[executor]``);
-- beyond the window, the *latest* ended activity of every ``Variable::Value`` (so a requirement
-  on the last occurrence of a value, such as "b long after an a", still finds it however old it
-  is; earlier occurrences beyond the window are gone: widen the window to reach them);
+  (``memory_ms``, 60 s by default; a scenario sets it in ``[executor]``): a requirement that
+  reaches further into the past (``b`` long after an ``a``) needs a wider window.  Keeping the
+  last occurrence of every value instead made a step of a generated hospital (4 children,
+  4 robots) three times slower (58 live activities instead of 23), as every old reading,
+  inference and behaviour became a candidate again;
 - the last inference of every context variable (a new one must start after it), the inference
   behind every pending goal, what a kept inference rests on (its links), and finished
   behaviours done for a pending goal.
@@ -36,7 +37,7 @@ in time makes the plan stale, which triggers a replan.
 Everything else is frozen: it stays in the history (``records``, for the timelines and the
 summary), but leaves the candidates the live set is drawn from, and the constraints that touch
 it are dropped, so it is never looked at again.  Each rule above, once false for an activity,
-stays false (time only moves on, a newer occurrence stays newer, goals never become pending
+stays false (time only moves on, a newer inference stays newer, goals never become pending
 again), so freezing loses nothing the rules would keep.  The live set is bounded by the
 domain's values and the window, and a tick's cost does not grow with the length of the run.
 """
@@ -501,7 +502,6 @@ class Executive:
         keep: set[int] = set()
         pending_goals = {k for k, g in self.goals.items() if g.status == "pending"}
         last_inf: dict[str, ActivityRecord] = {}
-        latest: dict[ActivityRef, ActivityRecord] = {}  # the last ended one of each value
         for rid in self._unfrozen:
             rec = self.records[rid]
             if rec.status in ("retracted", "dropped", "failed", "planned"):
@@ -512,10 +512,6 @@ class Executive:
                 prev = last_inf.get(rec.ref.variable)
                 if prev is None or (rec.start[0] or 0) >= (prev.start[0] or 0):
                     last_inf[rec.ref.variable] = rec
-            if ended and rec.status in ("observed", "inferred", "finished"):
-                prev = latest.get(rec.ref)
-                if prev is None or (rec.end[1], rec.id) >= (prev.end[1], prev.id):
-                    latest[rec.ref] = rec
             if rec.status in ("observed", "inferred"):
                 if recent or rec.ongoing:
                     keep.add(rec.id)
@@ -524,7 +520,7 @@ class Executive:
                 and (recent or any(k in pending_goals for k in self._goal_keys(rec)))
             ):
                 keep.add(rec.id)
-        for rec in (*last_inf.values(), *latest.values()):
+        for rec in last_inf.values():
             keep.add(rec.id)
         for key in pending_goals:
             parent = self.goals[key].goal.parent

@@ -302,20 +302,23 @@ LONG_REACH = """(Domain LongReach)
 """
 
 
-def test_a_requirement_reaching_beyond_the_memory_window_finds_the_last_occurrence(
+def test_a_requirement_reaching_beyond_the_memory_window_needs_a_wider_window(
     tmp_path: Path,
 ) -> None:
-    # regression: the a ended 100 s before the b, beyond the 60 s memory window, and was
-    # pruned, so Late was never inferred; the last a of S is kept however old it is
+    # the a ended 100 s before the b: beyond the default 60 s window it is pruned and Late,
+    # which needs it, is not inferred; with the window widened it is
     (tmp_path / "reach.ddl").write_text(LONG_REACH)
-    r = run_text(
-        tmp_path,
-        'domain = "reach.ddl"\nhorizon = 600000\nend = 120000\n'
-        '[[sensor]]\nname = "S"\nreadings = [[0, "a"], [10000, "c"], [110000, "b"]]\n',
+    text = (
+        'domain = "reach.ddl"\nhorizon = 600000\nend = 120000\n{extra}'
+        '[[sensor]]\nname = "S"\nreadings = [[0, "a"], [10000, "c"], [110000, "b"]]\n'
     )
-    assert r.executive.cfg.memory_ms == 60_000
-    assert first(r, "inference", "Ctx::Late")["t"] == 111000
-    assert r.summary["dispatched"] == ["R::Beep"]
+    short = run_text(tmp_path, text.format(extra=""))
+    assert short.executive.cfg.memory_ms == 60_000
+    assert not [e for e in events(short, "inference") if "Ctx::Late" in json.dumps(e)]
+    assert short.summary["dispatched"] == []
+    wide = run_text(tmp_path, text.format(extra="[executor]\nmemory_ms = 300000\n"))
+    assert first(wide, "inference", "Ctx::Late")["t"] == 111000
+    assert wide.summary["dispatched"] == ["R::Beep"]
 
 
 def _live_ids(r) -> set[int]:
@@ -330,10 +333,10 @@ def test_the_memory_window_is_a_scenario_setting(tmp_path: Path) -> None:
         'readings = [[0, "a"], [10000, "b"], [20000, "a"], [30000, "c"]]\n'
     )
     default = run_text(tmp_path, text.format(extra=""))
-    # at 100 s the first a (ended at 10 s) is out of the 60 s window and is not the last a:
-    # pruned; the b (ended at 20 s) is the last b and stays, as do the last a and the current c
+    # at 100 s the readings that ended at 10, 20 and 30 s are out of the 60 s window: pruned;
+    # the current c stays
     reads = {e["time"]: e["id"] for e in events(default, "reading")}
-    assert _live_ids(default) & set(reads.values()) == {reads[10000], reads[20000], reads[30000]}
+    assert _live_ids(default) & set(reads.values()) == {reads[30000]}
     long = run_text(tmp_path, text.format(extra="[executor]\nmemory_ms = 300000\n"))
     assert long.executive.cfg.memory_ms == 300_000
     assert set(reads.values()) <= _live_ids(long)
