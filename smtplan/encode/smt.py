@@ -156,6 +156,17 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
 
 
+def _raise_if_interrupted(reason: str) -> None:
+    """Turn a check that Ctrl-C cancelled back into the KeyboardInterrupt it was.
+
+    Z3 catches SIGINT while it checks (its ``ctrl_c`` option) and answers ``unknown``
+    (``canceled``): the interrupt stops the check at once, but Python never sees it, so
+    ``smtplan run`` went on as after a time-out and Ctrl-C was lost.
+    """
+    if reason == "canceled":
+        raise KeyboardInterrupt
+
+
 def _bool_const(ref: Any, bool_sort: Any, name: str) -> Any:
     """A Boolean constant as a raw C-API handle holding one reference (freed with its
     context): cheaper than Z3's Python objects, whose making and checking cost more than
@@ -419,6 +430,7 @@ class SmtProblem:
             return result
         if answer == z3.unknown:
             result.reason = solver.reason_unknown()
+            _raise_if_interrupted(result.reason)
         try:
             model = solver.model()
         except z3.Z3Exception:
@@ -539,7 +551,9 @@ class Session:
             z3.Z3_solver_check_assumptions(self._ref, self._s, len(lits), array)
         )
         if answer == z3.unknown:
-            if limited and self.solver.reason_unknown() == "max-conflicts-reached":
+            reason = self.solver.reason_unknown()
+            _raise_if_interrupted(reason)
+            if limited and reason == "max-conflicts-reached":
                 self.optimal = False  # cut off: not a time-out, the next checks go on
             else:
                 self.timed_out = True

@@ -202,3 +202,34 @@ def test_a_failing_worker_costs_a_synchronous_context_not_a_hang(monkeypatch) ->
     assert not t.is_alive(), "take() hung after the worker failed"
     assert answers == ["sat", "sat", "sat"]
     pool.before_fork()  # returns: the worker is idle again
+
+
+_INTERRUPTED = """
+import os, signal, sys, threading, time
+sys.path.insert(0, {tests!r})
+from encode.test_smt import _pigeons
+sess = _pigeons(11, 10).session()
+threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+t = time.perf_counter()
+try:
+    sess.minimize_groups(["new"])
+    print("no interrupt", time.perf_counter() - t)
+except KeyboardInterrupt:
+    print("interrupted", time.perf_counter() - t)
+"""
+
+
+def test_ctrl_c_during_a_check_is_a_keyboard_interrupt(tmp_path) -> None:
+    # Z3 cancels a check on SIGINT and answers unknown; the session must not take that for a
+    # time-out and go on (Ctrl-C in `smtplan run` was lost when it came during a solve)
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    tests = str(Path(__file__).resolve().parents[1])
+    script = _INTERRUPTED.format(tests=tests)
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    ).stdout.split()
+    assert out[0] == "interrupted", out
+    assert float(out[1]) < 5.0  # the check stops at once, not when it is done
