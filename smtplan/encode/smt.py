@@ -62,6 +62,7 @@ class _Contexts:
         ctx = z3.Context()
         solver = z3.SimpleSolver(ctx=ctx)
         solver.set("smt.arith.solver", 1)
+        _no_ctrl_c(solver)
         solver.from_string("(assert true)")  # sets up the solver's parser
         return ctx, solver
 
@@ -154,6 +155,18 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 
 
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
+
+
+def _no_ctrl_c(solver: Any) -> None:
+    """Leave SIGINT to Python.
+
+    With its ``ctrl_c`` option Z3 swaps in its own SIGINT handler for each check and puts the
+    previous one back after it; two threads checking at once (the planner's and the context
+    pool's worker) can put back Z3's handler for good, after which Ctrl-C no longer reaches
+    Python (a run under ``--realtime`` then ignored it).  Without it a Ctrl-C is raised as
+    soon as the running check returns (planning checks take milliseconds).
+    """
+    solver.set("ctrl_c", False)
 
 
 def _raise_if_interrupted(reason: str) -> None:
@@ -384,6 +397,7 @@ class SmtProblem:
         if use_opt:
             solver = z3.Optimize(ctx=ctx)
             solver.set("smt.arith.solver", 1)
+            _no_ctrl_c(solver)
         result = self._solve_in(ctx, solver, t0, timeout_ms, use_opt, minimize_core, decode)
         # every other Z3 object of the context is gone with _solve_in's frame (on an
         # exception they stay referenced by the traceback and are freed here, as usual)

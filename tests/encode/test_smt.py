@@ -208,7 +208,7 @@ _INTERRUPTED = """
 import os, signal, sys, threading, time
 sys.path.insert(0, {tests!r})
 from encode.test_smt import _pigeons
-sess = _pigeons(11, 10).session()
+sess = _pigeons(9, 8).session()
 threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
 t = time.perf_counter()
 try:
@@ -220,8 +220,9 @@ except KeyboardInterrupt:
 
 
 def test_ctrl_c_during_a_check_is_a_keyboard_interrupt(tmp_path) -> None:
-    # Z3 cancels a check on SIGINT and answers unknown; the session must not take that for a
-    # time-out and go on (Ctrl-C in `smtplan run` was lost when it came during a solve)
+    # Ctrl-C during a check must stop the program: Z3's own SIGINT handling (off now) answered
+    # unknown, which the session took for a time-out, and could leave Z3's handler installed
+    # (Ctrl-C in `smtplan run` was lost)
     import subprocess
     import sys
     from pathlib import Path
@@ -232,4 +233,4 @@ def test_ctrl_c_during_a_check_is_a_keyboard_interrupt(tmp_path) -> None:
         [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
     ).stdout.split()
     assert out[0] == "interrupted", out
-    assert float(out[1]) < 5.0  # the check stops at once, not when it is done
+    assert float(out[1]) < 60.0  # raised when the running check returns
