@@ -223,14 +223,20 @@ def test_ctrl_c_during_a_check_is_a_keyboard_interrupt(tmp_path) -> None:
     # Ctrl-C during a check must stop the program: Z3's own SIGINT handling (off now) answered
     # unknown, which the session took for a time-out, and could leave Z3's handler installed
     # (Ctrl-C in `smtplan run` was lost)
+    import signal
     import subprocess
     import sys
     from pathlib import Path
 
     tests = str(Path(__file__).resolve().parents[1])
     script = _INTERRUPTED.format(tests=tests)
+    # a job started in the background inherits SIGINT ignored: give the child the default
     out = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     ).stdout.split()
     assert out[0] == "interrupted", out
     assert float(out[1]) < 60.0  # raised when the running check returns

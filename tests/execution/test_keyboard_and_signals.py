@@ -136,6 +136,9 @@ def test_ctrl_c_keeps_the_event_log_and_writes_the_summary(tmp_path: Path) -> No
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         cwd=ROOT,
+        # a job started in the background inherits SIGINT ignored (and Python keeps it so):
+        # give the run the default disposition, as in a terminal
+        preexec_fn=_default_sigint,
     )
     try:
         _wait_for(out / "events.jsonl", lambda e: any(x["type"] == "dispatch" for x in e))
@@ -151,3 +154,7 @@ def test_ctrl_c_keeps_the_event_log_and_writes_the_summary(tmp_path: Path) -> No
     assert evs[-1]["text"] == "interrupted"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] is True and summary["dispatched"][0] == "RobotMoveTo::Bedroom"
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
