@@ -176,7 +176,7 @@ def _scaling(data: dict[str, Any]) -> list[str]:
         out += [
             "",
             "Fitted exponent of latency in activities, K = 8 to 64: "
-            + ", ".join(f"B={b}: {e:.2f}" for b, e in exps.items())
+            + ", ".join(f"B={b}: {_ms(e, 2)}" for b, e in exps.items())
             + " (below 1: growing less than linearly).",
         ]
     return out + _targets(data)

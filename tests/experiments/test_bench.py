@@ -192,3 +192,9 @@ def test_peers_rows_say_why_an_engine_has_no_plan(tmp_path: Path) -> None:
         "yes/no | DisplayFollowMe; -; say_follow_me | yes, -, no (3) |" in text
     )
     assert "not run (failed on a smaller size) | no answer within 210 s |" in text
+
+
+def test_a_quick_run_without_fitted_exponents_still_reports(tmp_path: Path) -> None:
+    # --quick measures too few sizes to fit an exponent (None): the report must still be written
+    _write(tmp_path, "scaling", {"rows": [], "exponents": {"1": None, "2": 0.5}, "targets": []})
+    assert "B=1: -, B=2: 0.50" in perf_report.report(tmp_path)
