@@ -25,6 +25,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from smtplan.errors import ScenarioError
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.interfaces import Reading
@@ -148,7 +149,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     hours = 2.0 if args.quick else args.hours
     row = long_run(hours)
-    lucia = [lucia_repeated(n) for n in ((2, 10) if args.quick else (10, 100))]
+    try:
+        lucia = [lucia_repeated(n) for n in ((2, 10) if args.quick else (10, 100))]
+    except ScenarioError as exc:  # the meta-CSP corpus is not next to this checkout
+        print(f"Lucia runs skipped: {exc}")
+        lucia = []
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(

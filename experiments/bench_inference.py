@@ -22,6 +22,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from smtplan.ddl.model import ActivityRef
+from smtplan.errors import ScenarioError
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.run import config_from_scenario
@@ -94,8 +95,12 @@ def step_latency(steps: int) -> list[dict]:
     return rows
 
 
-def lucia(ticks: int = 30) -> dict:
-    sc = load_scenario(LUCIA)
+def lucia(ticks: int = 30) -> dict | None:
+    try:
+        sc = load_scenario(LUCIA)
+    except ScenarioError as exc:  # the meta-CSP corpus is not next to this checkout
+        print(f"Lucia run skipped: {exc}")
+        return None
     cfg = config_from_scenario(sc)
     ex = Executive(cfg, ScriptedSensors(sc.readings()), BuiltinExecutor())
     for t in range(0, ticks * sc.tick + 1, sc.tick):
