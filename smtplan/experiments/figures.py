@@ -15,7 +15,7 @@ computed by the planner first and then drawn.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +28,21 @@ __all__ = [
     "timeline_from_json",
     "world_figure",
 ]
+
+
+def timeline_json(data: TimelineData) -> dict[str, Any]:
+    """A timeline as plain data, as a run's record stores it (:func:`timeline_from_json`
+    reads it back)."""
+    return {
+        "title": data.title,
+        "rows": list(data.rows),
+        "roles": list(data.roles),
+        "now": data.now,
+        "t_max": data.t_max,
+        "horizon": data.horizon,
+        "bars": [asdict(b) for b in data.bars],
+        "violations": [asdict(v) for v in data.violations],
+    }
 
 
 def timeline_from_json(data: dict[str, Any], title: str | None = None) -> TimelineData:

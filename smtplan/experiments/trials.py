@@ -21,6 +21,7 @@ from typing import Any
 
 from smtplan.execution.executive import Executive
 from smtplan.execution.run import run_scenario
+from smtplan.experiments.figures import timeline_json
 from smtplan.planning.problem import NormMode
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import TimelineRecorder, timeline_from_executive
@@ -69,17 +70,7 @@ def timeline_to_json(
     ``plan_end``, ``plan_latest_end``); ``violations`` are the norm violations with their
     times in ms (``norm``, ``activity``, ``start``, ``end``, ``weight``, ``mode``).
     """
-    data = timeline_from_executive(ex, title=title, recorder=recorder)
-    return {
-        "title": data.title,
-        "rows": list(data.rows),
-        "roles": list(data.roles),
-        "now": data.now,
-        "t_max": data.t_max,
-        "horizon": data.horizon,
-        "bars": [asdict(b) for b in data.bars],
-        "violations": [asdict(v) for v in data.violations],
-    }
+    return timeline_json(timeline_from_executive(ex, title=title, recorder=recorder))
 
 
 def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:

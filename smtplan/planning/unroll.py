@@ -330,15 +330,16 @@ class _Unroller:
 
     def _triggers(self, ref: ActivityRef) -> list[int]:
         """The nodes that may make a norm's context or scope hold from now on."""
-        return [
-            n.nid
-            for n in self.g.nodes
-            if n.ref == ref
-            and (
-                n.kind is NodeKind.HYPOTHESIS
-                or (n.existing is not None and _holds_from(n.existing, self.p.now))
-            )
+        nodes = self.g.nodes
+        existing = [
+            i
+            for i in self._existing_by_ref.get(ref, ())
+            if _holds_from(nodes[i].existing, self.p.now)  # type: ignore[arg-type]
         ]
+        hypotheses = [
+            i for i in self._others_by_ref.get(ref, ()) if nodes[i].kind is NodeKind.HYPOTHESIS
+        ]
+        return sorted(existing + hypotheses)
 
     def _tag(self, nid: int) -> str:
         """A node in a goal key: ``x`` and the id of an existing activity, ``h`` and the node

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from smtplan.viz.timeline import ROLE_COLOURS
+from smtplan.viz.timeline import ROLE_COLOURS, fmt_seconds
 
 __all__ = [
     "NetworkData",
@@ -142,14 +142,6 @@ def network_from_plan(
     return NetworkData(title, nodes, tuple(edges), plan.now, plan.horizon)
 
 
-def _secs(ms: int | None) -> str:
-    """Milliseconds as readable seconds: one decimal under 10 s, whole seconds above."""
-    if ms is None:
-        return "∞"
-    s = ms / 1000
-    return f"{s:.1f}".removesuffix(".0") if abs(s) < 10 else f"{s:.0f}"
-
-
 def network_caption(data: NetworkData, width: int = 96) -> str:
     """What the drawn network holds, in words: every edge and what the bounds mean."""
     name = {n.id: n.label for n in data.nodes}
@@ -175,9 +167,9 @@ def network_caption(data: NetworkData, width: int = 96) -> str:
             for e in links
         ]
         parts.append(f"Requirement links with no temporal relation: {'; '.join(items)}.")
-    bounds = f"Bounds in seconds at t = {_secs(data.now)} s"
+    bounds = f"Bounds in seconds at t = {fmt_seconds(data.now)} s"
     if data.horizon is not None:
-        bounds += f" (the horizon is {_secs(data.horizon)} s)"
+        bounds += f" (the horizon is {fmt_seconds(data.horizon)} s)"
     parts.append(bounds + ".")
     return "\n".join(textwrap.fill(p, width) for p in parts)
 
@@ -199,9 +191,9 @@ def _layout(data: NetworkData) -> dict[int, tuple[float, float]]:
 
 
 def _node_text(n: NetworkNode) -> str:
-    lines = [n.label, f"start [{_secs(n.est)}, {_secs(n.lst)}] s"]
+    lines = [n.label, f"start [{fmt_seconds(n.est)}, {fmt_seconds(n.lst)}] s"]
     if n.dmin is not None:
-        lines.append(f"lasts [{_secs(n.dmin)}, {_secs(n.dmax)}] s")
+        lines.append(f"lasts [{fmt_seconds(n.dmin)}, {fmt_seconds(n.dmax)}] s")
     return "\n".join(lines)
 
 

@@ -27,7 +27,7 @@ solves.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -344,20 +344,12 @@ def _rows(domain: Any, variables: Sequence[str]) -> list[str]:
 def _windowed(bar: Bar, w: PlannedWindow | None) -> Bar:
     if w is None:
         return bar
-    return Bar(
-        bar.variable,
-        bar.value,
-        bar.role,
-        bar.start,
-        bar.end,
-        bar.status,
-        bar.flex_start,
-        bar.flex_end,
-        bar.id,
-        w.planned_at,
-        w.start,
-        w.end,
-        w.latest_end,
+    return replace(
+        bar,
+        planned_at=w.planned_at,
+        plan_start=w.start,
+        plan_end=w.end,
+        plan_latest_end=w.latest_end,
     )
 
 
@@ -609,7 +601,7 @@ def _violation_labels(violations: Sequence[NormSpan], scale: float) -> list[_Lab
     out = []
     for v in sorted(violations, key=lambda v: v.start):
         paid = f", cost {v.weight}" if v.weight is not None and v.mode == "soft" else ""
-        text = f"{v.norm} ({_fmt_s(v.end - v.start)} s{paid})"
+        text = f"{v.norm} ({fmt_seconds(v.end - v.start)} s{paid})"
         out.append(_Label(text, v.start / scale, v.end / scale, v.start / scale, "#7b1d12"))
     return out
 
@@ -643,9 +635,12 @@ def _xmax(ax: Any, data: TimelineData, scale: float) -> float:
     return xmax
 
 
-def _fmt_s(ms: int) -> str:
+def fmt_seconds(ms: int | None) -> str:
+    """Milliseconds as readable seconds: one decimal under 10 s, whole seconds above."""
+    if ms is None:
+        return "∞"
     s = ms / 1000
-    return f"{s:.1f}".removesuffix(".0") if s < 10 else f"{s:.0f}"
+    return f"{s:.1f}".removesuffix(".0") if abs(s) < 10 else f"{s:.0f}"
 
 
 def plot_timeline(

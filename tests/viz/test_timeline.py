@@ -5,8 +5,8 @@ readable at print size)."""
 from __future__ import annotations
 
 import io
+import json
 import struct
-from dataclasses import asdict
 from pathlib import Path
 
 import matplotlib
@@ -178,19 +178,10 @@ def test_saved_figure_is_seven_inches_wide(tmp_path: Path) -> None:
 
 
 def test_data_round_trips_through_json() -> None:
-    from smtplan.experiments.figures import timeline_from_json
+    from smtplan.experiments.figures import timeline_from_json, timeline_json
 
     data = _data()
-    record = {
-        "title": data.title,
-        "rows": list(data.rows),
-        "roles": list(data.roles),
-        "now": data.now,
-        "t_max": data.t_max,
-        "horizon": data.horizon,
-        "bars": [asdict(b) for b in data.bars],
-        "violations": [asdict(v) for v in data.violations],
-    }
+    record = json.loads(json.dumps(timeline_json(data)))
     assert timeline_from_json(record) == data
 
 
