@@ -25,11 +25,11 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from smtplan.errors import ScenarioError
+from smtplan.app.run import config_from_scenario
+from smtplan.core.errors import ScenarioError
+from smtplan.core.refs import Reading
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
-from smtplan.execution.interfaces import Reading
-from smtplan.execution.run import config_from_scenario
 from smtplan.execution.sensors import ScriptedSensors
 from smtplan.scenario.loader import load_scenario
 

@@ -21,16 +21,18 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from smtplan.ddl.model import ActivityRef
-from smtplan.errors import ScenarioError
+from smtplan.app.run import config_from_scenario
+from smtplan.core.errors import ScenarioError
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef
+from smtplan.core.why import Why
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
-from smtplan.execution.run import config_from_scenario
 from smtplan.execution.sensors import ScriptedSensors
-from smtplan.planning.problem import Existing, NormMode, Origin, Status, Why
+from smtplan.planning.problem import Existing, Origin, Status
+from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
-from smtplan.scenario.snapshot import problem_at
 
 ROOT = Path(__file__).resolve().parent.parent
 LUCIA = ROOT / "tests" / "execution" / "scenarios" / "lucia.toml"

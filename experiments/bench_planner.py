@@ -19,8 +19,10 @@ import sys
 import time
 from pathlib import Path
 
+from smtplan.core.settings import Settings
+from smtplan.core.why import Why
 from smtplan.ddl import parse_domain
-from smtplan.planning.problem import Goal, Problem, Settings, Why
+from smtplan.planning.problem import Goal, Problem
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import parse_unary_constraint
 

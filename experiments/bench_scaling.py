@@ -133,9 +133,9 @@ def run_size(
     import hospital_gen as hg
     from validate_plan import validate
 
+    from smtplan.app.run import config_from_scenario
     from smtplan.execution.executive import Executive
     from smtplan.execution.executors import BuiltinExecutor
-    from smtplan.execution.run import config_from_scenario
     from smtplan.execution.sensors import ScriptedSensors
     from smtplan.scenario.loader import load_scenario
 

@@ -33,16 +33,15 @@ from typing import Protocol
 
 import pymunk
 
-from smtplan.ddl.model import ActivityRef
+from smtplan.core.refs import ActivityRef, Reading
 from smtplan.execution.interfaces import (
     DispatchMessage,
     Executor,
     Feedback,
     FeedbackStatus,
-    Reading,
     SensorSource,
 )
-from smtplan.sim import SimWorld
+from smtplan.sim.world import SimWorld
 
 TELL = {1: "RobotInteraction::FollowMe", 2: "RobotInteraction::DisplayFollowMe"}
 
@@ -194,8 +193,8 @@ def bench_planned_trial(trial: int, seed: int) -> TrialResult:
     """Run one trial with the planner in the loop (the executive drives the world)."""
     import io
 
-    from smtplan.execution.run import run_scenario
-    from smtplan.experiments.trials import episode_over
+    from smtplan.app.experiments.trials import episode_over
+    from smtplan.app.run import run_scenario
     from smtplan.scenario.loader import load_scenario
 
     root = Path(__file__).resolve().parent.parent

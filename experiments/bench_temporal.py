@@ -50,7 +50,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import bellman_ford
 
-from smtplan.temporal.dl import check_with_z3
+from smtplan.encode.dl import check_with_z3
 from smtplan.temporal.stn import STN, Interval, relation_constraints
 
 Edge = tuple[int, int, int | None, int | None, str]

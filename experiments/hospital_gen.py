@@ -46,7 +46,7 @@ from typing import Any
 
 # smtplan.ddl first: importing smtplan.execution.interfaces on its own is a circular import
 import smtplan.ddl  # noqa: F401
-from smtplan.execution.interfaces import Reading
+from smtplan.core.refs import Reading
 
 __all__ = [
     "Child",

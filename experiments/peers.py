@@ -319,9 +319,9 @@ def smtplan_side(
     """smtplan on the snapshot: in-process ``plan()`` and whole ``smtplan plan`` processes."""
     from validate_plan import validate
 
+    from smtplan.planning.snapshot import problem_at
     from smtplan.planning.solve import plan
     from smtplan.scenario.loader import load_scenario
-    from smtplan.scenario.snapshot import problem_at
 
     sc = load_scenario(scenario)
     problem = problem_at(sc, at)

@@ -47,8 +47,9 @@ from typing import Any
 
 import numpy as np
 
+from smtplan.core.refs import ActivityRef
 from smtplan.ddl import load_domain
-from smtplan.ddl.model import ActivityRef, Domain
+from smtplan.ddl.model import Domain
 
 __all__ = ["RELATIONS", "Relation", "validate"]
 

@@ -1,7 +1,7 @@
 """The ``smtplan`` command line: a thin layer over the library.
 
 Every subcommand parses its arguments, calls the library and prints; errors the user can act on
-(:class:`~smtplan.errors.SmtPlanError`) become one line on stderr and exit status 2 (bad input)
+(:class:`~smtplan.core.errors.SmtPlanError`) become one line on stderr and exit status 2 (bad input)
 or 1 (a failed run), never a traceback.
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from smtplan import __version__
-from smtplan.errors import (
+from smtplan.core.errors import (
     DDLSemanticError,
     DDLSyntaxError,
     ScenarioError,
@@ -42,10 +42,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from smtplan.planning.problem import NormMode
+    from smtplan.core.norms import NormMode
+    from smtplan.planning.snapshot import problem_at
     from smtplan.planning.solve import plan
     from smtplan.scenario.loader import load_scenario
-    from smtplan.scenario.snapshot import problem_at
 
     scenario = load_scenario(args.scenario, domain=args.domain)
     for diag in scenario.diagnostics:
@@ -76,7 +76,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from smtplan.execution.run import run_scenario
+    from smtplan.app.run import run_scenario
     from smtplan.scenario.loader import load_scenario
 
     scenario = load_scenario(args.scenario, domain=args.domain)
@@ -112,7 +112,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _run(run_scenario: Any, scenario: Any, args: argparse.Namespace, view: Any) -> Any:
-    from smtplan.planning.problem import NormMode
+    from smtplan.core.norms import NormMode
 
     return run_scenario(
         scenario,
@@ -138,7 +138,7 @@ def _project_root() -> Path:
 
 
 def _cmd_experiments(args: argparse.Namespace) -> int:
-    from smtplan.experiments.runner import ExperimentConfig, run_experiments
+    from smtplan.app.experiments.runner import ExperimentConfig, run_experiments
 
     root = _project_root()
     out = Path(args.out) if args.out else None
@@ -286,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _norm_modes():
-    from smtplan.planning.problem import NormMode
+    from smtplan.core.norms import NormMode
 
     return list(NormMode)
 

@@ -11,9 +11,9 @@ The builder works in two passes over the parsed forms (:mod:`smtplan.ddl.sexpr`)
    values nothing produces).  The errors of this pass are collected and the one earliest in the
    file is raised, so the reported error does not depend on the order of the checks.
 
-Deliberate differences from the original parser (``SimpleDomain.parseDomain``; see
-``metacsp-semantics.md`` section 1), each of which the original gets wrong silently or with a
-Java exception:
+Deliberate differences from the original parser (``SimpleDomain.parseDomain``; they are
+listed for users in ``docs/differences.md``), each of which the original gets wrong silently
+or with a Java exception:
 
 * ``#`` and ``;`` comments work anywhere on a line; forms, operators, requirements and
   constraints keep file order; several constraints on one pair are all kept.
@@ -35,8 +35,17 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import NoReturn
 
+from smtplan.core.errors import (
+    DDLSemanticError,
+    DDLSyntaxError,
+    Diagnostic,
+    Severity,
+    SmtPlanError,
+    SourcePos,
+)
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.core.relations import RELATIONS, RelationSpec
 from smtplan.ddl.model import (
-    ActivityRef,
     Bound,
     ConstraintSpec,
     CostDecl,
@@ -47,20 +56,10 @@ from smtplan.ddl.model import (
     Requirement,
     Resource,
     ResourceUse,
-    Role,
     SocialNorm,
     Variable,
 )
 from smtplan.ddl.sexpr import Atom, Node, Punct, SList, node_text, parse
-from smtplan.errors import (
-    DDLSemanticError,
-    DDLSyntaxError,
-    Diagnostic,
-    Severity,
-    SmtPlanError,
-    SourcePos,
-)
-from smtplan.temporal.relations import RELATIONS, RelationSpec
 
 __all__ = [
     "NORM_ARGS",
@@ -784,7 +783,7 @@ class _Builder:
             self.note(f"{spec.type}: {relation.note}", spec.pos)
 
     def read_norm(self, form: SList) -> None:
-        """Read a ``(SocialNorm NAME ...)`` form (the extension of DESIGN.md)."""
+        """Read a ``(SocialNorm NAME ...)`` form (smtplan's extension of the language)."""
         name = _name(form, 1, "the norm's name")
         context: ActivityRef | None = None
         clause_pos: dict[str, SourcePos] = {}

@@ -9,7 +9,8 @@ effect, are not written.
 
 from __future__ import annotations
 
-from smtplan.ddl.model import Domain, Operator, Pattern, Role, SocialNorm
+from smtplan.core.refs import Role
+from smtplan.ddl.model import Domain, Operator, Pattern, SocialNorm
 
 __all__ = ["ROLE_KEYWORD", "format_domain", "format_operator"]
 

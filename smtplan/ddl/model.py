@@ -13,80 +13,26 @@ the original.  Unlike the original, values match *exactly* (the original tests s
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import StrEnum
 from functools import cached_property
 
-from smtplan.errors import Diagnostic, SourcePos
+from smtplan.core.errors import Diagnostic, SourcePos
+from smtplan.core.refs import ActivityRef, Role
 
 __all__ = [
-    "ActivityRef",
     "ConstraintSpec",
     "CostDecl",
     "Domain",
     "Operator",
     "Pattern",
     "PropertyDecl",
-    "Reading",
     "Requirement",
     "Resource",
     "ResourceUse",
-    "Role",
     "SocialNorm",
     "Variable",
 ]
 
 Bound = tuple[int | None, int | None]
-
-
-@dataclass(frozen=True, order=True)
-class Reading:
-    """A sensor reading: ``sensor`` took ``value`` at ``time`` (ms).
-
-    ``expected_end`` is a prediction of when the value will end (the paper's "John will be at
-    the entrance within two minutes"); ``None`` means the reading is assumed to persist.
-    ``source`` says where it came from (``file:line``, ``keyboard``, ``sim``) for explanations.
-    """
-
-    time: int
-    sensor: str
-    value: str
-    expected_end: int | None = None
-    source: str = ""
-
-
-class Role(StrEnum):
-    """The role of a variable (a *component*, one timeline), which decides its resolvers."""
-
-    SENSOR = "sensor"
-    CONTEXT = "context"
-    ACTUATOR = "actuator"
-    UNDECLARED = "undeclared"
-
-
-@dataclass(frozen=True, order=True)
-class ActivityRef:
-    """``variable::value``, a value on one timeline."""
-
-    variable: str
-    value: str
-
-    def __str__(self) -> str:
-        return f"{self.variable}::{self.value}"
-
-    @classmethod
-    def parse(cls, text: str) -> ActivityRef:
-        """Split ``Var::Value`` at the first ``::`` (whitespace removed).
-
-        Raises
-        ------
-        ValueError
-            If there is no ``::`` or either side is empty.
-        """
-        text = "".join(text.split())
-        var, sep, value = text.partition("::")
-        if not sep or not var or not value:
-            raise ValueError(f"expected Variable::Value, got {text!r}")
-        return cls(var, value)
 
 
 @dataclass(frozen=True)
@@ -231,7 +177,7 @@ class Pattern:
 
 @dataclass(frozen=True)
 class SocialNorm:
-    """A first-class social norm (the DDL extension of DESIGN.md).
+    """A first-class social norm (smtplan's extension of the domain language).
 
     The norm applies while an activity matching ``context`` holds (and, when ``scope`` is
     given, one matching ``scope`` holds at the same time).  Activities matching a

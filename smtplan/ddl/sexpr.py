@@ -38,7 +38,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from smtplan.errors import DDLSyntaxError, SmtPlanError, SourcePos
+from smtplan.core.errors import DDLSyntaxError, SmtPlanError, SourcePos
 
 __all__ = [
     "MAX_DEPTH",
@@ -155,7 +155,7 @@ def parse(
         The name used in positions.
     error:
         The exception class raised for malformed text (trace files use
-        :class:`~smtplan.errors.TraceError`).
+        :class:`~smtplan.core.errors.TraceError`).
 
     Returns
     -------

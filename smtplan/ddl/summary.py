@@ -8,8 +8,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from smtplan.ddl.model import Domain, Role
-from smtplan.errors import Diagnostic, SourcePos
+from smtplan.core.errors import Diagnostic, SourcePos
+from smtplan.core.refs import Role
+from smtplan.ddl.model import Domain
 
 __all__ = ["summary_dict", "summary_text"]
 

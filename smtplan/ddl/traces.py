@@ -1,6 +1,6 @@
 """Reader for the original's sensor-trace files (``.st``) and checks of readings against a domain.
 
-A trace file names one sensor, then lists its readings (``metacsp-semantics.md`` section 7)::
+A trace file names one sensor, then lists its readings (the meta-CSP framework's format)::
 
     (Sensor Location)
     (SensorValue LivingRoom() 1000)
@@ -23,10 +23,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from smtplan.core.errors import DDLSyntaxError, Diagnostic, Severity, SourcePos, TraceError
+from smtplan.core.refs import Reading, Role
 from smtplan.ddl.builder import suggest, take_value
-from smtplan.ddl.model import Domain, Reading, Role
+from smtplan.ddl.model import Domain
 from smtplan.ddl.sexpr import Atom, Node, SList, parse, read_source
-from smtplan.errors import DDLSyntaxError, Diagnostic, Severity, SourcePos, TraceError
 
 __all__ = ["TRACE_KEYWORDS", "Trace", "load_trace", "parse_trace", "validate_reading"]
 

@@ -1,7 +1,7 @@
 """Write an SMT problem as SMT-LIB 2 text, solve it with Z3, decode the answer.
 
-Why text: building terms through Z3's Python API costs more than solving small networks (the
-measurements in ``anchors.md`` section C: ``from_string`` was 4-10x cheaper), so encoders write
+Why text: building terms through Z3's Python API costs more than solving small networks (measured
+here: ``from_string`` was 4-10x cheaper), so encoders write
 strings and Z3 parses them once.  Time points are integers and every solver is configured for
 difference logic (``smt.arith.solver=1``, Bellman-Ford based), which keeps networks of
 thousands of points fast; with Z3's default arithmetic a 1,000-point network took over a minute.

@@ -50,34 +50,25 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from smtplan.core.errors import SmtPlanError
+from smtplan.core.norms import NormMode, NormWindow, norm_windows
+from smtplan.core.refs import ActivityRef, Reading, Role
+from smtplan.core.settings import Settings
+from smtplan.core.why import Why
 from smtplan.ddl import validate_reading
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain, Role
-from smtplan.errors import SmtPlanError
+from smtplan.ddl.model import ConstraintSpec, Domain
 from smtplan.execution.events import EventLog
 from smtplan.execution.interfaces import (
     DispatchMessage,
     Executor,
     Feedback,
     FeedbackStatus,
-    Reading,
     SensorSource,
 )
 from smtplan.planning.plan import Plan
-from smtplan.planning.problem import (
-    Existing,
-    ExistingConstraint,
-    Goal,
-    NormMode,
-    NormWindow,
-    Origin,
-    Problem,
-    Settings,
-    Status,
-    Why,
-    norm_windows,
-)
+from smtplan.planning.problem import Existing, ExistingConstraint, Goal, Origin, Problem, Status
+from smtplan.planning.snapshot import reading_why
 from smtplan.planning.solve import plan as solve_plan
-from smtplan.scenario.snapshot import reading_why
 
 __all__ = ["ActivityRecord", "Executive", "ExecutiveConfig", "GoalRecord"]
 

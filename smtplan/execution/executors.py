@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from smtplan.ddl.model import ActivityRef
+from smtplan.core.refs import ActivityRef
 from smtplan.execution.interfaces import DispatchMessage, Feedback, FeedbackStatus
 
 __all__ = ["BuiltinExecutor", "Fault"]

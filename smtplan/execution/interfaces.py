@@ -11,14 +11,13 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Protocol, runtime_checkable
 
-from smtplan.ddl.model import ActivityRef, Reading  # Reading: the trace reader makes them too
+from smtplan.core.refs import ActivityRef, Reading
 
 __all__ = [
     "DispatchMessage",
     "Executor",
     "Feedback",
     "FeedbackStatus",
-    "Reading",
     "SensorSource",
 ]
 

@@ -13,8 +13,8 @@ import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from smtplan.ddl.model import Domain, Role
-from smtplan.execution.interfaces import Reading
+from smtplan.core.refs import Reading, Role
+from smtplan.ddl.model import Domain
 
 __all__ = ["KeyboardSensors", "ScriptedSensors", "keyboard_keys"]
 

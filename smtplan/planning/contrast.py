@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-from smtplan.ddl.model import Role
-from smtplan.errors import SmtPlanError
+from smtplan.core.errors import SmtPlanError
+from smtplan.core.refs import Role
 from smtplan.planning.plan import Plan
 from smtplan.planning.problem import Problem
 from smtplan.planning.solve import plan

@@ -36,9 +36,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Pattern, Role, SocialNorm
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.core.relations import RELATIONS
+from smtplan.core.why import Why
+from smtplan.ddl.model import ConstraintSpec, Pattern, SocialNorm
 from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
-from smtplan.planning.problem import NormMode, Problem, Status, Why
+from smtplan.planning.problem import Problem, Status
 from smtplan.planning.unroll import (
     Graph,
     Node,
@@ -49,7 +53,6 @@ from smtplan.planning.unroll import (
     obligation_constraints,
     resolver_constraints,
 )
-from smtplan.temporal.relations import RELATIONS
 from smtplan.temporal.stn import symbolic_differences
 
 __all__ = ["Encoding", "NormInstance", "ObligationInstance", "encode", "relation_atoms"]
@@ -322,7 +325,8 @@ class _Encoder:
             self.hard(implies(guard, and_(*self.atoms(c.spec, a, b))), c.why)
 
     def _persistence(self) -> None:
-        """An ongoing reading lasts through the horizon or its expected end (DESIGN.md)."""
+        """An ongoing reading lasts through the horizon or its expected end: its end is not the
+        planner's to choose."""
         for node in self.nodes:
             ex = node.existing
             if ex is None or not ex.ongoing:

@@ -4,7 +4,7 @@ A :class:`Plan` holds every activity of the chosen network (existing ones, new i
 behaviours) with the bounds ``[est, lst]`` of its start and ``[eet, let]`` of its end in the
 minimal network, the constraints that justify them, the norms it breaks (soft norms) with their
 price, the goals it could not plan with the reason, and whether optimality was proven.
-``to_json`` gives exactly the ``plan --json`` contract of DESIGN.md (plus ``optimal``; a
+``to_json`` gives the ``plan --json`` object of ``docs/plan-json.md`` (a
 constraint's ``bounds`` are those in force: the written ones, else the relation's defaults);
 ``to_text`` a table grouped by timeline.
 """
@@ -14,9 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Role
-from smtplan.planning.problem import NormMode, Origin, Why
-from smtplan.temporal.relations import RELATIONS
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.core.relations import RELATIONS
+from smtplan.core.why import Why
+from smtplan.ddl.model import ConstraintSpec
+from smtplan.planning.problem import Origin
 
 __all__ = ["Plan", "PlanActivity", "PlanConstraint", "Unplanned", "Violation"]
 
@@ -150,7 +153,7 @@ class Plan:
     # -- output ------------------------------------------------------------------------------
 
     def to_json(self) -> dict[str, Any]:
-        """The ``plan --json`` object of DESIGN.md."""
+        """The ``plan --json`` object (``docs/plan-json.md``)."""
         return {
             "status": self.status,
             "now": self.now,

@@ -9,25 +9,22 @@ problem and back into a :class:`~smtplan.planning.plan.Plan`.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain
-from smtplan.errors import SourcePos
+from smtplan.core.norms import NormMode, NormWindow
+from smtplan.core.refs import ActivityRef
+from smtplan.core.settings import Settings
+from smtplan.core.why import Why
+from smtplan.ddl.model import ConstraintSpec, Domain
 
 __all__ = [
     "Existing",
     "ExistingConstraint",
     "Goal",
-    "NormMode",
-    "NormWindow",
     "Origin",
     "Problem",
-    "Settings",
     "Status",
-    "Why",
-    "norm_windows",
 ]
 
 Bounds = tuple[int | None, int | None]
@@ -51,42 +48,17 @@ class Status(StrEnum):
     FINISHED = "finished"  # a behaviour (or anything) whose end is known
 
 
-class NormMode(StrEnum):
-    """The one switch of the norm system."""
-
-    HARD = "hard"  # every norm is hard, weights ignored
-    SOFT = "soft"  # weighted norms are soft, the others hard
-    OFF = "off"  # no norm applies
-
-
-@dataclass(frozen=True)
-class Why:
-    """Where a constraint or a fact comes from, in plain words (a tracking label).
-
-    ``kind`` groups labels in explanations (``domain``, ``norm``, ``reading``, ``goal``,
-    ``now``, ``horizon``, ``scheduler``, ``resource``, ``unavailable``, ``excluded``,
-    ``structure``, ``commitment``); ``text`` says it; ``pos`` points at the file line.
-    """
-
-    kind: str
-    text: str
-    pos: SourcePos | None = field(default=None, compare=False)
-
-    def __str__(self) -> str:
-        return f"{self.text} ({self.pos.short})" if self.pos is not None else self.text
-
-
 @dataclass(frozen=True)
 class Existing:
     """An activity that is already in the network.
 
     ``start`` and ``end`` are absolute bounds (ms; ``None`` unbounded).  An ``ongoing``
     reading has no later reading yet: the planner assumes it lasts through the horizon, or
-    until ``expected_end`` when the scenario predicts one (DESIGN.md, "ongoing observations
-    persist").  ``goal_key`` ties a behaviour to the goal it was planned for, so a new plan of
-    that goal may build on it.  ``operator`` is the index of the operator that justified a
-    committed inference (its actuator requirements are its goals) and ``links`` maps the keys
-    of that operator's requirements to the existing activities that met them.  A
+    until ``expected_end`` when the scenario predicts one.  ``goal_key`` ties a behaviour to
+    the goal it was planned for, so a new plan of that goal may build on it.  ``operator`` is
+    the index of the operator that justified a committed inference (its actuator requirements
+    are its goals) and ``links`` maps the keys of that operator's requirements to the existing
+    activities that met them.  A
     ``retractable`` activity (a committed inference) is dropped rather than making the problem
     inconsistent when later readings contradict it.
     """
@@ -145,60 +117,6 @@ class Goal:
 
 
 @dataclass(frozen=True)
-class NormWindow:
-    """When a norm is enabled: ``[start, end)`` in ms (``end`` None: until the horizon)."""
-
-    norm: str
-    start: int
-    end: int | None
-
-
-def norm_windows(
-    norms: Sequence[str], events: Sequence[tuple[int, str, bool]]
-) -> tuple[NormWindow, ...] | None:
-    """The enabled periods of each norm from ``(time, norm, enabled)`` switches.
-
-    A norm is enabled from the start unless its first switch enables it; ``None`` (no
-    switches at all) means every norm is always enabled.
-    """
-    if not events:
-        return None
-    windows: list[NormWindow] = []
-    for name in norms:
-        evs = sorted((e for e in events if e[1] == name), key=lambda e: e[0])
-        on: int | None = None if evs and evs[0][2] else 0
-        for at, _, enabled in evs:
-            if enabled and on is None:
-                on = at
-            elif not enabled and on is not None:
-                if at > on:
-                    windows.append(NormWindow(name, on, at))
-                on = None
-        if on is not None:
-            windows.append(NormWindow(name, on, None))
-    return tuple(windows)
-
-
-@dataclass(frozen=True)
-class Settings:
-    """Planner settings (all have defaults; scenarios and the CLI override them).
-
-    ``timeout_ms`` bounds the main solve (expiry is a normal outcome: the best plan so far,
-    reported as not proven optimal).  ``max_depth`` bounds the unrolling of expansions.
-    ``explain`` computes reasons for unplanned goals (one extra solve each).
-    """
-
-    timeout_ms: int = 10_000
-    max_depth: int = 32
-    explain: bool = True
-    infer: bool = True
-    unavailable: frozenset[ActivityRef] = frozenset()
-    unavailable_why: Why | None = None
-    shared_timelines: frozenset[str] = frozenset()
-    norm_weights: tuple[tuple[str, int], ...] = ()
-
-
-@dataclass(frozen=True)
 class Problem:
     """Everything one planning step needs (see the module docstring)."""
 
@@ -210,7 +128,7 @@ class Problem:
     goals: tuple[Goal, ...] = ()
     norms: NormMode = NormMode.HARD
     norm_windows: tuple[NormWindow, ...] | None = None
-    settings: Settings = Settings()
+    settings: Settings = field(default_factory=Settings)
     #: the last committed inference per context variable (new ones must start after it ends)
     last_inference: tuple[tuple[str, int], ...] = ()
     #: context values whose inference is current (not hypothesised again)

@@ -30,11 +30,13 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from smtplan.ddl.model import ConstraintSpec, Role
+from smtplan.core.refs import Role
+from smtplan.core.why import Why
+from smtplan.ddl.model import ConstraintSpec
 from smtplan.encode.smt import Session, SmtResult, and_, implies, or_
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
 from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
-from smtplan.planning.problem import Origin, Problem, Why
+from smtplan.planning.problem import Origin, Problem
 from smtplan.planning.unroll import (
     Graph,
     Node,

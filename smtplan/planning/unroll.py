@@ -4,7 +4,7 @@ Every activity that may appear in a plan is a :class:`Node`: the existing ones (
 except retractable inferences), context *hypotheses* (one per context value that may be
 inferred now), goals, and the requirements, effects and heads that operators would add.  Each
 node that needs justification lists its :class:`Resolver` s, following the role table of the
-original (``metacsp-semantics.md`` section 4), with smtplan's differences:
+original meta-CSP framework, with smtplan's differences:
 
 ============  ===============================================  =========  ========  =========
 role          unification with                                 head exp.  effect    primitive
@@ -32,7 +32,7 @@ place the obliged activity.
 The graph is finite: a node is never expanded by an operator whose head value already appears
 on its path of ancestors (such a requirement can only be met by unification: "to achieve X,
 first achieve X" is circular), and paths are bounded by ``Settings.max_depth`` (reaching it is
-a :class:`~smtplan.errors.PlanningError` naming the chain of operators).  Unification only
+a :class:`~smtplan.core.errors.PlanningError` naming the chain of operators).  Unification only
 targets existing activities and nodes created earlier, so chosen resolvers never form a cycle
 of unifications.  The Z3 encoding (:mod:`smtplan.planning.encoder`) chooses all resolvers at
 once.
@@ -45,18 +45,13 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from smtplan.ddl.model import (
-    ActivityRef,
-    ConstraintSpec,
-    Domain,
-    Operator,
-    Requirement,
-    Role,
-    SocialNorm,
-)
-from smtplan.errors import PlanningError
-from smtplan.planning.problem import Existing, Goal, NormMode, Problem, Status, Why
-from smtplan.temporal.relations import RELATIONS
+from smtplan.core.errors import PlanningError
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.core.relations import RELATIONS
+from smtplan.core.why import Why
+from smtplan.ddl.model import ConstraintSpec, Domain, Operator, Requirement, SocialNorm
+from smtplan.planning.problem import Existing, Goal, Problem, Status
 
 __all__ = [
     "Graph",

@@ -1,6 +1,6 @@
 """Read a scenario ``.toml`` file into a checked :class:`~smtplan.scenario.model.Scenario`.
 
-The format (DESIGN.md, "Commands")::
+The format (``docs/scenario.md`` describes every key)::
 
     name = "trial 1"                 # optional
     domain = "../domains/hospital.ddl" # relative to this file
@@ -41,11 +41,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from smtplan.core.errors import Diagnostic, ScenarioError, SmtPlanError, SourcePos
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef, Reading, Role
+from smtplan.core.relations import RELATIONS
+from smtplan.core.settings import Settings
+from smtplan.core.toml import TomlSource, load_toml
+from smtplan.core.why import Why
 from smtplan.ddl import load_domain, load_trace, validate_reading
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain, Role
-from smtplan.errors import Diagnostic, ScenarioError, SmtPlanError, SourcePos
-from smtplan.execution.interfaces import Reading
-from smtplan.planning.problem import NormMode, Settings, Why
+from smtplan.ddl.model import ConstraintSpec, Domain
 from smtplan.scenario.model import (
     ExecutorFault,
     FactSpec,
@@ -54,8 +58,6 @@ from smtplan.scenario.model import (
     Scenario,
     SensorSpec,
 )
-from smtplan.temporal.relations import RELATIONS
-from smtplan.util.tomlsrc import TomlSource, load_toml
 
 __all__ = ["load_scenario", "parse_unary_constraint"]
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Domain
-from smtplan.errors import Diagnostic, SourcePos
-from smtplan.execution.interfaces import Reading
-from smtplan.planning.problem import NormMode, NormWindow, Settings, norm_windows
+from smtplan.core.errors import Diagnostic, SourcePos
+from smtplan.core.norms import NormMode, NormWindow, norm_windows
+from smtplan.core.refs import ActivityRef, Reading
+from smtplan.core.settings import Settings
+from smtplan.ddl.model import ConstraintSpec, Domain
 
 __all__ = ["ExecutorFault", "FactSpec", "GoalSpec", "NormEvent", "Scenario", "SensorSpec"]
 
@@ -67,7 +68,7 @@ class ExecutorFault:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A checked scenario (see DESIGN.md, "Commands", and the README's scenario section)."""
+    """A checked scenario (every key is described in ``docs/scenario.md``)."""
 
     path: str
     domain: Domain

@@ -25,17 +25,50 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING
+from collections.abc import Collection
+from typing import Any, Protocol
 
 from smtplan.execution.interfaces import FeedbackStatus
-from smtplan.sim.children import TomState
-from smtplan.sim.config import ActionSpec
+from smtplan.sim.bodies import Mover
+from smtplan.sim.children import John, Tom, TomState
+from smtplan.sim.config import ActionSpec, WorldConfig
 from smtplan.sim.geometry import Point
+from smtplan.sim.navigation import NavMap
 
-if TYPE_CHECKING:
-    from smtplan.sim.world import SimWorld
+__all__ = [
+    "Behaviour",
+    "Display",
+    "Escort",
+    "MoveTo",
+    "Outcome",
+    "Say",
+    "WorldOps",
+    "make_behaviour",
+]
 
-__all__ = ["Behaviour", "Display", "Escort", "MoveTo", "Outcome", "Say", "make_behaviour"]
+
+class WorldOps(Protocol):
+    """What a behaviour may see and do of the world it acts in (the world implements it)."""
+
+    @property
+    def config(self) -> WorldConfig: ...
+    @property
+    def robot(self) -> Mover: ...
+    @property
+    def robot_nav(self) -> NavMap: ...
+    @property
+    def tom(self) -> Tom: ...
+
+    def room_of(self, body: str) -> str: ...
+    def line_of_sight(self, a: Point, b: Point) -> bool: ...
+    def nearest_awake_child(self) -> Tom | John: ...
+    def emit(self, events: Collection[dict[str, Any]]) -> None: ...
+    def start_sound(
+        self, activity_id: int, message: str, loudness: float, now: int, until: int
+    ) -> None: ...
+    def stop_sound(self, activity_id: int) -> None: ...
+    def show(self, activity_id: int, message: str, now: int) -> None: ...
+    def hide(self, activity_id: int) -> None: ...
 
 Outcome = tuple[FeedbackStatus, str]
 
@@ -93,7 +126,7 @@ class Behaviour(ABC):
 
     def __init__(
         self,
-        world: SimWorld,
+        world: WorldOps,
         activity_id: int,
         spec: ActionSpec,
         min_end: int,
@@ -344,7 +377,7 @@ _KINDS: dict[str, type[Behaviour]] = {
 
 
 def make_behaviour(
-    world: SimWorld, activity_id: int, spec: ActionSpec, min_end: int, target: Point | None
+    world: WorldOps, activity_id: int, spec: ActionSpec, min_end: int, target: Point | None
 ) -> Behaviour:
     """Create the behaviour object for a world action."""
     return _KINDS[spec.action](world, activity_id, spec, min_end, target)

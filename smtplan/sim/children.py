@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from smtplan.sim import geometry as geo
+import smtplan.sim.geometry as geo
 from smtplan.sim.bodies import Mover
 from smtplan.sim.config import JohnParams, Room, TomParams, WorldConfig
 from smtplan.sim.geometry import Point

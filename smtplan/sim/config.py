@@ -4,7 +4,7 @@ A world file lays out the building (rooms as polygons named as the domain's valu
 between rooms, extra walls), names places and areas, sets the bodies' parameters and maps the
 domain's behaviours and sensors to world actions and readings.  The default file,
 ``smtplan/data/hospital_world.toml``, is the paper's PEIS home (§4.2): bedroom, corridor and
-schoolroom in a row.  Every mistake is a :class:`~smtplan.errors.WorldError` placed at the key
+schoolroom in a row.  Every mistake is a :class:`~smtplan.core.errors.WorldError` placed at the key
 that causes it (``file:line:col: message``).
 
 Walls are not written out: every edge of every room is a wall, except the gaps that the doors
@@ -25,11 +25,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from smtplan.ddl.model import ActivityRef, Domain, Role
-from smtplan.errors import SourcePos, WorldError
-from smtplan.sim import geometry as geo
+import smtplan.sim.geometry as geo
+from smtplan.core.errors import SourcePos, WorldError
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.core.toml import TomlSource, load_toml
+from smtplan.ddl.model import Domain
 from smtplan.sim.geometry import Point
-from smtplan.util.tomlsrc import TomlSource, load_toml
 
 __all__ = [
     "ACTIONS",

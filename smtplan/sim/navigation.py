@@ -20,8 +20,8 @@ import math
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
-from smtplan.errors import WorldError
-from smtplan.sim import geometry as geo
+import smtplan.sim.geometry as geo
+from smtplan.core.errors import WorldError
 from smtplan.sim.config import Door, Room, WorldConfig
 from smtplan.sim.geometry import Point
 

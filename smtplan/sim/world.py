@@ -34,9 +34,10 @@ from typing import Any
 import numpy as np
 import pymunk
 
-from smtplan.ddl.model import ActivityRef, Domain
-from smtplan.execution.interfaces import DispatchMessage, Feedback, FeedbackStatus, Reading
-from smtplan.sim import geometry as geo
+import smtplan.sim.geometry as geo
+from smtplan.core.refs import ActivityRef, Reading
+from smtplan.ddl.model import Domain
+from smtplan.execution.interfaces import DispatchMessage, Feedback, FeedbackStatus
 from smtplan.sim.behaviours import Behaviour, make_behaviour
 from smtplan.sim.bodies import Mover, add_walls, wrap_angle
 from smtplan.sim.children import John, Tom

@@ -35,11 +35,11 @@ Algorithms
   reduced costs, ``O(m log n)``; a direction whose tree did not use it is left alone.
 * **Atomicity.** Every change of a distance is written to an undo log.  A rejected constraint
   or batch is rolled back exactly, so the network is left as it was (the original meta-CSP
-  solver keeps the tightening of a partly applied batch: ``metacsp-semantics.md`` section 3).
+  solver keeps the tightening of a partly applied batch).
 
 The module also holds the interval layer used by the planner: :class:`Interval`,
 :func:`add_interval`, :func:`relation_constraints` (an Allen relation as difference constraints,
-from the table in :mod:`smtplan.temporal.relations`) and :func:`add_relation`.
+from the table in :mod:`smtplan.core.relations`) and :func:`add_relation`.
 """
 
 from __future__ import annotations
@@ -51,8 +51,8 @@ from dataclasses import dataclass
 from heapq import heapify, heappop, heappush
 from typing import ClassVar, NamedTuple
 
-from smtplan.errors import InfeasibleError
-from smtplan.temporal.relations import RelationSpec, hull, relation
+from smtplan.core.errors import InfeasibleError
+from smtplan.core.relations import RelationSpec, hull, relation
 
 __all__ = [
     "STN",
@@ -942,8 +942,8 @@ def relation_constraints(
     Parameters
     ----------
     type:
-        A relation name of :data:`~smtplan.temporal.relations.RELATIONS`, or a
-        :class:`~smtplan.temporal.relations.RelationSpec` such as a :func:`hull`.
+        A relation name of :data:`~smtplan.core.relations.RELATIONS`, or a
+        :class:`~smtplan.core.relations.RelationSpec` such as a :func:`hull`.
     bounds:
         The written bound groups ``[(lo, hi), ...]`` (None: INF); empty for the defaults.
     a, b:

@@ -1,6 +1,6 @@
 """Timelines of every variable over a run, like the paper's Figures 3 and 4.
 
-The original renderer (``metacsp-semantics.md`` section 9) draws one row per variable with a
+The original meta-CSP renderer draws one row per variable with a
 labelled bar per value at its earliest times, yellow for one value, blue for unified duplicates,
 and a ``Time`` row for now.  This one keeps the layout and improves it:
 

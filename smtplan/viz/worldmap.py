@@ -15,7 +15,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from smtplan.sim import geometry as geo
+import smtplan.sim.geometry as geo
 from smtplan.sim.config import ROBOT, WorldConfig
 from smtplan.sim.geometry import Point
 from smtplan.sim.recording import TrajectorySample, read_trajectory_csv, trajectories_by_body

@@ -6,10 +6,11 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.core.errors import Severity, SmtPlanError, SourcePos
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.core.relations import RELATIONS
 from smtplan.ddl import load_domain, parse_domain
-from smtplan.ddl.model import ActivityRef, ConstraintSpec, Pattern, Role
-from smtplan.errors import Severity, SmtPlanError, SourcePos
-from smtplan.temporal.relations import RELATIONS
+from smtplan.ddl.model import ConstraintSpec, Pattern
 from tests.ddl.cases import CORPUS, DOMAINS
 
 

@@ -6,9 +6,10 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.core.errors import Severity
+from smtplan.core.refs import Role
 from smtplan.ddl import format_domain, load_domain, load_trace, parse_domain
-from smtplan.ddl.model import Domain, Role
-from smtplan.errors import Severity
+from smtplan.ddl.model import Domain
 from tests.ddl.cases import (
     CORPUS,
     CORPUS_DOMAINS,

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import pytest
 
+from smtplan.core.errors import DDLSemanticError, DDLSyntaxError, SmtPlanError
 from smtplan.ddl import parse_domain
-from smtplan.errors import DDLSemanticError, DDLSyntaxError, SmtPlanError
 
 # Every case starts with this preamble (lines 1-5), so positions below are from line 6 on.
 PRE = """\

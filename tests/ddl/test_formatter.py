@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import pytest
 
+from smtplan.core.refs import ActivityRef, Role
 from smtplan.ddl import format_domain, parse_domain
-from smtplan.ddl.model import ActivityRef, Domain, Operator, Requirement, Role, Variable
+from smtplan.ddl.model import Domain, Operator, Requirement, Variable
 
 SOURCE = """\
 ; a domain written untidily, with every kind of form

@@ -2,7 +2,7 @@
 
 Each example takes a corpus or hospital file, cuts it into pieces (blanks, punctuation, words)
 and deletes, duplicates, swaps or inserts pieces and parentheses.  Reading the result must either
-succeed or raise a :class:`~smtplan.errors.SmtPlanError` subclass: an ``IndexError``,
+succeed or raise a :class:`~smtplan.core.errors.SmtPlanError` subclass: an ``IndexError``,
 ``KeyError``, ``RecursionError``, ``ValueError`` ... escaping is a bug.  When the mutated domain
 still reads, formatting it must read back into an equal model.
 """
@@ -17,8 +17,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from smtplan.core.errors import SmtPlanError
 from smtplan.ddl import format_domain, parse_domain, parse_trace
-from smtplan.errors import SmtPlanError
 from tests.ddl.cases import CORPUS, CORPUS_DOMAINS, CORPUS_TRACES, DOMAINS, HOSPITAL_DOMAINS
 
 _PIECE = re.compile(r"\s+|[()\[\],]|[^\s()\[\],]+")

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from smtplan.core.errors import DDLSyntaxError, SourcePos, TraceError
 from smtplan.ddl.sexpr import MAX_DEPTH, Atom, Punct, SList, node_text, parse, tokenize
-from smtplan.errors import DDLSyntaxError, SourcePos, TraceError
 
 
 def _toks(text: str) -> list[tuple[str, str, int, int]]:

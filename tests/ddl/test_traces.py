@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.core.errors import Severity, SourcePos, TraceError
+from smtplan.core.refs import Reading
 from smtplan.ddl import Trace, load_domain, load_trace, parse_trace, validate_reading
 from smtplan.ddl.model import Domain
-from smtplan.errors import Severity, SourcePos, TraceError
-from smtplan.execution.interfaces import Reading
 from tests.ddl.cases import DOMAINS
 
 

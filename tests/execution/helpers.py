@@ -6,8 +6,8 @@ import io
 from pathlib import Path
 from typing import Any
 
-from smtplan.execution.run import RunResult, run_scenario
-from smtplan.planning.problem import NormMode
+from smtplan.app.run import RunResult, run_scenario
+from smtplan.core.norms import NormMode
 from smtplan.scenario.loader import load_scenario
 
 HERE = Path(__file__).resolve().parent

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from smtplan.errors import SmtPlanError
+from smtplan.core.errors import SmtPlanError
 from smtplan.scenario.loader import load_scenario
 from tests.execution.helpers import DOMAINS, SCENARIOS, TRIALS, events, first, run_file, run_text
 
@@ -174,7 +174,7 @@ def test_readings_out_of_order_in_a_trace_are_applied_in_time_order(tmp_path: Pa
 
 
 def test_a_late_reading_older_than_the_current_one_is_ignored(tmp_path: Path) -> None:
-    from smtplan.execution.interfaces import Reading
+    from smtplan.core.refs import Reading
 
     r = run_text(tmp_path, hosp(end=3000, loc='[[0, "Bedroom"], [2000, "Corridor"]]'))
     ex = r.executive

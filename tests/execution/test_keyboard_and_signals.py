@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.app.run import run_scenario
 from smtplan.ddl import load_domain
-from smtplan.execution.run import run_scenario
 from smtplan.execution.sensors import keyboard_keys
 from smtplan.scenario.loader import load_scenario
 from tests.execution.helpers import DOMAINS, ROOT

@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 
-from smtplan.execution.run import run_scenario
+from smtplan.app.run import run_scenario
 from smtplan.scenario.loader import load_scenario
 from tests.execution.helpers import TRIALS
 

@@ -12,10 +12,10 @@ from typing import Any
 
 import pytest
 
-import smtplan.experiments.figures as figures_module
+import smtplan.app.experiments.figures as figures_module
 import smtplan.viz.network as network_module
-from smtplan.experiments.figures import timeline_from_json
-from smtplan.experiments.runner import ExperimentConfig, run_experiments
+from smtplan.app.experiments.figures import timeline_from_json
+from smtplan.app.experiments.runner import ExperimentConfig, run_experiments
 from smtplan.viz.network import NetworkData
 from smtplan.viz.timeline import TimelineData
 

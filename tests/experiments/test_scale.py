@@ -25,15 +25,15 @@ import hospital_gen as hg  # noqa: E402
 import peers  # noqa: E402
 import validate_plan as vp  # noqa: E402
 
+from smtplan.app.run import config_from_scenario  # noqa: E402
+from smtplan.core.relations import RELATIONS as SMTPLAN_RELATIONS  # noqa: E402
 from smtplan.ddl import load_domain, parse_domain  # noqa: E402
 from smtplan.execution.executive import Executive  # noqa: E402
 from smtplan.execution.executors import BuiltinExecutor  # noqa: E402
-from smtplan.execution.run import config_from_scenario  # noqa: E402
 from smtplan.execution.sensors import ScriptedSensors  # noqa: E402
+from smtplan.planning.snapshot import problem_at  # noqa: E402
 from smtplan.planning.solve import plan  # noqa: E402
 from smtplan.scenario.loader import load_scenario  # noqa: E402
-from smtplan.scenario.snapshot import problem_at  # noqa: E402
-from smtplan.temporal.relations import RELATIONS as SMTPLAN_RELATIONS  # noqa: E402
 
 NORMS_DDL = ROOT / "domains" / "hospital-norms.ddl"
 TRIAL2 = ROOT / "experiments" / "trials" / "trial2.toml"

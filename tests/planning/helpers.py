@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from smtplan.core.norms import NormMode
 from smtplan.planning.plan import Plan
-from smtplan.planning.problem import NormMode
+from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
-from smtplan.scenario.snapshot import problem_at
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent

@@ -8,16 +8,16 @@ from pathlib import Path
 import pytest
 
 from smtplan.cli import main
-from smtplan.errors import SmtPlanError
+from smtplan.core.errors import SmtPlanError
 from smtplan.planning.contrast import contrast
+from smtplan.planning.snapshot import problem_at
 from smtplan.scenario.loader import load_scenario
-from smtplan.scenario.snapshot import problem_at
 from tests.planning.helpers import DOMAINS, TRIALS
 
 
 def _trial2(norms: str | None = None):
     sc = load_scenario(TRIALS / "trial2.toml", domain=DOMAINS / "hospital-norms.ddl")
-    from smtplan.planning.problem import NormMode
+    from smtplan.core.norms import NormMode
 
     return problem_at(sc, 2000, norms=NormMode(norms) if norms else None)
 

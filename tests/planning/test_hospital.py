@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.core.norms import NormMode
 from smtplan.ddl import load_domain
-from smtplan.planning.problem import NormMode
+from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
-from smtplan.scenario.snapshot import problem_at
 from tests.planning.helpers import DOMAINS, TRIALS, ids, plan_file, plan_text
 
 ENCODINGS = ["hospital.ddl", "hospital-norms.ddl"]

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.core.relations import RELATIONS
 from smtplan.encode.smt import Session
+from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
-from smtplan.scenario.snapshot import problem_at
-from smtplan.temporal.relations import RELATIONS
 from tests.planning.helpers import ids, plan_text
 
 DOMAIN = """

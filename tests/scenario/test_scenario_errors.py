@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from smtplan.cli import main
-from smtplan.errors import ScenarioError, SmtPlanError
+from smtplan.core.errors import ScenarioError, SmtPlanError
 from smtplan.scenario.loader import load_scenario, parse_unary_constraint
 
 DOMAINS = Path(__file__).resolve().parents[2] / "domains"

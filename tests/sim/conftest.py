@@ -6,7 +6,7 @@ from dataclasses import replace
 
 import pytest
 
-from smtplan.sim import WorldConfig, load_world_config
+from smtplan.sim.config import WorldConfig, load_world_config
 
 
 @pytest.fixture(scope="session")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from smtplan.ddl.model import ActivityRef
+from smtplan.core.refs import ActivityRef
 from smtplan.execution.interfaces import DispatchMessage, Feedback
-from smtplan.sim import SimWorld
+from smtplan.sim.world import SimWorld
 
 
 def dispatch(

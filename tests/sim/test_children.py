@@ -7,9 +7,11 @@ from dataclasses import replace
 
 import pytest
 
-from smtplan.execution.interfaces import FeedbackStatus, Reading
-from smtplan.sim import SimWorld, WorldConfig
+from smtplan.core.refs import Reading
+from smtplan.execution.interfaces import FeedbackStatus
 from smtplan.sim.children import TomState
+from smtplan.sim.config import WorldConfig
+from smtplan.sim.world import SimWorld
 from tests.sim.helpers import dispatch, run, tell_and_escort
 
 
@@ -266,7 +268,8 @@ def test_sensors_report_changes_only_stamped_when_they_happened(hospital: WorldC
 
 
 def test_robot_room_sensor_is_optional(hospital: WorldConfig) -> None:
-    from smtplan.ddl.model import Domain, Role, Variable
+    from smtplan.core.refs import Role
+    from smtplan.ddl.model import Domain, Variable
 
     assert SimWorld(hospital, seed=0).sensor_names == ("ChildLocation", "OtherChild")
     domain = Domain(

@@ -6,10 +6,18 @@ from pathlib import Path
 
 import pytest
 
-from smtplan.ddl.model import Domain, Role, Variable
-from smtplan.errors import SourcePos, WorldError
-from smtplan.sim import OVERRIDE_KEYS, SimWorld, WorldConfig, default_world_path, load_world_config
-from smtplan.sim.config import apply_overrides, check_against_domain
+from smtplan.core.errors import SourcePos, WorldError
+from smtplan.core.refs import Role
+from smtplan.ddl.model import Domain, Variable
+from smtplan.sim.config import (
+    OVERRIDE_KEYS,
+    WorldConfig,
+    apply_overrides,
+    check_against_domain,
+    default_world_path,
+    load_world_config,
+)
+from smtplan.sim.world import SimWorld
 
 # A two-room world; the table below changes one line of it at a time.
 MINIMAL = """\
@@ -241,7 +249,7 @@ def test_default_world_is_the_papers_layout(hospital: WorldConfig) -> None:
 
 
 def test_walls_have_gaps_at_the_doors(hospital: WorldConfig) -> None:
-    from smtplan.sim import geometry as geo
+    import smtplan.sim.geometry as geo
 
     for door in hospital.doors:
         assert all(geo.segment_distance(door.at, a, b) > 0.4 for a, b in hospital.wall_segments)

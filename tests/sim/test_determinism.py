@@ -5,8 +5,9 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from smtplan.sim import SimWorld, WorldConfig, read_trajectory_csv
-from smtplan.sim.recording import CSV_HEADER
+from smtplan.sim.config import WorldConfig
+from smtplan.sim.recording import CSV_HEADER, read_trajectory_csv
+from smtplan.sim.world import SimWorld
 from tests.sim.helpers import tell_and_escort
 
 

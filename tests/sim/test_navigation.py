@@ -8,10 +8,11 @@ from pathlib import Path
 
 import pytest
 
+import smtplan.sim.geometry as geo
 from smtplan.execution.interfaces import FeedbackStatus
-from smtplan.sim import SimWorld, WorldConfig, load_world_config
-from smtplan.sim import geometry as geo
+from smtplan.sim.config import WorldConfig, load_world_config
 from smtplan.sim.navigation import NavMap, path_length
+from smtplan.sim.world import SimWorld
 from tests.sim.helpers import run
 
 SQUARE = ((0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0))

@@ -8,10 +8,10 @@ from dataclasses import replace
 
 import pytest
 
+import smtplan.sim.geometry as geo
 from smtplan.execution.interfaces import FeedbackStatus
-from smtplan.sim import SimWorld, WorldConfig
-from smtplan.sim import geometry as geo
-from smtplan.sim.config import Room, Wall
+from smtplan.sim.config import Room, Wall, WorldConfig
+from smtplan.sim.world import SimWorld
 from tests.sim.helpers import dispatch, feedback_of, run, tell_and_escort
 
 ROOMS = ("Bedroom", "Corridor", "School")
@@ -88,7 +88,7 @@ def test_robot_turns_to_face_where_it_goes(hospital: WorldConfig) -> None:
 
 
 def test_target_is_the_room_spot_for_navigation_only(hospital: WorldConfig) -> None:
-    from smtplan.ddl.model import ActivityRef
+    from smtplan.core.refs import ActivityRef
 
     world = SimWorld(hospital, seed=0)
     ex = world.executor

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.app.run import run_scenario
 from smtplan.cli import main
-from smtplan.execution.run import run_scenario
-from smtplan.planning.problem import NormMode
+from smtplan.core.norms import NormMode
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.live import LiveView
 

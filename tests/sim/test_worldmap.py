@@ -8,7 +8,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from smtplan.sim import SimWorld, WorldConfig
+from smtplan.sim.config import WorldConfig
+from smtplan.sim.world import SimWorld
 from smtplan.viz.worldmap import draw_world, render_world
 
 

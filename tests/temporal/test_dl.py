@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from smtplan.temporal.dl import check_with_z3, difference, encode_stn, point_name
+from smtplan.encode.dl import check_with_z3, difference, encode_stn, point_name
 from smtplan.temporal.stn import STN, NegativeCycleError, add_interval, add_relation
 
 from ._support import floyd_warshall, planted_cycle_network

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from smtplan.temporal.relations import BASIC_RELATIONS, RELATIONS, hull
+from smtplan.core.relations import BASIC_RELATIONS, RELATIONS, hull
 from smtplan.temporal.stn import STN, Interval, add_interval, add_relation, relation_constraints
 
 HORIZON = 15

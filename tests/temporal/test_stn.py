@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import smtplan.temporal.stn as stn_module
-from smtplan.errors import InfeasibleError
+from smtplan.core.errors import InfeasibleError
 from smtplan.temporal.stn import (
     STN,
     NegativeCycleError,

@@ -14,9 +14,9 @@ import matplotlib.pyplot as plt
 import pytest
 from matplotlib.patches import FancyArrowPatch
 
+from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
-from smtplan.scenario.snapshot import problem_at
 from smtplan.viz.network import (
     NetworkData,
     network_caption,

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt
 import pytest
 from matplotlib.patches import Rectangle
 
-from smtplan.execution.run import run_scenario
+from smtplan.app.run import run_scenario
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import (
     FONT,
@@ -178,7 +178,7 @@ def test_saved_figure_is_seven_inches_wide(tmp_path: Path) -> None:
 
 
 def test_data_round_trips_through_json() -> None:
-    from smtplan.experiments.figures import timeline_from_json, timeline_json
+    from smtplan.app.experiments.figures import timeline_from_json, timeline_json
 
     data = _data()
     record = json.loads(json.dumps(timeline_json(data)))

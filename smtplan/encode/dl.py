@@ -5,7 +5,7 @@ and each constraint ``v - u in [lo, hi]`` the difference atoms ``t_v - t_u <= hi
 ``t_u - t_v <= -lo``.  Everything is pure difference logic, so the problem goes to Z3's
 Bellman-Ford based difference-logic solver (``smt.arith.solver=1``, set by
 :class:`~smtplan.encode.smt.SmtProblem`): with Z3's default integer arithmetic a 1,000-point
-network takes over a minute, with difference logic about 0.1 s (``anchors.md`` section C).  The
+network takes over a minute, with difference logic about 0.1 s (measured on a 2-core machine).  The
 origin is a variable like the others, because a bound ``t <= c`` is not a difference atom;
 values are reported relative to it.
 

@@ -6,7 +6,7 @@ intervals, the origin ``O`` (time 0) and the horizon ``H``.  A bound comes eithe
 the relation's *bound groups* (the ``[lb,ub]`` written after the type in the DDL, or the
 relation's defaults) or is a constant of the relation.  ``None`` is an infinite bound.
 
-The table follows ``metacsp-semantics.md`` section 2, with three deliberate differences:
+The table follows the original framework's, with three deliberate differences:
 
 * ``MeetsOrOverlapsOrBefore``: the original posts the converse (``A.S > B.S, A.E > B.E``) because
   of swapped variable names; smtplan posts the relation's meaning, ``A.S < B.S`` and ``A.E < B.E``.

@@ -2,7 +2,7 @@
 
 Readings up to ``at`` are observations: each lasts until the next reading of its sensor, and
 the last one of each sensor is *ongoing* (it has lasted at least until ``at`` and is assumed to
-persist, DESIGN.md).  A reading that repeats the current value is ignored, as in the original.
+persist).  A reading that repeats the current value is ignored, as in the original.
 Facts are observed activities with their constraints; goals posted by ``at`` are the goals.
 Context inference starts from nothing: every context value may be hypothesised.
 """
@@ -11,18 +11,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import Reading
+from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
-from smtplan.execution.interfaces import Reading
-from smtplan.planning.problem import (
-    Existing,
-    ExistingConstraint,
-    Goal,
-    NormMode,
-    Origin,
-    Problem,
-    Status,
-    Why,
-)
+from smtplan.planning.problem import Existing, ExistingConstraint, Goal, Origin, Problem, Status
 from smtplan.scenario.model import Scenario
 
 __all__ = ["observations", "problem_at", "reading_why"]
@@ -53,7 +46,7 @@ def observations(readings: list[Reading], now: int, first_id: int = 0) -> list[E
                 status=Status.OBSERVED,
                 expected_end=None,
             )
-        from smtplan.ddl.model import ActivityRef
+        from smtplan.core.refs import ActivityRef
 
         out.append(
             Existing(

@@ -19,10 +19,10 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from smtplan.app.experiments.figures import timeline_json
+from smtplan.app.run import run_scenario
+from smtplan.core.norms import NormMode
 from smtplan.execution.executive import Executive
-from smtplan.execution.run import run_scenario
-from smtplan.experiments.figures import timeline_json
-from smtplan.planning.problem import NormMode
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import TimelineRecorder, timeline_from_executive
 

@@ -26,21 +26,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from smtplan.core.errors import SmtPlanError
+from smtplan.core.norms import NormMode
+from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
-from smtplan.errors import SmtPlanError
 from smtplan.execution.events import EventLog
 from smtplan.execution.executive import Executive, ExecutiveConfig
 from smtplan.execution.executors import BuiltinExecutor, Fault
 from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
-from smtplan.planning.problem import (
-    Existing,
-    ExistingConstraint,
-    Goal,
-    NormMode,
-    Origin,
-    Status,
-    Why,
-)
+from smtplan.planning.problem import Existing, ExistingConstraint, Goal, Origin, Status
 from smtplan.scenario.model import Scenario
 
 __all__ = ["RunResult", "config_from_scenario", "run_scenario"]
@@ -208,7 +202,7 @@ def run_scenario(
     executor: Any
     source: Any
     if sim:
-        from smtplan.sim import SimWorld
+        from smtplan.sim.world import SimWorld
 
         table = dict(scenario.sim or {})
         table.update(sim_overrides or {})
@@ -219,7 +213,7 @@ def run_scenario(
         world_seed = (
             seed if seed is not None else int((scenario.sim or {}).get("seed", scenario.seed))
         )
-        from smtplan.util.tomlsrc import load_toml
+        from smtplan.core.toml import load_toml
 
         src = load_toml(scenario.path, lambda msg, pos: SmtPlanError(msg, pos))
         world = SimWorld.load(

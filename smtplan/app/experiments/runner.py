@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from smtplan.experiments.trials import TrialSpec, run_trial
+from smtplan.app.experiments.trials import TrialSpec, run_trial
 
 __all__ = ["ExperimentConfig", "catalogue", "run_experiments", "study_specs"]
 
@@ -336,7 +336,7 @@ def study_table(summary: Sequence[dict[str, Any]]) -> str:
 
 def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dict[str, Any]:
     """Run everything, write results and figures; return an index of what was written."""
-    from smtplan.experiments import figures as F
+    from smtplan.app.experiments import figures as F
 
     started = time.monotonic()
     named = catalogue(cfg)
@@ -458,9 +458,9 @@ def _fig1(cfg: ExperimentConfig) -> Path:
     ``hospital.ddl`` (the paper's operators) relates FollowMe to that stay only through its
     requirement SkippingSchool, so no such constraint is drawn or claimed.
     """
+    from smtplan.planning.snapshot import problem_at
     from smtplan.planning.solve import plan
     from smtplan.scenario.loader import load_scenario
-    from smtplan.scenario.snapshot import problem_at
     from smtplan.viz.network import network_from_plan, plot_network
 
     scenario = load_scenario(cfg.root / "experiments" / "trials" / "trial1.toml")

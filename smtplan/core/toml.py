@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from smtplan.errors import SmtPlanError, SourcePos
+from smtplan.core.errors import SmtPlanError, SourcePos
 
 __all__ = ["TomlSource", "load_toml"]
 

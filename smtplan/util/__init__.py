@@ -1,1 +1,0 @@
-"""Small helpers shared by several stages (no solver, no plotting)."""
