@@ -65,7 +65,7 @@ from smtplan.execution.interfaces import (
     FeedbackStatus,
     SensorSource,
 )
-from smtplan.planning.plan import Plan
+from smtplan.planning.plan import Plan, PlanStatus
 from smtplan.planning.problem import Existing, ExistingConstraint, Goal, Origin, Problem, Status
 from smtplan.planning.snapshot import reading_why
 from smtplan.planning.solve import plan as solve_plan
@@ -621,7 +621,7 @@ class Executive:
 
     def _adopt(self, result: Plan, quiet: bool) -> None:
         now = self.now
-        if result.status == "no-plan":
+        if result.status is PlanStatus.NO_PLAN:
             text = "; ".join(result.explanation)
             if text not in self.explanations:
                 self.explanations.append(text)

@@ -12,6 +12,7 @@ constraint's ``bounds`` are those in force: the written ones, else the relation'
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 from smtplan.core.norms import NormMode
@@ -21,7 +22,7 @@ from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
 from smtplan.planning.problem import Origin
 
-__all__ = ["Plan", "PlanActivity", "PlanConstraint", "Unplanned", "Violation"]
+__all__ = ["Plan", "PlanActivity", "PlanConstraint", "PlanStatus", "Unplanned", "Violation"]
 
 Bounds = tuple[int | None, int | None]
 
@@ -93,16 +94,25 @@ class Unplanned:
     causes: tuple[Why, ...] = ()
 
 
+class PlanStatus(StrEnum):
+    """What a planning step found (the ``status`` of the plan JSON)."""
+
+    PLAN = "plan"  # every goal is planned
+    PARTIAL = "partial"  # the goals in ``unplanned`` have no plan now, the rest is planned
+    NO_PLAN = "no-plan"  # the observations and commitments are inconsistent
+
+
 @dataclass(frozen=True)
 class Plan:
     """See the module docstring.
 
-    ``status`` is ``plan`` (every goal planned), ``partial`` (the goals in ``unplanned`` have
-    no plan now, the rest is planned) or ``no-plan`` (observations and commitments are
-    inconsistent; ``explanation`` says which).
+    ``status`` is :attr:`PlanStatus.PLAN` (every goal planned), :attr:`PlanStatus.PARTIAL`
+    (the goals in ``unplanned`` have no plan now, the rest is planned) or
+    :attr:`PlanStatus.NO_PLAN` (observations and commitments are inconsistent;
+    ``explanation`` says which).
     """
 
-    status: str
+    status: PlanStatus
     now: int
     horizon: int
     norms: NormMode

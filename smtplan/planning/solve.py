@@ -35,7 +35,14 @@ from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
 from smtplan.encode.smt import Session, SmtResult, and_, implies, or_
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, encode
-from smtplan.planning.plan import Plan, PlanActivity, PlanConstraint, Unplanned, Violation
+from smtplan.planning.plan import (
+    Plan,
+    PlanActivity,
+    PlanConstraint,
+    PlanStatus,
+    Unplanned,
+    Violation,
+)
 from smtplan.planning.problem import Origin, Problem
 from smtplan.planning.unroll import (
     Graph,
@@ -167,7 +174,7 @@ def _solve(problem: Problem, graph: Graph, enc: Encoding, sess: Session, t0: flo
             for n, key in _missing_goals(graph, model, built)
         )
     )
-    status = "partial" if unplanned else "plan"
+    status = PlanStatus.PARTIAL if unplanned else PlanStatus.PLAN
     seconds = time.perf_counter() - t0
     stats = {
         "nodes": len(graph.nodes),
@@ -888,7 +895,7 @@ def _no_plan_plan(p: Problem, whys: Sequence[Why], fallback: str, seconds: float
     """A ``no-plan`` answer explained by the labels of an unsat core or a negative cycle."""
     explanation = tuple(dict.fromkeys(str(w) for w in whys)) or (fallback,)
     return Plan(
-        status="no-plan",
+        status=PlanStatus.NO_PLAN,
         now=p.now,
         horizon=p.horizon,
         norms=p.norms,
@@ -908,7 +915,7 @@ def _timed_out(graph: Graph, seconds: float) -> Plan:
         for key, group in graph.goal_groups.items()
     )
     return Plan(
-        status="partial" if unplanned else "plan",
+        status=PlanStatus.PARTIAL if unplanned else PlanStatus.PLAN,
         now=p.now,
         horizon=p.horizon,
         norms=p.norms,

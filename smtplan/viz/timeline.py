@@ -31,6 +31,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from smtplan.planning.plan import PlanStatus
+
 __all__ = [
     "Bar",
     "NormSpan",
@@ -272,7 +274,7 @@ class TimelineRecorder:
         plan = ex.plan
         current: dict[tuple[str, str | None], PlannedWindow] = {}
         self.pending = {}
-        if plan is not None and plan.status != "no-plan":
+        if plan is not None and plan.status is not PlanStatus.NO_PLAN:
             for a in plan.activities:
                 if not a.new or a.role.value != "actuator" or a.id in self.windows:
                     continue
