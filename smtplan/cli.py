@@ -12,17 +12,9 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 from smtplan import __version__
-from smtplan.core.errors import (
-    DDLSemanticError,
-    DDLSyntaxError,
-    ScenarioError,
-    SmtPlanError,
-    TraceError,
-    WorldError,
-)
+from smtplan.core.errors import SmtPlanError
 
 __all__ = ["main"]
 
@@ -42,145 +34,69 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from smtplan.app.commands import PlanRequest, plan_scenario
     from smtplan.core.norms import NormMode
-    from smtplan.planning.snapshot import problem_at
-    from smtplan.planning.solve import plan
     from smtplan.scenario.loader import load_scenario
 
     scenario = load_scenario(args.scenario, domain=args.domain)
     for diag in scenario.diagnostics:
         print(diag, file=sys.stderr)
-    norms = NormMode(args.norms) if args.norms else None
-    problem = problem_at(scenario, args.at, norms=norms)
-    if args.timeout is not None:
-        from dataclasses import replace
-
-        problem = replace(problem, settings=replace(problem.settings, timeout_ms=args.timeout))
-    result = plan(problem)
-    if args.drop_norm or args.harden:
-        from smtplan.planning.contrast import contrast
-
-        c = contrast(problem, drop=args.drop_norm or (), harden=args.harden or (), base=result)
-        if args.json:
-            print(json.dumps(c.to_json(), indent=2))
-        else:
-            print(result.to_text())
-            print()
-            print(c.to_text())
-        return 0
-    if args.json:
-        print(json.dumps(result.to_json(), indent=2))
-    else:
-        print(result.to_text())
+    request = PlanRequest(
+        at=args.at,
+        norms=NormMode(args.norms) if args.norms else None,
+        timeout_ms=args.timeout,
+        drop=tuple(args.drop_norm or ()),
+        harden=tuple(args.harden or ()),
+    )
+    answer = plan_scenario(scenario, request)
+    print(json.dumps(answer.to_json(), indent=2) if args.json else answer.to_text())
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from smtplan.app.run import run_scenario
+    from smtplan.app.commands import RunRequest, run_line, run_request, run_status
+    from smtplan.core.norms import NormMode
     from smtplan.scenario.loader import load_scenario
 
     scenario = load_scenario(args.scenario, domain=args.domain)
     for diag in scenario.diagnostics:
         print(diag, file=sys.stderr)
-    view = None
-    if args.view:
-        from smtplan.viz.live import LiveView, display_available
-
-        if not display_available():
-            raise SmtPlanError(
-                "--view needs a display (DISPLAY is not set); the run's "
-                "timeline.png and trajectory.csv show it afterwards"
-            )
-        view = LiveView
-    try:
-        result = _run(run_scenario, scenario, args, view)
-    except (DDLSyntaxError, DDLSemanticError, ScenarioError, TraceError, WorldError):
-        raise  # bad input: exit status 2
-    except SmtPlanError as exc:
-        # the input was fine but the run could not go on: exit status 1
-        print(str(exc) if exc.pos is not None else f"smtplan: {exc}", file=sys.stderr)
-        return 1
-    s = result.summary
-    print(
-        f"{scenario.name}: dispatched {', '.join(s['dispatched']) or 'nothing'}; "
-        f"{len(s['succeeded'])} succeeded, {len(s['failed'])} failed, "
-        f"{s['violations']} violation(s), {s['replans']} replan(s), "
-        f"simulated {s['sim_time_ms'] / 1000:.1f} s"
-        + (f"; outputs in {result.out}" if result.out is not None else "")
-    )
-    return 130 if s.get("interrupted") else 0
-
-
-def _run(run_scenario: Any, scenario: Any, args: argparse.Namespace, view: Any) -> Any:
-    from smtplan.core.norms import NormMode
-
-    return run_scenario(
-        scenario,
-        args.out,
-        view=view,
+    request = RunRequest(
+        out=args.out,
         sensors=args.sensors,
         sim=args.sim,
         norms=NormMode(args.norms) if args.norms else None,
         seed=args.seed,
         realtime=args.realtime,
         end=args.end,
+        view=args.view,
     )
-
-
-def _project_root() -> Path:
-    """The checkout holding ``experiments/trials`` (the current directory, else the package's)."""
-    for candidate in (Path.cwd(), Path(__file__).resolve().parent.parent):
-        if (candidate / "experiments" / "trials").is_dir():
-            return candidate
-    raise SmtPlanError(
-        "run smtplan experiments from the root of the smtplan checkout (no experiments/trials here)"
-    )
+    result = run_request(scenario, request)
+    print(run_line(scenario, result))
+    return run_status(result)
 
 
 def _cmd_experiments(args: argparse.Namespace) -> int:
-    from smtplan.app.experiments.runner import ExperimentConfig, run_experiments
+    from smtplan.app.checkout import require_checkout
+    from smtplan.app.experiments.runner import ExperimentConfig, run_experiments, summary_line
 
-    root = _project_root()
-    out = Path(args.out) if args.out else None
-    cfg = ExperimentConfig(
-        root,
+    cfg = ExperimentConfig.preset(
+        require_checkout("smtplan experiments"),
+        quick=args.quick,
         norms=args.norms,
-        study_n=args.study if args.study is not None else (3 if args.quick else 100),
-        results=(out / "results") if out else None,
-        figures=(out / "figures") if out else None,
+        study=args.study,
+        out=Path(args.out) if args.out else None,
         workers=args.workers,
-        sweep=(1, 5, 10) if args.quick else (0, 1, 2, 3, 4, 5, 6, 8, 10),
-        gif_step_ms=6000 if args.quick else 2000,
     )
     index = run_experiments(cfg, progress=None if args.quiet else sys.stderr)
-    print(
-        f"{index['runs']} runs in {index['seconds']} s; results in {cfg.results}, "
-        f"{len(index['figures'])} figures in {cfg.figures}"
-    )
+    print(summary_line(index, cfg))
     return 0
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    import runpy
+    from smtplan.app.bench.driver import run_benchmarks
 
-    root = _project_root()
-    script = root / "experiments" / "bench.py"
-    if not script.is_file():
-        raise SmtPlanError(f"no benchmark driver at {script}")
-    argv = [str(script), *(["--quick"] if args.quick else [])]
-    if args.only:
-        argv += ["--only", *args.only]
-    if args.up_python:
-        argv += ["--up-python", args.up_python]
-    saved = sys.argv
-    try:
-        sys.argv = argv
-        runpy.run_path(str(script), run_name="__main__")
-    except SystemExit as exc:
-        return int(exc.code or 0)
-    finally:
-        sys.argv = saved
-    return 0
+    return run_benchmarks(quick=args.quick, only=args.only, up_python=args.up_python)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -203,7 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     plan.add_argument(
         "--norms",
-        choices=[m.value for m in _norm_modes()],
+        choices=_norm_modes(),
         help="hard: every norm hard; soft: weighted norms soft; off: no norms",
     )
     plan.add_argument("--json", action="store_true", help="print the plan as JSON")
@@ -232,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="scripted",
         help="scripted readings (default) or the keyboard, as the paper's experimenter",
     )
-    run.add_argument("--norms", choices=[m.value for m in _norm_modes()])
+    run.add_argument("--norms", choices=_norm_modes())
     run.add_argument("--seed", type=int, help="seed of the simulated world")
     run.add_argument(
         "--out",
@@ -275,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     exp.add_argument("--quiet", action="store_true", help="no progress bar")
     exp.set_defaults(func=_cmd_experiments)
 
-    bench = sub.add_parser("bench", help="run every benchmark (experiments/bench.py)")
+    bench = sub.add_parser("bench", help="run every benchmark (smtplan.app.bench)")
     bench.add_argument("--quick", action="store_true", help="small sizes only (CI)")
     bench.add_argument("only", nargs="*", metavar="NAME", help="run only these benchmarks")
     bench.add_argument(
@@ -285,10 +201,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _norm_modes():
+def _norm_modes() -> list[str]:
     from smtplan.core.norms import NormMode
 
-    return list(NormMode)
+    return [m.value for m in NormMode]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

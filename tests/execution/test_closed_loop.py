@@ -7,24 +7,12 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.app.paper import EXPECTED
 from smtplan.core.errors import SmtPlanError
 from smtplan.scenario.loader import load_scenario
 from tests.execution.helpers import DOMAINS, SCENARIOS, TRIALS, events, first, run_file, run_text
 
-PAPER = {
-    1: [
-        "RobotMoveTo::Bedroom",
-        "RobotInteraction::FollowMe",
-        "EscortTo::School",
-        "RobotInteraction::Welcome",
-    ],
-    2: [
-        "RobotMoveTo::Bedroom",
-        "RobotInteraction::DisplayFollowMe",
-        "EscortTo::School",
-        "RobotInteraction::Welcome",
-    ],
-}
+PAPER = {n: list(seq) for n, seq in EXPECTED.items()}
 
 
 @pytest.mark.usefixtures("corpus_dir")

@@ -1,20 +1,17 @@
-"""The benchmark driver and the README's Performance section written from its JSON."""
+"""The README's Performance section written from the benchmarks' JSON, and the driver run
+end to end on a real benchmark."""
 
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
+from smtplan.app.bench import driver
+from smtplan.app.bench import report as perf_report
+
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "experiments"))
-
-import bench  # noqa: E402
-import perf_report  # noqa: E402
-
-from smtplan.cli import main  # noqa: E402
 
 
 def _write(d: Path, name: str, data: dict) -> None:
@@ -119,31 +116,18 @@ def test_the_readme_has_a_performance_block() -> None:
     assert text.count(perf_report.START) == 1 and text.count(perf_report.END) == 1
 
 
+@pytest.mark.slow
 def test_bench_runs_the_named_benchmarks_quickly_into_the_quick_directory(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert bench.QUICK != bench.OUT
+    assert driver.default_out(ROOT, True) != driver.default_out(ROOT, False)
     out = tmp_path / "quick"
-    assert bench.main(["--quick", "--only", "sim", "--out", str(out)]) == 0
+    assert driver.main(["--quick", "--only", "sim", "--out", str(out)]) == 0
     assert json.loads((out / "sim.json").read_text())["benchmark"] == "sim"
     summary = json.loads((out / "summary.json").read_text())
     assert [b["name"] for b in summary["benchmarks"]] == ["sim"]
     assert summary["benchmarks"][0]["quick"] is True
     assert "### The simulated world" in (out / "performance.md").read_text()
-
-
-def test_smtplan_bench_passes_its_options_to_the_driver(monkeypatch) -> None:
-    seen: list[list[str]] = []
-
-    def fake_run_path(path: str, run_name: str) -> None:
-        seen.append(list(sys.argv))
-        raise SystemExit(0)
-
-    monkeypatch.setattr("runpy.run_path", fake_run_path)
-    assert main(["bench", "--quick", "sim", "peers", "--up-python", "/x/python"]) == 0
-    assert seen[0][1:] == ["--quick", "--only", "sim", "peers", "--up-python", "/x/python"]
-    assert main(["bench"]) == 0
-    assert seen[1][1:] == []
 
 
 def test_peers_rows_say_why_an_engine_has_no_plan(tmp_path: Path) -> None:
@@ -198,3 +182,50 @@ def test_a_quick_run_without_fitted_exponents_still_reports(tmp_path: Path) -> N
     # --quick measures too few sizes to fit an exponent (None): the report must still be written
     _write(tmp_path, "scaling", {"rows": [], "exponents": {"1": None, "2": 0.5}, "targets": []})
     assert "B=1: -, B=2: 0.50" in perf_report.report(tmp_path)
+
+
+def test_the_machine_named_is_the_one_the_run_recorded(tmp_path: Path) -> None:
+    machine = {
+        "cpus": 8,
+        "cpu": "Test CPU",
+        "ram": "64 GB RAM",
+        "platform": "Linux-recorded",
+        "python": "3.11.0",
+        "z3": "4.0.0",
+        "commit": "abc1234",
+    }
+    _write(tmp_path, "summary", {"benchmarks": [], "machine": machine})
+    assert perf_report.report(tmp_path).startswith(
+        "Measured on 8 cores of Test CPU, 64 GB RAM, Linux-recorded, Python 3.11.0, Z3 4.0.0, "
+        "commit abc1234.  `smtplan bench`"
+    )
+
+
+def test_every_section_is_titled_by_what_it_measures(tmp_path: Path) -> None:
+    text = perf_report.report(tmp_path)
+    headings = [line for line in text.splitlines() if line.startswith("### ")]
+    assert headings == [f"### {title}" for _, title, _ in perf_report.SECTIONS]
+    assert [name for name, _, _ in perf_report.SECTIONS] == [
+        "inference",
+        "planner",
+        "scaling",
+        "peers",
+        "temporal",
+        "closed_loop",
+        "sim",
+    ]
+    assert not any("issue" in h for h in headings)
+
+
+def test_write_puts_the_report_next_to_the_json_and_into_the_readme(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    readme = tmp_path / "README.md"
+    readme.write_text(f"intro\n{perf_report.START}\nold\n{perf_report.END}\n")
+    body = perf_report.write(tmp_path, readme)
+    assert (tmp_path / "performance.md").read_text() == "# Performance\n\n" + body
+    assert readme.read_text() == f"intro\n{perf_report.START}\n{body}{perf_report.END}\n"
+    assert capsys.readouterr().out.splitlines() == [
+        f"wrote {tmp_path / 'performance.md'}",
+        f"updated the Performance section of {readme}",
+    ]

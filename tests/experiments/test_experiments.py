@@ -1,6 +1,7 @@
 """The experiments command on a reduced configuration: every result file and figure, and the
 figures' data (what each plot function was given) and the results table checked against the
-runs."""
+runs.  One run of the experiments (about 15 s) serves every test here, so all are slow; the
+runner's parts have fast tests of their own (``test_runner.py``)."""
 
 from __future__ import annotations
 
@@ -16,10 +17,13 @@ import smtplan.app.experiments.figures as figures_module
 import smtplan.viz.network as network_module
 from smtplan.app.experiments.figures import timeline_from_json
 from smtplan.app.experiments.runner import ExperimentConfig, run_experiments
+from smtplan.app.paper import EXPECTED, INTERACTION
 from smtplan.viz.network import NetworkData
 from smtplan.viz.timeline import TimelineData
 
 ROOT = Path(__file__).resolve().parents[2]
+
+pytestmark = pytest.mark.slow
 
 FIGURES = [
     "fig1_network.png",
@@ -210,18 +214,11 @@ def test_the_results_table_agrees_with_the_runs(experiment: ExperimentConfig) ->
 
 
 def test_the_paper_outcomes_and_the_norms(experiment: ExperimentConfig) -> None:
-    for n, behaviour in (
-        (1, "RobotInteraction::FollowMe"),
-        (2, "RobotInteraction::DisplayFollowMe"),
-    ):
+    for n in (1, 2):
         for dom in ("hospital", "hospital-norms"):
             rec = _record(experiment, f"trial{n}-{dom}-hard")
-            assert rec["dispatched"] == [
-                "RobotMoveTo::Bedroom",
-                behaviour,
-                "EscortTo::School",
-                "RobotInteraction::Welcome",
-            ]
+            assert rec["dispatched"] == list(EXPECTED[n])
+            assert rec["interaction"] == INTERACTION[n]
             assert rec["success"] and not rec["john_woken"] and rec["violations"] == 0
     off = _record(experiment, "norms-off")
     assert off["interaction"] == "RobotInteraction::FollowMe" and off["violations"] >= 1

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.app.paper import EXPECTED as PAPER
 from smtplan.app.run import run_scenario
 from smtplan.cli import main
 from smtplan.core.norms import NormMode
@@ -17,20 +18,7 @@ from smtplan.viz.live import LiveView
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "experiments" / "trials"
 
-EXPECTED = {
-    1: [
-        "RobotMoveTo::Bedroom",
-        "RobotInteraction::FollowMe",
-        "EscortTo::School",
-        "RobotInteraction::Welcome",
-    ],
-    2: [
-        "RobotMoveTo::Bedroom",
-        "RobotInteraction::DisplayFollowMe",
-        "EscortTo::School",
-        "RobotInteraction::Welcome",
-    ],
-}
+EXPECTED = {n: list(seq) for n, seq in PAPER.items()}
 
 
 @pytest.mark.parametrize("domain", ["hospital.ddl", "hospital-norms.ddl"])

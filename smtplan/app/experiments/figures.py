@@ -220,11 +220,8 @@ def animate_trial(
                 b,
                 end=min(b.end, t),
                 flex_start=None,
-                **(
-                    {}
-                    if b.planned_at is not None and b.planned_at <= t
-                    else {"planned_at": None, "plan_start": None}
-                ),
+                planned_at=b.planned_at if _planned_by(b, t) else None,
+                plan_start=b.plan_start if _planned_by(b, t) else None,
             )
             for b in full.bars
             if b.start <= t and b.status != "planned"
@@ -240,3 +237,8 @@ def animate_trial(
     anim.save(str(path), writer=PillowWriter(fps=fps))
     plt.close(fig)
     return path
+
+
+def _planned_by(bar: Bar, t: int) -> bool:
+    """Whether ``bar``'s window had been planned by time ``t``."""
+    return bar.planned_at is not None and bar.planned_at <= t

@@ -33,12 +33,13 @@ from typing import Any
 import numpy as np
 
 from smtplan.app.experiments.trials import TrialSpec, run_trial
+from smtplan.app.paper import INTERACTION, procedure
 
-__all__ = ["ExperimentConfig", "catalogue", "run_experiments", "study_specs"]
+__all__ = ["ExperimentConfig", "catalogue", "run_experiments", "study_specs", "summary_line"]
 
-PAPER = {"trial1": "RobotInteraction::FollowMe", "trial2": "RobotInteraction::DisplayFollowMe"}
-PROCEDURE = ["RobotMoveTo::Bedroom", None, "EscortTo::School", "RobotInteraction::Welcome"]
+#: the weights of the sleeping norm in the sweep (the quick configuration's: QUICK_SWEEP)
 SWEEP_WEIGHTS = (0, 1, 2, 3, 4, 5, 6, 8, 10)
+QUICK_SWEEP = (1, 5, 10)
 
 
 class ExperimentConfig:
@@ -66,6 +67,46 @@ class ExperimentConfig:
         self.sweep = tuple(sweep)
         self.gif_step_ms = gif_step_ms
         self.seed = seed
+
+    @classmethod
+    def preset(
+        cls,
+        root: Path,
+        *,
+        quick: bool = False,
+        norms: str = "both",
+        study: int | None = None,
+        out: Path | None = None,
+        workers: int | None = None,
+    ) -> ExperimentConfig:
+        """The configuration ``smtplan experiments`` runs.
+
+        Parameters
+        ----------
+        root:
+            The checkout (its trials; its results and figures unless ``out`` is given).
+        quick:
+            A reduced configuration: 3 study trials, sweep weights :data:`QUICK_SWEEP`,
+            animations at 6 s a frame.
+        norms:
+            The norm modes of the paper's trials: ``hard``, ``soft`` or ``both``.
+        study:
+            Trials in the randomised study (default 100, ``quick``: 3).
+        out:
+            Write ``results/`` and ``figures/`` here instead of the checkout's.
+        workers:
+            Parallel runs (default: 2 or the core count).
+        """
+        return cls(
+            root,
+            norms=norms,
+            study_n=study if study is not None else (3 if quick else 100),
+            results=(out / "results") if out else None,
+            figures=(out / "figures") if out else None,
+            workers=workers,
+            sweep=QUICK_SWEEP if quick else SWEEP_WEIGHTS,
+            gif_step_ms=6000 if quick else 2000,
+        )
 
 
 def catalogue(cfg: ExperimentConfig) -> list[TrialSpec]:
@@ -257,13 +298,12 @@ def paper_table(records: Sequence[dict[str, Any]]) -> str:
     ]
     for r in records:
         t = r["trial"]
-        trial = t["name"].split("-")[0]
-        expected = PAPER[trial]
-        procedure = [expected if x is None else x for x in PROCEDURE]
-        same = r["dispatched"] == procedure
+        trial = int(t["name"].split("-")[0].removeprefix("trial"))
+        expected = INTERACTION[trial]
+        same = r["dispatched"] == list(procedure(expected))
         ok = "yes" if r["interaction"] == expected else "**no**"
         lines.append(
-            f"| {trial[-1]} | {t['domain'].split('/')[-1]} | {r['norms']} | "
+            f"| {trial} | {t['domain'].split('/')[-1]} | {r['norms']} | "
             f"{_short(r['interaction'])} ({ok}) | {_short(expected)} | "
             f"{'same' if same else 'differs: ' + ', '.join(map(_short, r['dispatched']))} | "
             f"{'yes' if r['success'] else 'no'} | {'yes' if r['john_woken'] else 'no'} | "
@@ -435,6 +475,14 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
     }
     (cfg.results / "index.json").write_text(json.dumps(index, indent=2) + "\n")
     return index
+
+
+def summary_line(index: dict[str, Any], cfg: ExperimentConfig) -> str:
+    """What a finished run of the experiments says: runs, time, where its outputs are."""
+    return (
+        f"{index['runs']} runs in {index['seconds']} s; results in {cfg.results}, "
+        f"{len(index['figures'])} figures in {cfg.figures}"
+    )
 
 
 def _update_readme(readme: Path, tables: str) -> None:

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from smtplan.app.experiments.figures import timeline_json
+from smtplan.app.paper import INTERACTIONS
 from smtplan.app.run import run_scenario
 from smtplan.core.norms import NormMode
 from smtplan.execution.executive import Executive
@@ -27,8 +28,6 @@ from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import TimelineRecorder, timeline_from_executive
 
 __all__ = ["TrialSpec", "episode_over", "run_trial", "timeline_to_json"]
-
-INTERACTIONS = ("RobotInteraction::FollowMe", "RobotInteraction::DisplayFollowMe")
 
 
 @dataclass(frozen=True)

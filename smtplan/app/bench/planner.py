@@ -1,4 +1,4 @@
-"""Benchmark the planner on the testSimplePlanner domain with k robots (issue 4).
+"""Benchmark the planner on the testSimplePlanner domain with k robots.
 
 For each k, a generated variant of ``testSimplePlanner.ddl`` has actuators Robot1..Robotk, each
 with a MoveTo() that needs the shared LocalizationService (by RFID, impossible for its usbport,
@@ -7,18 +7,20 @@ robot.  Prints the median plan time of 5 runs in one process and the activities 
 to the original's measurements on this kind of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at
 128, about 6 s at 240, no plan at all for k >= 260: its fixed capacity of 500 activities).
 
-    python experiments/bench_planner.py [--quick] [--sizes 2 4 8] [--json PATH]
+    python -m smtplan.app.bench.planner [--quick] [--sizes 2 4 8] [--json PATH]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
+from smtplan.app.bench.common import run_main, write_json
 from smtplan.core.settings import Settings
 from smtplan.core.why import Why
 from smtplan.ddl import parse_domain
@@ -80,7 +82,7 @@ def problem(k: int) -> Problem:
     )
 
 
-def run(sizes: list[int], repeats: int) -> list[dict]:
+def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
     rows = []
     for k in sizes:
         pr = problem(k)
@@ -116,8 +118,9 @@ def run(sizes: list[int], repeats: int) -> list[dict]:
     return rows
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark (the command line of this module)."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes only (for CI)")
     ap.add_argument("--sizes", type=int, nargs="+")
     ap.add_argument("--repeats", type=int, default=5)
@@ -126,10 +129,9 @@ def main(argv: list[str] | None = None) -> int:
     sizes = args.sizes or ([2, 4, 8] if args.quick else [2, 4, 8, 16, 32, 64, 128, 256, 1000])
     rows = run(sizes, 2 if args.quick else args.repeats)
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"benchmark": "planner-k-robots", "rows": rows}, indent=2))
+        write_json(args.json, {"benchmark": "planner-k-robots", "rows": rows})
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

@@ -6,33 +6,38 @@ unified-planning (UP) as temporal problems with durative actions, to the ``aries
 ``tamer`` engines (``solve()`` in-process, and a script that imports UP and solves as a whole
 process).  The problems:
 
-* trials 1 and 2 of the paper at 2 s (``experiments/trials/trial{1,2}.toml``): Tom is in his
-  bedroom skipping school, John asleep in trial 2; the robot must go and tell him to follow;
-* generated hospitals (``experiments/hospital_gen.py``, :func:`hospital_gen.snapshot`): one
-  child in its bedroom skipping school, every other child in the school to be welcomed, the
-  roommates asleep as the seed says, B robots; grown until an engine fails or runs out of time.
+* trials 1 and 2 of the paper at 2 s (the checkout's ``experiments/trials/trial{1,2}.toml``):
+  Tom is in his bedroom skipping school, John asleep in trial 2; the robot must go and tell him
+  to follow;
+* generated hospitals (:func:`smtplan.app.hospitals.snapshot`): one child in its bedroom
+  skipping school, every other child in the school to be welcomed, the roommates asleep as the
+  seed says, B robots; grown until an engine fails or runs out of time.
 
-The UP encoding (:func:`build_problem`) has, per robot, ``move(r, to)`` (duration
-[1500, 120000]), ``say_follow_me(r, c, room)`` and ``display_follow_me(r, c, room)`` ([2000,
-20000], after a move to the child's bedroom), ``welcome(r, c)`` ([1000, 20000], the child in
-the school); one interaction and one move at a time per robot (``free_int``/``free_mov``), as
-smtplan's timelines.  The norm is a condition: ``say_follow_me`` needs ``not asleep(room)``
-over all of it.  Displaying costs 3 (``MinimizeActionCosts``) where the engine supports action
-costs (aries); tamer does not, so it gets the problem without the metric.  Moves have no
-origin, like smtplan's ``MoveTo`` (it has no robot location either).
+The UP encoding (:func:`smtplan.app.bench.peers_up.build_problem`) has, per robot,
+``move(r, to)`` (duration [1500, 120000]), ``say_follow_me(r, c, room)`` and
+``display_follow_me(r, c, room)`` ([2000, 20000], after a move to the child's bedroom),
+``welcome(r, c)`` ([1000, 20000], the child in the school), the durations given by the
+generator's constants (those of the paper's domain); one interaction and one move at a time per
+robot (``free_int``/``free_mov``), as smtplan's timelines.  The norm is a condition:
+``say_follow_me`` needs ``not asleep(room)`` over all of it.  Displaying costs 3
+(``MinimizeActionCosts``) where the engine supports action costs (aries); tamer does not, so it
+gets the problem without the metric.  Moves have no origin, like smtplan's ``MoveTo`` (it has no
+robot location either).
 
 Compared per problem: the in-process solve time (median of ``--repeats``), the whole process
 (``--runs`` subprocesses, the import of UP counted), the plan (valid? UP's ``PlanValidator``
-and, for smtplan, ``experiments/validate_plan.py``; does it respect the norm?  which
-interaction behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's
-step at least 3x faster than tamer's and 10x faster than aries' in-process, a whole
-``smtplan plan`` under 0.5 s, the same plan every run.  Writes ``figures/peers.png``.
+and, for smtplan, :mod:`smtplan.app.validator`; does it respect the norm?  which interaction
+behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's step at least
+3x faster than tamer's and 10x faster than aries' in-process, a whole ``smtplan plan`` under
+0.5 s, the same plan every run.  Writes ``figures/peers.png`` of the checkout (a quick run:
+next to the JSON).
 
 UP need not be installed in the project's interpreter: ``--up-python PATH`` (or the
 environment variable ``SMTPLAN_UP_PYTHON``) runs the UP side in another one; without either,
-and without UP here, the script says so in one line and exits 0.
+and without UP here, the benchmark says so in one line and exits 0.
 
-    python experiments/peers.py [--quick] [--up-python /tmp/upvenv/bin/python] [--json PATH]
+    python -m smtplan.app.bench.peers [--quick] [--up-python /tmp/upvenv/bin/python]
+                                      [--json PATH]
 """
 
 from __future__ import annotations
@@ -47,215 +52,37 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-# Only the standard library at module level: the UP worker runs this file in an interpreter
-# that has unified-planning but maybe not smtplan.
+from smtplan.app import hospitals as hg
+from smtplan.app.bench.common import checkout, figures_dir, run_main, write_json
+from smtplan.app.checkout import find_checkout
+from smtplan.app.validator import validate
+from smtplan.planning.snapshot import problem_at
+from smtplan.planning.solve import plan
+from smtplan.scenario.loader import load_scenario
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-FIGURES = ROOT / "figures"
-
-MOVE_MS = (1500, 120_000)
-TELL_MS = (2000, 20_000)
-WELCOME_MS = (1000, 20_000)
-DISPLAY_COST = 3
+#: the UP side, run by its path in the interpreter that has UP
+UP_WORKER = Path(__file__).resolve().with_name("peers_up.py")
 ENGINES = ("aries", "tamer")
 
 TARGETS = {"tamer_speedup": 3.0, "aries_speedup": 10.0, "whole_s": 0.5}
 
 
-# -- the UP side (runs in the worker) ------------------------------------------------------------
-
-
-def build_problem(situation: dict[str, Any], costs: bool) -> tuple[Any, dict[str, Any]]:
-    """The UP temporal problem of a situation (see the module docstring).
-
-    ``situation`` holds ``description`` (:meth:`hospital_gen.Description.to_dict`),
-    ``skipping`` (the child in its bedroom) and ``in_school`` (the children to welcome).
-    Returns the problem and its actions by name.
-    """
-    from unified_planning.shortcuts import (
-        BoolType,
-        ClosedTimeInterval,
-        DurativeAction,
-        EndTiming,
-        Fluent,
-        MinimizeActionCosts,
-        Not,
-        Object,
-        Problem,
-        StartTiming,
-        UserType,
-    )
-
-    desc = situation["description"]
-    robot_t, place_t, child_t = UserType("Robot"), UserType("Place"), UserType("Child")
-    robot_at = Fluent("robot_at", BoolType(), r=robot_t, p=place_t)
-    free_int = Fluent("free_int", BoolType(), r=robot_t)
-    free_mov = Fluent("free_mov", BoolType(), r=robot_t)
-    asleep = Fluent("asleep", BoolType(), p=place_t)
-    in_bedroom = Fluent("in_bedroom", BoolType(), c=child_t, p=place_t)
-    in_school = Fluent("in_school", BoolType(), c=child_t)
-    told = Fluent("told", BoolType(), c=child_t)
-    welcomed = Fluent("welcomed", BoolType(), c=child_t)
-
-    move = DurativeAction("move", r=robot_t, to=place_t)
-    r, to = move.parameters
-    move.set_closed_duration_interval(*MOVE_MS)
-    move.add_condition(StartTiming(), free_mov(r))
-    move.add_effect(StartTiming(), free_mov(r), False)
-    move.add_effect(EndTiming(), free_mov(r), True)
-    move.add_effect(EndTiming(), robot_at(r, to), True)
-
-    def tell(name: str, quiet: bool) -> Any:
-        act = DurativeAction(name, r=robot_t, c=child_t, p=place_t)
-        ar, ac, ap = act.parameters
-        act.set_closed_duration_interval(*TELL_MS)
-        act.add_condition(StartTiming(), robot_at(ar, ap))
-        act.add_condition(StartTiming(), in_bedroom(ac, ap))
-        act.add_condition(StartTiming(), free_int(ar))
-        if quiet:
-            # the norm: no sound in a room while its roommate sleeps
-            act.add_condition(ClosedTimeInterval(StartTiming(), EndTiming()), Not(asleep(ap)))
-        act.add_effect(StartTiming(), free_int(ar), False)
-        act.add_effect(EndTiming(), free_int(ar), True)
-        act.add_effect(EndTiming(), told(ac), True)
-        return act
-
-    say = tell("say_follow_me", quiet=True)
-    display = tell("display_follow_me", quiet=False)
-    welcome = DurativeAction("welcome", r=robot_t, c=child_t)
-    wr, wc = welcome.parameters
-    welcome.set_closed_duration_interval(*WELCOME_MS)
-    welcome.add_condition(StartTiming(), in_school(wc))
-    welcome.add_condition(StartTiming(), free_int(wr))
-    welcome.add_effect(StartTiming(), free_int(wr), False)
-    welcome.add_effect(EndTiming(), free_int(wr), True)
-    welcome.add_effect(EndTiming(), welcomed(wc), True)
-
-    pb = Problem(situation.get("name", "hospital"))
-    for f in (robot_at, free_int, free_mov, asleep, in_bedroom, in_school, told, welcomed):
-        pb.add_fluent(f, default_initial_value=False)
-    actions = {"move": move, "say_follow_me": say, "display_follow_me": display}
-    if situation["in_school"]:
-        actions["welcome"] = welcome
-    for act in actions.values():
-        pb.add_action(act)
-    robots = [Object(f"robot{b}", robot_t) for b in range(1, desc["robots"] + 1)]
-    corridor = Object("corridor", place_t)
-    rooms = {r: Object(f"room{r}", place_t) for r in range(1, desc["rooms"] + 1)}
-    children = {c["index"]: Object(f"child{c['index']}", child_t) for c in desc["children"]}
-    pb.add_objects([*robots, corridor, *rooms.values(), *children.values()])
-    for rob in robots:
-        pb.set_initial_value(robot_at(rob, corridor), True)
-        pb.set_initial_value(free_int(rob), True)
-        pb.set_initial_value(free_mov(rob), True)
-    for room in desc["sleeping"]:
-        pb.set_initial_value(asleep(rooms[room]), True)
-    k = situation["skipping"]
-    bedroom = {c["index"]: c["bedroom"] for c in desc["children"]}
-    pb.set_initial_value(in_bedroom(children[k], rooms[bedroom[k]]), True)
-    pb.add_goal(told(children[k]))
-    for j in situation["in_school"]:
-        pb.set_initial_value(in_school(children[j]), True)
-        pb.add_goal(welcomed(children[j]))
-    if costs:
-        from unified_planning.shortcuts import Int
-
-        pb.add_quality_metric(
-            MinimizeActionCosts(
-                {
-                    a: Int(DISPLAY_COST if n == "display_follow_me" else 0)
-                    for n, a in actions.items()
-                }
-            )
-        )
-    return pb, actions
-
-
-def _plan_info(plan: Any, situation: dict[str, Any]) -> dict[str, Any]:
-    """The actions of a UP plan, the interaction chosen for the skipping child, the norm."""
-    if plan is None:
-        return {"actions": [], "behaviour": None, "norm_ok": None, "signature": None}
-    items = []
-    for start, ai, dur in plan.timed_actions:
-        args = ",".join(str(p) for p in ai.actual_parameters)
-        items.append((float(start), f"{ai.action.name}({args})", float(dur)))
-    items.sort()
-    k = situation["skipping"]
-    desc = situation["description"]
-    behaviour, norm_ok = None, True
-    for _, name, _ in items:
-        if name.startswith(("say_follow_me(", "display_follow_me(")) and f",child{k}," in name:
-            behaviour = name.split("(")[0]
-        if name.startswith("say_follow_me("):
-            room = int(name.rstrip(")").split(",")[-1].removeprefix("room"))
-            if room in desc["sleeping"]:
-                norm_ok = False
+def situation(
+    name: str, description: dict[str, Any], skipping: int, in_school: Sequence[int]
+) -> dict[str, Any]:
+    """The plain data the UP side builds its problem from, with the domain's durations."""
     return {
-        "actions": [f"{s:g}: {n} [{d:g}]" for s, n, d in items],
-        "behaviour": behaviour,
-        "norm_ok": norm_ok,
-        "signature": json.dumps(items),
+        "name": name,
+        "description": description,
+        "skipping": skipping,
+        "in_school": list(in_school),
+        "durations": {"move": hg.MOVE_MS, "tell": hg.TELL_MS, "welcome": hg.WELCOME_MS},
+        "display_cost": hg.DISPLAY_COST,
     }
-
-
-def worker(situation: dict[str, Any], engine: str, repeats: int, limit_s: float) -> dict[str, Any]:
-    """Import UP, build the problem and solve it ``repeats`` times with ``engine``."""
-    import warnings
-
-    warnings.filterwarnings("ignore")
-    t0 = time.perf_counter()
-    import unified_planning.shortcuts as up
-    from unified_planning.engines import PlanGenerationResultStatus as St
-
-    import_s = time.perf_counter() - t0
-    up.get_environment().credits_stream = None
-    from importlib.metadata import version
-
-    versions = {p: version(p) for p in ("unified-planning", "up-aries", "up-tamer")}
-    t1 = time.perf_counter()
-    pb, _ = build_problem(situation, costs=True)
-    with up.OneshotPlanner(name=engine) as planner:
-        costs = planner.supports(pb.kind)
-    if not costs:
-        pb, _ = build_problem(situation, costs=False)
-    build_s = time.perf_counter() - t1
-    solves: list[float] = []
-    runs: list[dict[str, Any]] = []
-    budget0 = time.perf_counter()
-    for _ in range(repeats):
-        with up.OneshotPlanner(name=engine) as planner:
-            t2 = time.perf_counter()
-            res = planner.solve(pb, timeout=limit_s)
-            solves.append(time.perf_counter() - t2)
-        info = _plan_info(res.plan, situation)
-        info["status"] = res.status.name
-        if res.plan is not None:
-            with up.PlanValidator(problem_kind=pb.kind) as val:
-                info["valid"] = val.validate(pb, res.plan).status.name == "VALID"
-        else:
-            info["valid"] = None
-        runs.append(info)
-        if res.status not in (St.SOLVED_SATISFICING, St.SOLVED_OPTIMALLY):
-            break
-        if time.perf_counter() - budget0 > limit_s:
-            break
-    return {
-        "engine": engine,
-        "versions": versions,
-        "python": platform.python_version(),
-        "import_s": import_s,
-        "build_s": build_s,
-        "costs": costs,
-        "solve_s": solves,
-        "runs": runs,
-    }
-
-
-# -- the smtplan side and the driver ----------------------------------------------------------
 
 
 def _up_available(python: str) -> bool:
@@ -280,7 +107,7 @@ def run_worker(
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
         json.dump(situation, fh)
         path = fh.name
-    cmd = [python, str(Path(__file__).resolve()), "--worker", path, engine]
+    cmd = [python, str(UP_WORKER), path, engine]
     cmd += ["--repeats", str(repeats), "--limit-s", str(limit_s)]
     t0 = time.perf_counter()
     # tamer ignores the solve's time limit: the process is stopped from outside
@@ -317,12 +144,6 @@ def smtplan_side(
     limit_s: float,
 ) -> dict[str, Any]:
     """smtplan on the snapshot: in-process ``plan()`` and whole ``smtplan plan`` processes."""
-    from validate_plan import validate
-
-    from smtplan.planning.snapshot import problem_at
-    from smtplan.planning.solve import plan
-    from smtplan.scenario.loader import load_scenario
-
     sc = load_scenario(scenario)
     problem = problem_at(sc, at)
     times: list[float] = []
@@ -429,30 +250,28 @@ def up_side(
     }
 
 
-def problems(quick: bool, tmp: Path, limit_ms: int) -> list[dict[str, Any]]:
+def problems(root: Path, quick: bool, tmp: Path, limit_ms: int) -> list[dict[str, Any]]:
     """The problems: trials 1 and 2, then generated hospitals (smallest first)."""
-    import hospital_gen as hg
-
     out = []
     for trial, sleeping in ((2, True),) if quick else ((1, False), (2, True)):
         out.append(
             {
                 "name": f"trial {trial}",
-                "scenario": ROOT / "experiments" / "trials" / f"trial{trial}.toml",
+                "scenario": root / "experiments" / "trials" / f"trial{trial}.toml",
                 "at": 2000,
                 "skipping": None,
                 "sleeping": sleeping,
-                "situation": {
-                    "name": f"trial{trial}",
-                    "description": {
+                "situation": situation(
+                    f"trial{trial}",
+                    {
                         "rooms": 1,
                         "robots": 1,
                         "children": [{"index": 1, "bedroom": 1}],
                         "sleeping": [1] if sleeping else [],
                     },
-                    "skipping": 1,
-                    "in_school": [],
-                },
+                    1,
+                    (),
+                ),
                 "size": (1, 1),
             }
         )
@@ -469,12 +288,12 @@ def problems(quick: bool, tmp: Path, limit_ms: int) -> list[dict[str, Any]]:
                 "at": 1000,
                 "skipping": child,
                 "sleeping": desc.bedroom(child) in desc.sleeping,
-                "situation": {
-                    "name": gen.spec.name.replace("-", "_"),
-                    "description": desc.to_dict(),
-                    "skipping": child,
-                    "in_school": [c.index for c in desc.children if c.index != child],
-                },
+                "situation": situation(
+                    gen.spec.name.replace("-", "_"),
+                    desc.to_dict(),
+                    child,
+                    [c.index for c in desc.children if c.index != child],
+                ),
                 "size": (k, b),
             }
         )
@@ -554,9 +373,9 @@ def _fmt_s(v: float | None) -> str:
     return "-" if v is None else f"{v:.2f} s"
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the comparison (or, with ``--worker``, the UP side of one problem; internal)."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the comparison (the command line of this module)."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="trial 2 and one small hospital")
     ap.add_argument("--up-python", help="an interpreter with unified-planning, up-aries, up-tamer")
     ap.add_argument("--repeats", type=int, default=5, help="in-process solves per problem")
@@ -569,16 +388,12 @@ def main(argv: list[str] | None = None) -> int:
         help="where peers.png goes (default: figures/; with --quick, next to the JSON)",
     )
     ap.add_argument("--plot-only", type=Path, metavar="JSON", help="redraw from a run's JSON")
-    ap.add_argument("--worker", nargs=2, metavar=("SITUATION", "ENGINE"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.plot_only is not None:
-        figures = args.figures or FIGURES
+        figures = figures_dir(args.figures, False, args.plot_only, find_checkout())
+        assert figures is not None
         plot(json.loads(args.plot_only.read_text())["rows"], figures / "peers.png")
         print(f"wrote {figures / 'peers.png'}")
-        return 0
-    if args.worker is not None:
-        situation = json.loads(Path(args.worker[0]).read_text())
-        print(json.dumps(worker(situation, args.worker[1], args.repeats, args.limit_s)))
         return 0
     python = args.up_python or os.environ.get("SMTPLAN_UP_PYTHON") or sys.executable
     if not _up_available(python):
@@ -587,14 +402,14 @@ def main(argv: list[str] | None = None) -> int:
             "skipped (pip install '.[peers]', or pass --up-python)"
         )
         return 0
-    sys.path.insert(0, str(HERE))
+    root = checkout("peers")
     repeats = 2 if args.quick else args.repeats
     runs = 1 if args.quick else args.runs
     rows: list[dict[str, Any]] = []
     failed: dict[tuple[str, int], int] = {}  # engine, robots -> the smallest K it failed
     versions: dict[str, str] = {}
     with tempfile.TemporaryDirectory(prefix="smtplan-peers-") as tmp:
-        for pr in problems(args.quick, Path(tmp), int(args.limit_s * 1000)):
+        for pr in problems(root, args.quick, Path(tmp), int(args.limit_s * 1000)):
             row: dict[str, Any] = {"name": pr["name"], "size": pr["size"]}
             row["smtplan"] = smtplan_side(
                 pr["scenario"],
@@ -625,29 +440,23 @@ def main(argv: list[str] | None = None) -> int:
     targets = _targets(rows)
     for t in targets:
         print(f"target {t['target']}: {t['value']} {_verdict(t['pass'])}")
-    figures = args.figures or (
-        FIGURES if not args.quick else (args.json.parent if args.json else None)
-    )
+    figures = figures_dir(args.figures, args.quick, args.json, root)
     if figures is not None:
         plot(rows, figures / "peers.png")
         print(f"wrote {figures / 'peers.png'}")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(
-            json.dumps(
-                {
-                    "benchmark": "peers",
-                    "versions": versions,
-                    "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
-                    "repeats": repeats,
-                    "runs": runs,
-                    "limit_s": args.limit_s,
-                    "rows": rows,
-                    "targets": targets,
-                },
-                indent=2,
-                default=str,
-            )
+        write_json(
+            args.json,
+            {
+                "benchmark": "peers",
+                "versions": versions,
+                "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
+                "repeats": repeats,
+                "runs": runs,
+                "limit_s": args.limit_s,
+                "rows": rows,
+                "targets": targets,
+            },
         )
     return 0
 
@@ -716,4 +525,4 @@ def _targets(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

@@ -1,4 +1,4 @@
-"""Long closed-loop runs (issue 6): does a tick's cost stay flat as the run goes on?
+"""Long closed-loop runs: does a tick's cost stay flat as the run goes on?
 
 1. 24 simulated hours at 1 s ticks on the hospital domain, a child skipping school every 10
    minutes (scripted readings: bedroom, corridor a minute later, school a minute after that;
@@ -11,20 +11,23 @@
    about 25 ms to 1.3 s per tick over 500 ticks of that run and stops keeping up with its 1 s
    period after about 400 ticks.
 
-    python experiments/bench_closed_loop.py [--quick] [--hours 24] [--json PATH]
+Both run the checkout's scenarios (``experiments/trials``, ``tests/execution/scenarios``).
+
+    python -m smtplan.app.bench.closed_loop [--quick] [--hours 24] [--json PATH]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import resource
 import statistics
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
+from smtplan.app.bench.common import checkout, peak_rss_mb, percentile, run_main, write_json
 from smtplan.app.run import config_from_scenario
 from smtplan.core.errors import ScenarioError
 from smtplan.core.refs import Reading
@@ -33,10 +36,9 @@ from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.sensors import ScriptedSensors
 from smtplan.scenario.loader import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
-
 
 def hospital_readings(hours: float, period_ms: int = 600_000) -> list[Reading]:
+    """A child skipping school every ``period_ms``, John asleep every other time."""
     out = []
     t, k = 0, 0
     end = int(hours * 3_600_000)
@@ -52,17 +54,9 @@ def hospital_readings(hours: float, period_ms: int = 600_000) -> list[Reading]:
     return out
 
 
-def peak_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-
-
-def pct(xs: list[float], q: float) -> float:
-    s = sorted(xs)
-    return s[min(len(s) - 1, int(q * len(s)))]
-
-
-def long_run(hours: float) -> dict:
-    sc = load_scenario(ROOT / "experiments" / "trials" / "trial1.toml")
+def long_run(root: Path, hours: float) -> dict[str, Any]:
+    """Run the hospital for ``hours`` at 1 s ticks; measure the first and the last hour."""
+    sc = load_scenario(root / "experiments" / "trials" / "trial1.toml")
     horizon = int(hours * 3_600_000) + 600_000
     cfg = replace(config_from_scenario(sc), horizon=horizon)
     ex = Executive(cfg, ScriptedSensors(hospital_readings(hours)), BuiltinExecutor())
@@ -78,15 +72,15 @@ def long_run(hours: float) -> dict:
         "wall_s": round(wall, 2),
         "sim_s_per_wall_s": round(hours * 3600 / wall, 1),
         "first_hour_median_ms": round(statistics.median(first), 4),
-        "first_hour_p99_ms": round(pct(first, 0.99), 3),
+        "first_hour_p99_ms": round(percentile(first, 0.99), 3),
         "last_hour_median_ms": round(statistics.median(last), 4),
-        "last_hour_p99_ms": round(pct(last, 0.99), 3),
+        "last_hour_p99_ms": round(percentile(last, 0.99), 3),
         "solves": ex.solves,
         "dispatched": len(ex.dispatched),
         "episodes_welcomed": ex.dispatched.count("RobotInteraction::Welcome"),
         "live_activities_at_end": len(ex.problem().existing),
         "history_activities": len(ex.records),
-        "peak_rss_mb": round(peak_mb(), 1),
+        "peak_rss_mb": round(peak_rss_mb(), 1),
     }
     ratio = row["last_hour_median_ms"] / max(row["first_hour_median_ms"], 1e-9)
     row["last_over_first"] = round(ratio, 3)
@@ -111,8 +105,9 @@ def long_run(hours: float) -> dict:
     return row
 
 
-def lucia_repeated(times: int) -> dict:
-    sc = load_scenario(ROOT / "tests" / "execution" / "scenarios" / "lucia.toml")
+def lucia_repeated(root: Path, times: int) -> dict[str, Any]:
+    """The Lucia traces repeated ``times`` times: the median tick by block of 50 ticks."""
+    sc = load_scenario(root / "tests" / "execution" / "scenarios" / "lucia.toml")
     base = [r for r in sc.readings()]
     readings = []
     for k in range(times):
@@ -141,26 +136,25 @@ def lucia_repeated(times: int) -> dict:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark (the command line of this module)."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short runs (for CI)")
     ap.add_argument("--hours", type=float, default=24.0)
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
+    root = checkout("closed-loop")
     hours = 2.0 if args.quick else args.hours
-    row = long_run(hours)
+    row = long_run(root, hours)
     try:
-        lucia = [lucia_repeated(n) for n in ((2, 10) if args.quick else (10, 100))]
+        lucia = [lucia_repeated(root, n) for n in ((2, 10) if args.quick else (10, 100))]
     except ScenarioError as exc:  # the meta-CSP corpus is not next to this checkout
         print(f"Lucia runs skipped: {exc}")
         lucia = []
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(
-            json.dumps({"benchmark": "closed-loop", "long_run": row, "lucia": lucia}, indent=2)
-        )
+        write_json(args.json, {"benchmark": "closed-loop", "long_run": row, "lucia": lucia})
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

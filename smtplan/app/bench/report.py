@@ -1,13 +1,15 @@
-"""The README's Performance section, written from the benchmarks' JSON (issue 9).
+"""The README's Performance section, written from the benchmarks' JSON.
 
-``bench.py`` calls this after a full run, so every table of the section is reproduced by
-``smtplan bench``; it can also be run alone on results already there.  It writes
-``performance.md`` next to the JSON and, when the JSON is the committed one
-(``experiments/results/bench``), the block between ``<!-- performance:start -->`` and
-``<!-- performance:end -->`` of the README.  A benchmark without its JSON is left out with a
-line saying so.
+The benchmark driver (:mod:`smtplan.app.bench.driver`) calls :func:`write` after a run, so every
+table of the section is reproduced by ``smtplan bench``; it can also be run alone on results
+already there.  It writes ``performance.md`` next to the JSON and, when the JSON is the
+checkout's committed one (``experiments/results/bench``), the block between
+``<!-- performance:start -->`` and ``<!-- performance:end -->`` of the README.  A benchmark
+without its JSON is left out with a line saying so.  The machine and commit named at the top
+are those the driver recorded in ``summary.json`` when it ran the benchmarks (this machine and
+the checkout's commit for results without that record).
 
-    python experiments/perf_report.py [--dir experiments/results/bench] [--no-readme]
+    python -m smtplan.app.bench.report [--dir experiments/results/bench] [--no-readme]
 """
 
 from __future__ import annotations
@@ -19,13 +21,15 @@ import platform
 import re
 import subprocess
 import sys
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-DEFAULT_DIR = ROOT / "experiments" / "results" / "bench"
-README = ROOT / "README.md"
+from smtplan.app.bench.common import run_main
+from smtplan.app.checkout import find_checkout, require_checkout
+
+__all__ = ["END", "SECTIONS", "START", "machine_record", "report", "update_readme", "write"]
+
 START, END = "<!-- performance:start -->", "<!-- performance:end -->"
 
 
@@ -65,10 +69,12 @@ def _ram_gb() -> str:
         return "RAM unknown"
 
 
-def _commit() -> str:
+def _commit(root: Path | None) -> str:
+    if root is None:
+        return "unknown"
     try:
         out = subprocess.run(
-            ["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+            ["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
             capture_output=True,
             text=True,
             check=True,
@@ -78,19 +84,38 @@ def _commit() -> str:
     return out.stdout.strip()
 
 
-def _machine(d: Path) -> str:
-    scaling = _load(d, "scaling") or {}
-    m = scaling.get("machine", {})
+def machine_record(root: Path | None) -> dict[str, Any]:
+    """This machine and the checkout's commit, as the driver records them with a run."""
     try:
         import z3
 
         z3v = z3.get_version_string()
     except ImportError:  # pragma: no cover - z3 is a dependency
         z3v = "?"
+    return {
+        "cpus": os.cpu_count(),
+        "cpu": _cpu(),
+        "ram": _ram_gb(),
+        "platform": platform.platform(),
+        "python": platform.python_version(),
+        "z3": z3v,
+        "commit": _commit(root),
+    }
+
+
+def _machine(d: Path, root: Path | None) -> str:
+    """Where the numbers of ``d`` were measured: the run's record, else this machine."""
+    m = dict(machine_record(root))
+    summary = _load(d, "summary") or {}
+    recorded = summary.get("machine")
+    if recorded:
+        m.update(recorded)
+    else:
+        scaling = (_load(d, "scaling") or {}).get("machine", {})
+        m.update({k: scaling[k] for k in ("cpus", "platform", "python") if k in scaling})
     return (
-        f"{m.get('cpus', os.cpu_count())} cores of {_cpu()}, {_ram_gb()}, "
-        f"{m.get('platform', platform.platform())}, Python "
-        f"{m.get('python', platform.python_version())}, Z3 {z3v}, commit {_commit()}"
+        f"{m['cpus']} cores of {m['cpu']}, {m['ram']}, {m['platform']}, Python {m['python']}, "
+        f"Z3 {m['z3']}, commit {m['commit']}"
     )
 
 
@@ -151,12 +176,12 @@ def _planner(data: dict[str, Any]) -> list[str]:
 
 def _scaling(data: dict[str, Any]) -> list[str]:
     out = [
-        "Generated hospitals (`experiments/hospital_gen.py`, seed "
+        "Generated hospitals (`smtplan.app.hospitals`, seed "
         f"{data.get('seed', '?')}): K children, B robots, closed-loop runs; the latency of the "
         "inference-and-planning step when a child starts skipping school (median / p95 over "
         f"{data.get('samples', '?')} episodes), the activities in the network, the steps "
         "proven optimal within the limit, and peak memory.  Every plan of the run is checked "
-        "by the independent validator (`experiments/validate_plan.py`).",
+        "by the independent validator (`smtplan.app.validator`).",
         "",
         "| K | B | median | p95 | activities | proven optimal | plans validated | peak RSS |",
         "|---|---|---|---|---|---|---|---|",
@@ -386,22 +411,28 @@ def _targets(data: dict[str, Any]) -> list[str]:
     ]
 
 
-SECTIONS = (
-    ("inference", "A planning step (issue 5)", _inference),
-    ("planner", "The planner alone (issue 4)", _planner),
-    ("scaling", "Generated hospitals (issue 9)", _scaling),
-    ("peers", "Peers: unified-planning's aries and tamer (issue 9)", _peers),
-    ("temporal", "The temporal core (issue 3)", _temporal),
-    ("closed_loop", "Long runs (issue 6)", _closed_loop),
-    ("sim", "The simulated world (issue 7)", _sim),
+#: (benchmark, heading, table) in the order of the section
+SECTIONS: tuple[tuple[str, str, Callable[[dict[str, Any]], list[str]]], ...] = (
+    ("inference", "A planning step", _inference),
+    ("planner", "The planner alone", _planner),
+    ("scaling", "Generated hospitals", _scaling),
+    ("peers", "Peers: unified-planning's aries and tamer", _peers),
+    ("temporal", "The temporal core", _temporal),
+    ("closed_loop", "Long runs", _closed_loop),
+    ("sim", "The simulated world", _sim),
 )
 
 
-def report(d: Path) -> str:
-    """The Performance section's body (Markdown) from the JSON in ``d``."""
+def report(d: Path, root: Path | None = None) -> str:
+    """The Performance section's body (Markdown) from the JSON in ``d``.
+
+    ``root`` is the checkout whose commit is named when the results carry no record of theirs
+    (default: :func:`~smtplan.app.checkout.find_checkout`).
+    """
     lines = [
-        f"Measured on {_machine(d)}.  `smtplan bench` (or `python experiments/bench.py`) "
-        "re-runs every benchmark and rewrites this section; each table names its own command.",
+        f"Measured on {_machine(d, root if root is not None else find_checkout())}.  "
+        "`smtplan bench` (or `python experiments/bench.py`) re-runs every benchmark and rewrites "
+        "this section; each table names its own command.",
     ]
     lines += _summary(d)
     for name, title, fn in SECTIONS:
@@ -415,7 +446,7 @@ def report(d: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def update_readme(body: str, readme: Path = README) -> bool:
+def update_readme(body: str, readme: Path) -> bool:
     """Replace the README's performance block; return whether it has one."""
     text = readme.read_text()
     pattern = re.compile(re.escape(START) + r".*?" + re.escape(END), re.S)
@@ -425,21 +456,39 @@ def update_readme(body: str, readme: Path = README) -> bool:
     return True
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--dir", type=Path, default=DEFAULT_DIR, help="where the JSON results are")
+def write(d: Path, readme: Path | None = None, root: Path | None = None) -> str:
+    """Write ``performance.md`` into ``d`` and, when given, the ``readme``'s section.
+
+    Returns the section's body; says on stdout what it wrote (on stderr a README without
+    the block, which is left alone).
+    """
+    body = report(d, root)
+    (d / "performance.md").write_text("# Performance\n\n" + body)
+    print(f"wrote {d / 'performance.md'}")
+    if readme is not None:
+        if update_readme(body, readme):
+            print(f"updated the Performance section of {readme}")
+        else:
+            print(f"{readme} has no {START} block; left alone", file=sys.stderr)
+    return body
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Write the report from results already there (the command line of this module)."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
+    ap.add_argument("--dir", type=Path, help="where the JSON results are (default: the checkout's)")
     ap.add_argument("--no-readme", action="store_true", help="only write performance.md")
     args = ap.parse_args(argv)
-    body = report(args.dir)
-    (args.dir / "performance.md").write_text("# Performance\n\n" + body)
-    print(f"wrote {args.dir / 'performance.md'}")
-    if not args.no_readme and args.dir.resolve() == DEFAULT_DIR.resolve():
-        if update_readme(body):
-            print(f"updated the Performance section of {README}")
-        else:
-            print(f"{README} has no {START} block; left alone", file=sys.stderr)
+    root = find_checkout()
+    committed = None if root is None else root / "experiments" / "results" / "bench"
+    if args.dir is None:
+        args.dir = require_checkout("the benchmark report") / "experiments" / "results" / "bench"
+    readme = None
+    if not args.no_readme and committed is not None and args.dir.resolve() == committed.resolve():
+        readme = committed.parents[2] / "README.md"
+    write(args.dir, readme, root)
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main))

@@ -25,37 +25,44 @@ removed constraint is one such recomputation):
 * ``memory``: the peak memory (tracemalloc) of building the STN from the edge list against
   building scipy's sparse matrix.
 
-Run ``python experiments/bench_temporal.py`` (sizes 100, 1,000, 10,000 and 50,000; a few
+Run ``python -m smtplan.app.bench.temporal`` (sizes 100, 1,000, 10,000 and 50,000; a few
 minutes, most of it in scipy and Z3 at 50,000), ``--quick`` for the small sizes only (a few
-seconds), ``--sizes 1000 5000`` for others, ``--json PATH`` to write the results.
+seconds), ``--sizes 1000 5000`` for others, ``--json PATH`` to write the results.  The
+references need scipy and networkx (``pip install 'smtplan[bench]'``); without them the
+benchmark says so and measures nothing.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
-import json
+import importlib.util
 import random
 import statistics
 import sys
 import time
 import tracemalloc
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import bellman_ford
 
+from smtplan.app.bench.common import run_main, write_json
 from smtplan.encode.dl import check_with_z3
 from smtplan.temporal.stn import STN, Interval, relation_constraints
 
+if TYPE_CHECKING:
+    import networkx as nx
+    from scipy.sparse import csr_matrix
+
+#: the references' packages (the ``bench`` extra), imported where they are used
+REFERENCES = ("scipy", "networkx")
+
 Edge = tuple[int, int, int | None, int | None, str]
 
-#: The targets of issue 3 on a 2-core machine: (measure, size, limit in seconds).
+#: The targets on a 2-core machine: (measure, size, limit in seconds).
 TARGETS = (
     ("bounds", 10_000, 0.5),
     ("bounds/ref", 10_000, 3.0),
@@ -136,7 +143,12 @@ def plan_network(n: int, seed: int) -> Network:
         edges.append((iv.start, iv.end, 0, None, f"a{iv.start}"))
         return iv
 
-    def post(kind: str, bounds: list[tuple[int | None, int | None]], a: Interval, b=None) -> None:
+    def post(
+        kind: str,
+        bounds: list[tuple[int | None, int | None]],
+        a: Interval,
+        b: Interval | None = None,
+    ) -> None:
         label = f"{kind}@{a.start}"
         for u, v, lo, hi in relation_constraints(kind, bounds, a, b, horizon=horizon):
             edges.append((u, v, lo, hi, label))
@@ -194,6 +206,8 @@ def distance_matrix(net: Network) -> csr_matrix:
     Parallel edges are merged to their least weight first (a sparse matrix would add them).
     Explicit zeros stay edges: scipy's csgraph treats stored zeros of a sparse matrix as edges.
     """
+    from scipy.sparse import csr_matrix
+
     best: dict[tuple[int, int], int] = {}
 
     def put(a: int, b: int, w: int) -> None:
@@ -217,13 +231,17 @@ def distance_matrix(net: Network) -> csr_matrix:
 
 def scipy_bounds(graph: csr_matrix, transposed: csr_matrix) -> tuple[np.ndarray, np.ndarray]:
     """Return (earliest, latest) of every point by two Bellman-Ford runs from the origin."""
+    from scipy.sparse.csgraph import bellman_ford
+
     latest = bellman_ford(graph, directed=True, indices=0)
     to_origin = bellman_ford(transposed, directed=True, indices=0)
     return -to_origin, latest
 
 
-def nx_bounds(graph: nx.DiGraph, reverse: nx.DiGraph) -> tuple[dict, dict]:
+def nx_bounds(graph: nx.DiGraph, reverse: nx.DiGraph) -> tuple[dict[int, float], dict[int, float]]:
     """Return (earliest, latest) by networkx's Goldberg-Radzik from the origin, both ways."""
+    import networkx as nx
+
     latest = nx.goldberg_radzik(graph, 0)[1]
     to_origin = nx.goldberg_radzik(reverse, 0)[1]
     return {p: -d for p, d in to_origin.items()}, latest
@@ -231,6 +249,8 @@ def nx_bounds(graph: nx.DiGraph, reverse: nx.DiGraph) -> tuple[dict, dict]:
 
 def nx_graph(graph: csr_matrix) -> nx.DiGraph:
     """Return the distance graph as a networkx graph (stored zeros kept as edges)."""
+    import networkx as nx
+
     coo = graph.tocoo()
     g = nx.DiGraph()
     g.add_nodes_from(range(graph.shape[0]))
@@ -266,6 +286,9 @@ def peak_memory(fn: Callable[[], Any]) -> int:
 
 def measure(net: Network, *, seed: int, z3: bool, adds: int, removes: int, scipy_max: int) -> Row:
     """Measure one network."""
+    import networkx as nx
+    from scipy.sparse.csgraph import bellman_ford
+
     row = Row(net.kind, net.n, len(net.edges))
     row.build, stn = timed(lambda: build_stn(net))
     row.bounds, _ = timed(stn.recompute)
@@ -427,9 +450,9 @@ def print_targets(verdicts: list[dict[str, Any]]) -> None:
         )
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark and print (and optionally write) its figures."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small sizes only (a few seconds)")
     ap.add_argument("--sizes", type=int, nargs="+", help="numbers of time points")
     ap.add_argument("--kinds", nargs="+", default=["random", "plan"], choices=["random", "plan"])
@@ -445,6 +468,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--json", type=Path, help="write the results as JSON here")
     args = ap.parse_args(argv)
+    missing = [m for m in REFERENCES if importlib.util.find_spec(m) is None]
+    if missing:
+        print(
+            f"temporal: the references need {' and '.join(missing)} (pip install "
+            "'smtplan[bench]'); skipped"
+        )
+        return 0
     sizes = args.sizes or ([100, 1000] if args.quick else [100, 1000, 10_000, 50_000])
     rows = []
     for n in sizes:
@@ -461,16 +491,13 @@ def main(argv: list[str] | None = None) -> int:
             rows.append(row)
             print(f"measured {kind} n={net.n}", file=sys.stderr, flush=True)
     print_table(rows)
-    print("\ntargets (issue 3, 2-core machine):")
+    print("\ntargets (2-core machine):")
     verdicts = check_targets(rows)
     print_targets(verdicts)
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(
-            json.dumps({"rows": [asdict(r) for r in rows], "targets": verdicts}, indent=2)
-        )
+        write_json(args.json, {"rows": [asdict(r) for r in rows], "targets": verdicts})
     return 0 if all(r.agree for r in rows) else 1
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    sys.exit(run_main(main))

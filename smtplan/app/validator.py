@@ -1,9 +1,9 @@
 """Validate a plan's JSON independently of the planner: network, bounds, timelines, norms.
 
 The planner encodes its choices in Z3 and computes bounds with its own temporal core; this
-module checks the result from the outside, from nothing but the ``plan --json`` object
-(DESIGN.md) and the domain (read with :mod:`smtplan.ddl`; none of smtplan's planning or
-temporal code is used):
+module checks the result from the outside, from nothing but the ``plan --json`` object and
+the domain (read with :mod:`smtplan.ddl`; none of smtplan's planning or temporal code is used,
+and a test keeps it so):
 
 1. **The network.**  Every activity is an interval ``[S, E]`` with ``S <= E`` inside
    ``[0, horizon]``; every constraint of the JSON is turned into difference constraints by
@@ -31,7 +31,7 @@ horizon the largest finite bound of the JSON is used; without ``new`` every beha
 checked against the norms.  Norm schedules (``[[norms.schedule]]``) are not in the JSON either
 and are not checked.
 
-    python experiments/validate_plan.py PLAN.json DOMAIN.ddl [--horizon MS]
+    python -m smtplan.app.validator PLAN.json DOMAIN.ddl [--horizon MS]
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -51,7 +51,7 @@ from smtplan.core.refs import ActivityRef
 from smtplan.ddl import load_domain
 from smtplan.ddl.model import Domain
 
-__all__ = ["RELATIONS", "Relation", "validate"]
+__all__ = ["RELATIONS", "PlanLike", "Relation", "plan_json", "validate"]
 
 Bound = tuple[int | None, int | None]
 
@@ -197,6 +197,35 @@ class _Network:
         return not bool((np.diag(sub) < 0).any())
 
 
+class _ActivityLike(Protocol):
+    @property
+    def id(self) -> int: ...
+
+    @property
+    def new(self) -> bool: ...
+
+
+class PlanLike(Protocol):
+    """What :func:`plan_json` reads of a plan (smtplan's ``Plan`` has it)."""
+
+    @property
+    def horizon(self) -> int: ...
+
+    @property
+    def activities(self) -> Sequence[_ActivityLike]: ...
+
+    def to_json(self) -> dict[str, Any]: ...
+
+
+def plan_json(plan: PlanLike) -> dict[str, Any]:
+    """A plan's JSON with the two keys the validator uses that the contract leaves out:
+    ``horizon`` and ``new`` (the ids of the behaviours the plan adds)."""
+    data = plan.to_json()
+    data["horizon"] = plan.horizon
+    data["new"] = [a.id for a in plan.activities if a.new]
+    return data
+
+
 def _bound_groups(
     rel: Relation, given: Sequence[Any], where: str, problems: list[str]
 ) -> list[Bound] | None:
@@ -318,9 +347,9 @@ def validate(
     # 2. the reported bounds are the minimal network's
     for i, a in enumerate(acts):
         for which, p in (("start", _start(i)), ("end", _end(i))):
-            lo, hi = net.bounds(p)
+            earliest, latest = net.bounds(p)
             got = a[which]
-            want = [int(lo), None if hi == np.inf else int(hi)]
+            want = [int(earliest), None if latest == np.inf else int(latest)]
             if [got[0], got[1]] != want:
                 problems.append(
                     f"#{a['id']} {a['variable']}::{a['value']}: {which} "
@@ -332,14 +361,14 @@ def validate(
     for i, a in enumerate(acts):
         by_var.setdefault(a["variable"], []).append(i)
     d = net.d
-    for var, members in by_var.items():
+    for timeline, members in by_var.items():
         for i, j in itertools.combinations(members, 2):
             if acts[i]["value"] == acts[j]["value"]:
                 continue
             if d[_start(j), _end(i)] <= 0 or d[_start(i), _end(j)] <= 0:
                 continue
             problems.append(
-                f"timeline {var}: #{acts[i]['id']} {acts[i]['value']} and #{acts[j]['id']} "
+                f"timeline {timeline}: #{acts[i]['id']} {acts[i]['value']} and #{acts[j]['id']} "
                 f"{acts[j]['value']} can overlap (neither must end before the other starts)"
             )
     # 4. norms

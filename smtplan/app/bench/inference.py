@@ -1,4 +1,4 @@
-"""Latency of one inference-and-planning step (issue 5).
+"""Latency of one inference-and-planning step.
 
 For trials 1 and 2 of the paper on both hospital encodings, hard and soft norms: the in-process
 time of one step (context inference, goal posting, planning and scheduling, exact bounds) at
@@ -6,21 +6,24 @@ time of one step (context inference, goal posting, planning and scheduling, exac
 activities in the network; and a tick-by-tick closed-loop run of testProactivePlanningLucia.ddl
 with its two traces (30 ticks).  The original, measured on this kind of machine, takes a median
 of 7-22 ms per tick on that run (20-43 ms cold, up to 199 ms).  Targets: median <= 5 ms and
-p95 <= 20 ms per step.
+p95 <= 20 ms per step.  The trials and the Lucia scenario are the checkout's
+(``experiments/trials``, ``tests/execution/scenarios``).
 
-    python experiments/bench_inference.py [--quick] [--steps 200] [--json PATH]
+    python -m smtplan.app.bench.inference [--quick] [--steps 200] [--json PATH]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
+from smtplan.app.bench.common import checkout, percentile, run_main, write_json
 from smtplan.app.run import config_from_scenario
 from smtplan.core.errors import ScenarioError
 from smtplan.core.norms import NormMode
@@ -29,16 +32,16 @@ from smtplan.core.why import Why
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.sensors import ScriptedSensors
-from smtplan.planning.problem import Existing, Origin, Status
+from smtplan.planning.problem import Existing, Origin, Problem, Status
 from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
-LUCIA = ROOT / "tests" / "execution" / "scenarios" / "lucia.toml"
+#: the Lucia scenario, in the checkout
+LUCIA = Path("tests") / "execution" / "scenarios" / "lucia.toml"
 
 
-def with_extra(problem, n: int):
+def with_extra(problem: Problem, n: int) -> Problem:
     """The problem with ``n`` extra activities that nothing needs (past, on another timeline)."""
     extra = tuple(
         Existing(
@@ -55,18 +58,20 @@ def with_extra(problem, n: int):
     return replace(problem, existing=problem.existing + extra)
 
 
-def stats(times: list[float]) -> tuple[float, float]:
-    ms = sorted(1000 * t for t in times)
-    return statistics.median(ms), ms[min(len(ms) - 1, int(0.95 * len(ms)))]
+def stats(times: Sequence[float]) -> tuple[float, float]:
+    """The median and p95 of ``times`` (seconds), in ms."""
+    ms = [1000 * t for t in times]
+    return statistics.median(ms), percentile(ms, 0.95)
 
 
-def step_latency(steps: int) -> list[dict]:
+def step_latency(root: Path, steps: int) -> list[dict[str, Any]]:
+    """A step's latency on the paper's trials, both domains and norm modes, extra activities."""
     rows = []
     for domain in ("hospital", "hospital-norms"):
         for trial in (1, 2):
             sc = load_scenario(
-                ROOT / "experiments" / "trials" / f"trial{trial}.toml",
-                domain=ROOT / "domains" / f"{domain}.ddl",
+                root / "experiments" / "trials" / f"trial{trial}.toml",
+                domain=root / "domains" / f"{domain}.ddl",
             )
             for mode in (NormMode.HARD, NormMode.SOFT):
                 for extra in (0, 8, 32, 128):
@@ -97,9 +102,10 @@ def step_latency(steps: int) -> list[dict]:
     return rows
 
 
-def lucia(ticks: int = 30) -> dict | None:
+def lucia(root: Path, ticks: int = 30) -> dict[str, Any] | None:
+    """A tick-by-tick closed-loop run of the Lucia traces (None: the corpus is not there)."""
     try:
-        sc = load_scenario(LUCIA)
+        sc = load_scenario(root / LUCIA)
     except ScenarioError as exc:  # the meta-CSP corpus is not next to this checkout
         print(f"Lucia run skipped: {exc}")
         return None
@@ -126,21 +132,22 @@ def lucia(ticks: int = 30) -> dict | None:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the benchmark (the command line of this module)."""
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="few steps (for CI)")
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
+    root = checkout("inference")
     repeats = 5 if args.quick else args.steps
-    rows = step_latency(repeats)
-    luc = lucia()
+    rows = step_latency(root, repeats)
+    luc = lucia(root)
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         result = {"benchmark": "inference-step", "repeats": repeats, "steps": rows, "lucia": luc}
-        args.json.write_text(json.dumps(result, indent=2))
+        write_json(args.json, result)
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

@@ -1,7 +1,7 @@
-"""How far does the planner scale?  Generated hospitals in the closed loop (issue 9).
+"""How far does the planner scale?  Generated hospitals in the closed loop.
 
 For K = 1, 2, 4, 8, 16, 32, 64 children and B = 1, 2, 4, 8 robots (R = ceil(K/2) bedrooms,
-``experiments/hospital_gen.py``), the closed loop (the executive, scripted sensors, the
+:mod:`smtplan.app.hospitals`), the closed loop (the executive, scripted sensors, the
 built-in executor) runs a scenario in which the children arrive in the school one by one and
 are welcomed, and then, once everyone is there, one child at a time skips school.  Measured
 per size, over ``--samples`` children starting to skip (default 12):
@@ -15,15 +15,16 @@ per size, over ``--samples`` children starting to skip (default 12):
 * the peak memory (maximum resident set) of the process running that size;
 * where the step's time goes (unrolling, encoding, Z3, building the plan's network);
 * every plan the loop adopted, checked by the independent validator
-  (``experiments/validate_plan.py``): every instance must pass.
+  (:mod:`smtplan.app.validator`): every instance must pass.
 
 Each size runs in its own subprocess (so the peak memory is that size's).  Targets: K = 32
 with B = 4 at a median step of <= 200 ms; cost growing no faster than linearly in the number
 of activities between K = 8 and K = 64 (the exponent of a least-squares fit of
 log(latency) against log(activities), per B).  Writes ``figures/scaling_children.png`` and
-``figures/scaling_robots.png``.
+``figures/scaling_robots.png`` of the checkout (a quick run, or one outside a checkout: next
+to the JSON).  Needs nothing but the package.
 
-    python experiments/bench_scaling.py [--quick] [--children 1 2 4] [--robots 1 2]
+    python -m smtplan.app.bench.scaling [--quick] [--children 1 2 4] [--robots 1 2]
                                         [--samples 12] [--json PATH]
 """
 
@@ -34,7 +35,6 @@ import json
 import math
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -45,9 +45,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-FIGURES = ROOT / "figures"
+from smtplan.app.bench.common import (
+    figures_dir,
+    peak_rss_mb,
+    percentile,
+    run_main,
+    write_json,
+)
+from smtplan.app.checkout import find_checkout
 
 CHILDREN = (1, 2, 4, 8, 16, 32, 64)
 ROBOTS = (1, 2, 4, 8)
@@ -121,19 +126,13 @@ class PhaseTimer:
             out.update(self.totals)
 
 
-def _pct(values: Sequence[float], q: float) -> float:
-    s = sorted(values)
-    return s[min(len(s) - 1, int(q * len(s)))]
-
-
 def run_size(
     children: int, robots: int, samples: int, seed: int, timeout_ms: int, workdir: Path
 ) -> dict[str, Any]:
     """Run one size in this process and return its row (see the module docstring)."""
-    import hospital_gen as hg
-    from validate_plan import validate
-
+    from smtplan.app import hospitals as hg
     from smtplan.app.run import config_from_scenario
+    from smtplan.app.validator import plan_json, validate
     from smtplan.execution.executive import Executive
     from smtplan.execution.executors import BuiltinExecutor
     from smtplan.execution.sensors import ScriptedSensors
@@ -165,15 +164,13 @@ def run_size(
         if len(ex.solve_seconds) > n:
             p = ex.plan
             assert p is not None
-            data = p.to_json()
-            data["horizon"] = p.horizon
-            data["new"] = [a.id for a in p.activities if a.new]
-            found = validate(data, sc.domain)
+            found = validate(plan_json(p), sc.domain)
             validated += 1
             problems += [f"t={t}: {x}" for x in found]
-            skip = f"ChildState_{waiting}" if waiting is not None else None
-            if skip is not None and any(
-                a.new and a.ref.variable == skip and a.ref.value == "SkippingSchool"
+            if waiting is not None and any(
+                a.new
+                and a.ref.variable == f"ChildState_{waiting}"
+                and a.ref.value == "SkippingSchool"
                 for a in p.activities
             ):
                 steps.append(
@@ -216,9 +213,9 @@ def run_size(
         "samples": len(steps),
         "episodes": len(episodes),
         "median_ms": statistics.median(solve) if solve else None,
-        "p95_ms": _pct(solve, 0.95) if solve else None,
+        "p95_ms": percentile(solve, 0.95) if solve else None,
         "tick_median_ms": statistics.median(tick) if tick else None,
-        "tick_p95_ms": _pct(tick, 0.95) if tick else None,
+        "tick_p95_ms": percentile(tick, 0.95) if tick else None,
         "activities": statistics.median([s["activities"] for s in steps]) if steps else None,
         "optimal": all(s["optimal"] for s in steps) and bool(steps),
         "not_optimal_steps": sum(not s["optimal"] for s in steps),
@@ -234,7 +231,7 @@ def run_size(
         "plans_validated": validated,
         "validation_problems": problems[:20],
         "validation_failures": len(problems),
-        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        "peak_rss_mb": peak_rss_mb(),
         "wall_s": wall,
         "sim_s": gen.end / 1000,
         "steps": steps,
@@ -251,7 +248,8 @@ def measure(
     with tempfile.TemporaryDirectory(prefix="smtplan-scaling-") as tmp:
         cmd = [
             sys.executable,
-            str(Path(__file__).resolve()),
+            "-m",
+            __name__ if __name__ != "__main__" else "smtplan.app.bench.scaling",
             "--one",
             str(children),
             str(robots),
@@ -265,9 +263,7 @@ def measure(
             tmp,
         ]
         try:
-            out = subprocess.run(
-                cmd, capture_output=True, text=True, timeout=limit_s, check=False, cwd=ROOT
-            )
+            out = subprocess.run(cmd, capture_output=True, text=True, timeout=limit_s, check=False)
         except subprocess.TimeoutExpired:
             return {"children": children, "robots": robots, "error": f"over {limit_s:.0f} s"}
     if out.returncode != 0:
@@ -370,9 +366,9 @@ def plot(rows: Sequence[dict[str, Any]], children_png: Path, robots_png: Path) -
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for k in ks:
-        pts = sorted((r["robots"], r["median_ms"]) for r in ok if r["children"] == k)
-        if pts:
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=f"K = {k}")
+        by_b = sorted((r["robots"], r["median_ms"]) for r in ok if r["children"] == k)
+        if by_b:
+            ax.plot([p[0] for p in by_b], [p[1] for p in by_b], marker="o", label=f"K = {k}")
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xticks(bs, [str(b) for b in bs])
@@ -387,16 +383,6 @@ def plot(rows: Sequence[dict[str, Any]], children_png: Path, robots_png: Path) -
     plt.close(fig)
 
 
-def _figures_dir(given: Path | None, quick: bool, json_path: Path | None) -> Path | None:
-    """Where the plots go: as given; else figures/, or next to the JSON for a quick run (CI
-    must not overwrite the committed figures with small ones; no JSON: no plots)."""
-    if given is not None:
-        return given
-    if not quick:
-        return FIGURES
-    return json_path.parent if json_path is not None else None
-
-
 def machine() -> dict[str, Any]:
     """Where the numbers come from."""
     return {
@@ -407,9 +393,9 @@ def machine() -> dict[str, Any]:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run the scaling benchmark (or, with ``--one``, one size; used internally)."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="a few small sizes (for CI)")
     ap.add_argument("--children", type=int, nargs="+", help=f"K values (default {CHILDREN})")
     ap.add_argument("--robots", type=int, nargs="+", help=f"B values (default {ROBOTS})")
@@ -430,14 +416,15 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.plot_only is not None:
         rows = [r for r in json.loads(args.plot_only.read_text())["rows"] if "error" not in r]
-        figures = args.figures or FIGURES
+        figures = figures_dir(args.figures, False, args.plot_only, find_checkout())
+        assert figures is not None
         plot(rows, figures / "scaling_children.png", figures / "scaling_robots.png")
         print(f"wrote {figures / 'scaling_children.png'} and scaling_robots.png")
         return 0
     if args.one is not None:
-        sys.path.insert(0, str(HERE))
         workdir = args.workdir or Path(tempfile.mkdtemp(prefix="smtplan-scaling-"))
-        row = run_size(*args.one, args.samples, args.seed, args.timeout_ms, workdir)
+        k, b = args.one
+        row = run_size(k, b, args.samples, args.seed, args.timeout_ms, workdir)
         print(json.dumps(row))
         return 0
     children = args.children or ([1, 2, 4] if args.quick else list(CHILDREN))
@@ -499,29 +486,26 @@ def main(argv: list[str] | None = None) -> int:
         + ("" if invalid == 0 else " (see the JSON: validation_problems)")
     )
     errors = [r for r in rows if "error" in r]
-    figures = _figures_dir(args.figures, args.quick, args.json)
+    figures = figures_dir(args.figures, args.quick, args.json, find_checkout())
     if not args.no_plots and ok and figures is not None:
         plot(ok, figures / "scaling_children.png", figures / "scaling_robots.png")
         print(f"wrote {figures / 'scaling_children.png'} and scaling_robots.png")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(
-            json.dumps(
-                {
-                    "benchmark": "scaling",
-                    "machine": machine(),
-                    "samples": samples,
-                    "timeout_ms": args.timeout_ms,
-                    "seed": args.seed,
-                    "rows": rows,
-                    "exponents": {str(b): e for b, e in exps.items()},
-                    "targets": targets,
-                },
-                indent=2,
-            )
+        write_json(
+            args.json,
+            {
+                "benchmark": "scaling",
+                "machine": machine(),
+                "samples": samples,
+                "timeout_ms": args.timeout_ms,
+                "seed": args.seed,
+                "rows": rows,
+                "exponents": {str(b): e for b, e in exps.items()},
+                "targets": targets,
+            },
         )
     return 1 if invalid or errors else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))

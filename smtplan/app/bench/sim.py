@@ -2,26 +2,27 @@
 
 A trial is the paper's (§4.1) run in the world, first alone, driven by a script instead
 of the planner, then with the planner in the loop (the executive, as ``smtplan run
---sim``).  The scripted driver: move to the bedroom, tell Tom (FollowMe, or
+--sim``, on the checkout's ``experiments/trials``).  The scripted driver follows the paper's
+procedure (:data:`smtplan.app.paper.STEPS`): move to the bedroom, tell Tom (FollowMe, or
 DisplayFollowMe for trial 2), wait until the ChildLocation sensor reads Corridor, escort
-him to the schoolroom, say Welcome.  It talks to the world only through the executive's
-interfaces (a ``SensorSource`` and an ``Executor``) in ticks of simulated time, as the
-executive does.
+him to the schoolroom, say Welcome; each behaviour for the shortest time the domain allows.
+It talks to the world only through the executive's interfaces (a ``SensorSource`` and an
+``Executor``) in ticks of simulated time, as the executive does.
 
 Prints, per trial variant, simulated seconds per wall second and physics steps per second
 (CPU time is reported too: it does not count other processes on the machine).
 
 Usage::
 
-    python experiments/bench_sim.py            # 20 seeds per trial
-    python experiments/bench_sim.py --quick    # 3 seeds per trial, a few seconds
-    python experiments/bench_sim.py --json results/bench_sim.json
+    python -m smtplan.app.bench.sim            # 20 seeds per trial
+    python -m smtplan.app.bench.sim --quick    # 3 seeds per trial, a few seconds
+    python -m smtplan.app.bench.sim --json results/sim.json
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import io
 import platform
 import statistics
 import sys
@@ -29,10 +30,15 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import pymunk
 
+from smtplan.app.bench.common import checkout, run_main, write_json
+from smtplan.app.experiments.trials import episode_over
+from smtplan.app.hospitals import ESCORT_MS, MOVE_MS, TELL_MS, WELCOME_MS
+from smtplan.app.paper import INTERACTION, STEPS
+from smtplan.app.run import run_scenario
 from smtplan.core.refs import ActivityRef, Reading
 from smtplan.execution.interfaces import (
     DispatchMessage,
@@ -41,9 +47,11 @@ from smtplan.execution.interfaces import (
     FeedbackStatus,
     SensorSource,
 )
+from smtplan.scenario.loader import load_scenario
 from smtplan.sim.world import SimWorld
 
-TELL = {1: "RobotInteraction::FollowMe", 2: "RobotInteraction::DisplayFollowMe"}
+#: each step's (shortest duration, time limit) in ms, as the domain states them
+TIMING: tuple[tuple[int, int], ...] = (MOVE_MS, TELL_MS, ESCORT_MS, WELCOME_MS)
 
 
 class Driver(Protocol):
@@ -113,20 +121,18 @@ class ScriptedTrial:
     """
 
     target: Callable[[ActivityRef], tuple[float, float] | None]
-    tell: str = TELL[1]
+    tell: str = INTERACTION[1]
     dispatched: list[str] = field(default_factory=list)
     failure: str = ""
     _stage: int = 0
     _location: str = ""
     _finished: bool = False
 
-    # (behaviour, min_duration_ms, timeout_ms, ChildLocation to wait for before dispatching)
     def _plan(self) -> list[tuple[str, int, int, str]]:
+        """(behaviour, min_duration_ms, timeout_ms, ChildLocation to wait for) per step."""
         return [
-            ("RobotMoveTo::Bedroom", 1500, 120_000, ""),
-            (self.tell, 2000, 20_000, ""),
-            ("EscortTo::School", 3000, 180_000, "Corridor"),
-            ("RobotInteraction::Welcome", 1000, 20_000, "School"),
+            (step.behaviour or self.tell, low, high, step.wait_for)
+            for step, (low, high) in zip(STEPS, TIMING, strict=True)
         ]
 
     @property
@@ -182,22 +188,15 @@ def bench_trial(trial: int, seed: int, *, tick_ms: int = 1000) -> TrialResult:
     # the world's construction (file, space, maps) is part of a trial's cost
     wall0, cpu0 = time.perf_counter(), time.process_time()
     world = SimWorld.load(seed=seed)
-    driver = ScriptedTrial(world.executor.target, TELL[trial])
+    driver = ScriptedTrial(world.executor.target, INTERACTION[trial])
     result = run_loop(world.executor, world.sensors, driver, tick_ms=tick_ms)
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     ok = result.done and not driver.failure and world.room_of("Tom") == "School"
     return TrialResult(trial, seed, ok, world.now / 1000, wall, cpu, world.steps, driver.failure)
 
 
-def bench_planned_trial(trial: int, seed: int) -> TrialResult:
+def bench_planned_trial(root: Path, trial: int, seed: int) -> TrialResult:
     """Run one trial with the planner in the loop (the executive drives the world)."""
-    import io
-
-    from smtplan.app.experiments.trials import episode_over
-    from smtplan.app.run import run_scenario
-    from smtplan.scenario.loader import load_scenario
-
-    root = Path(__file__).resolve().parent.parent
     scenario = load_scenario(root / "experiments" / "trials" / f"trial{trial}.toml")
     wall0, cpu0 = time.perf_counter(), time.process_time()
     result = run_scenario(
@@ -211,6 +210,7 @@ def bench_planned_trial(trial: int, seed: int) -> TrialResult:
     )
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     world = result.world
+    assert world is not None
     ok = world.room_of("Tom") == "School" and not result.summary["failed"]
     return TrialResult(
         trial,
@@ -243,46 +243,33 @@ def summarise(results: Sequence[TrialResult]) -> dict[str, float]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
+    """Run the benchmark (the command line of this module)."""
+    parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n", 1)[0])
     parser.add_argument("--quick", action="store_true", help="3 seeds per trial (seconds)")
     parser.add_argument("--seeds", type=int, default=None, help="seeds per trial (default 20)")
     parser.add_argument("--tick", type=int, default=1000, help="loop tick in ms (default 1000)")
     parser.add_argument("--json", type=Path, default=None, help="write the results here")
     args = parser.parse_args(argv)
     seeds = args.seeds if args.seeds is not None else (3 if args.quick else 20)
+    root = checkout("sim")
 
-    report: dict[str, object] = {
-        "benchmark": "sim",
-        "mode": "quick" if args.quick else "full",
-        "seeds": seeds,
-        "tick_ms": args.tick,
-        "python": platform.python_version(),
-        "pymunk": pymunk.version,
-        "machine": platform.machine(),
-        "variants": {},
-    }
+    measured: dict[str, dict[str, Any]] = {}
     print(
         f"{'variant':<28}{'ok':>6}{'sim s':>9}{'sim s/wall s':>14}{'sim s/cpu s':>13}"
         f"{'steps/s':>10}"
     )
     all_ok = True
+    # (name, key, trial, with the planner)
     variants = [
-        (
-            f"trial {t} ({TELL[t].split('::')[1]})",
-            f"trial{t}",
-            lambda t=t: [bench_trial(t, seed, tick_ms=args.tick) for seed in range(seeds)],
-        )
-        for t in (1, 2)
-    ] + [
-        (
-            f"trial {t} + planner",
-            f"trial{t}-planner",
-            lambda t=t: [bench_planned_trial(t, seed) for seed in range(seeds)],
-        )
-        for t in (1, 2)
-    ]
-    for name, key, run in variants:
-        results = run()
+        (f"trial {t} ({INTERACTION[t].split('::')[1]})", f"trial{t}", t, False) for t in (1, 2)
+    ] + [(f"trial {t} + planner", f"trial{t}-planner", t, True) for t in (1, 2)]
+    for name, key, trial, planned in variants:
+        results = [
+            bench_planned_trial(root, trial, seed)
+            if planned
+            else bench_trial(trial, seed, tick_ms=args.tick)
+            for seed in range(seeds)
+        ]
         summary = summarise(results)
         all_ok &= summary["succeeded"] == len(results)
         print(
@@ -293,15 +280,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         for r in results:
             if not r.ok:
                 print(f"  seed {r.seed}: {r.failure or 'did not finish'}")
-        report["variants"][key] = {  # type: ignore[index]
-            "summary": summary,
-            "runs": [asdict(r) for r in results],
-        }
+        measured[key] = {"summary": summary, "runs": [asdict(r) for r in results]}
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+        write_json(
+            args.json,
+            {
+                "benchmark": "sim",
+                "mode": "quick" if args.quick else "full",
+                "seeds": seeds,
+                "tick_ms": args.tick,
+                "python": platform.python_version(),
+                "pymunk": pymunk.version,
+                "machine": platform.machine(),
+                "variants": measured,
+            },
+        )
     return 0 if all_ok else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_main(main))
