@@ -1,2 +1,11 @@
-"""The application layer: a closed-loop run wired to its sensors, executor and outputs, the
-experiments runner, the benchmarks; the command line sits on top of it."""
+"""The application layer: the pipeline wired into what a user runs; the command line sits on it.
+
+* :mod:`~smtplan.app.run`: a closed-loop run wired to its sensors, executor and outputs;
+* :mod:`~smtplan.app.commands`: what ``plan`` and ``run`` do, as library functions;
+* :mod:`~smtplan.app.experiments`: the paper's trials and more, their results and figures;
+* :mod:`~smtplan.app.bench`: the benchmarks, their driver and the Performance report;
+* :mod:`~smtplan.app.hospitals`: the generator of hospitals of any size;
+* :mod:`~smtplan.app.validator`: the plan validator, independent of the planner;
+* :mod:`~smtplan.app.paper`: what the paper reports for its trials;
+* :mod:`~smtplan.app.checkout`: where the project's trials and domains are.
+"""

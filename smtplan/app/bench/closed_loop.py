@@ -27,7 +27,14 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from smtplan.app.bench.common import checkout, peak_rss_mb, percentile, run_main, write_json
+from smtplan.app.bench.common import (
+    LUCIA,
+    checkout,
+    peak_rss_mb,
+    percentile,
+    run_main,
+    write_json,
+)
 from smtplan.app.run import config_from_scenario
 from smtplan.core.errors import ScenarioError
 from smtplan.core.refs import Reading
@@ -107,7 +114,7 @@ def long_run(root: Path, hours: float) -> dict[str, Any]:
 
 def lucia_repeated(root: Path, times: int) -> dict[str, Any]:
     """The Lucia traces repeated ``times`` times: the median tick by block of 50 ticks."""
-    sc = load_scenario(root / "tests" / "execution" / "scenarios" / "lucia.toml")
+    sc = load_scenario(root / LUCIA)
     base = [r for r in sc.readings()]
     readings = []
     for k in range(times):

@@ -12,7 +12,19 @@ from typing import Any
 from smtplan.app.checkout import require_checkout
 from smtplan.core.errors import SmtPlanError
 
-__all__ = ["checkout", "figures_dir", "peak_rss_mb", "percentile", "run_main", "write_json"]
+__all__ = [
+    "LUCIA",
+    "checkout",
+    "figures_dir",
+    "peak_rss_mb",
+    "percentile",
+    "run_main",
+    "write_json",
+]
+
+#: the Lucia scenario (testProactivePlanningLucia.ddl and its traces, from the meta-CSP corpus
+#: next to the checkout), relative to the checkout
+LUCIA = Path("tests") / "execution" / "scenarios" / "lucia.toml"
 
 
 def percentile(values: Sequence[float], q: float) -> float:

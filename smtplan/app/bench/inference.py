@@ -23,7 +23,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from smtplan.app.bench.common import checkout, percentile, run_main, write_json
+from smtplan.app.bench.common import LUCIA, checkout, percentile, run_main, write_json
 from smtplan.app.run import config_from_scenario
 from smtplan.core.errors import ScenarioError
 from smtplan.core.norms import NormMode
@@ -36,9 +36,6 @@ from smtplan.planning.problem import Existing, Origin, Problem, Status
 from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
-
-#: the Lucia scenario, in the checkout
-LUCIA = Path("tests") / "execution" / "scenarios" / "lucia.toml"
 
 
 def with_extra(problem: Problem, n: int) -> Problem:
