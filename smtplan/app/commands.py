@@ -17,9 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from smtplan.app.run import RunResult, run_scenario
 from smtplan.core.errors import (
     DDLSemanticError,
     DDLSyntaxError,
@@ -35,6 +34,9 @@ from smtplan.planning.problem import Problem
 from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.model import Scenario
+
+if TYPE_CHECKING:  # the run's wiring is imported by the run alone: planning needs none of it
+    from smtplan.app.run import RunResult
 
 __all__ = [
     "PlanAnswer",
@@ -201,6 +203,8 @@ def run_request(scenario: Scenario, request: RunRequest = RunRequest()) -> RunRe
     RunFailed
         Any other error that stopped the run (its message and position kept).
     """
+    from smtplan.app.run import run_scenario
+
     view = live_view() if request.view else None
     try:
         return run_scenario(

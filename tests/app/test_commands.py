@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -106,7 +108,7 @@ def test_a_run_that_cannot_go_on_is_a_failed_run(
     def stopped(*args: Any, **kwargs: Any) -> RunResult:
         raise error
 
-    monkeypatch.setattr(commands, "run_scenario", stopped)
+    monkeypatch.setattr("smtplan.app.run.run_scenario", stopped)
     with pytest.raises(RunFailed) as failed:
         commands.run_request(trial2)
     assert failed.value.exit_status == 1
@@ -119,7 +121,7 @@ def test_bad_input_met_during_a_run_stays_bad_input(
     def bad(*args: Any, **kwargs: Any) -> RunResult:
         raise ScenarioError("no such trace", SourcePos("s.toml", 3, 1))
 
-    monkeypatch.setattr(commands, "run_scenario", bad)
+    monkeypatch.setattr("smtplan.app.run.run_scenario", bad)
     with pytest.raises(ScenarioError, match=r"^s\.toml:3:1: no such trace$"):
         commands.run_request(trial2)
 
@@ -131,7 +133,7 @@ def test_the_request_reaches_the_run(trial2: Any, monkeypatch: pytest.MonkeyPatc
         seen.update(kwargs, out=out)
         return _result()
 
-    monkeypatch.setattr(commands, "run_scenario", record)
+    monkeypatch.setattr("smtplan.app.run.run_scenario", record)
     request = RunRequest(
         out="o", sensors="keyboard", sim=True, norms=NormMode.OFF, seed=4, realtime=True, end=9
     )
@@ -158,3 +160,14 @@ def test_a_live_view_needs_a_display(monkeypatch: pytest.MonkeyPatch) -> None:
         "--view needs a display (DISPLAY is not set); the run's timeline.png and "
         "trajectory.csv show it afterwards"
     )
+
+
+def test_planning_imports_none_of_the_runs_wiring() -> None:
+    # `smtplan plan` is a whole process per call: it loads the planner, not the executive
+    script = (
+        "import sys, smtplan.app.commands; "
+        "print(sorted(m for m in sys.modules if m.startswith(('smtplan.app.run', "
+        "'smtplan.execution', 'smtplan.sim', 'smtplan.viz', 'matplotlib', 'pymunk'))))"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.stdout.strip() == "[]", out.stderr
