@@ -103,3 +103,14 @@ def test_layout_spreads_children_and_episodes_cycle() -> None:
     assert hg.describe(hg.HospitalSpec(4, 4, 1, 1, sleeping=0.0)).sleeping == ()
     with pytest.raises(ValueError, match="children must be at least 1"):
         hg.HospitalSpec(1, 0, 1, 1)
+
+
+def test_the_command_line_writes_the_domain_and_the_scenario(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert hg.main(["--children", "3", "--robots", "2", "--seed", "4", "--out", str(tmp_path)]) == 0
+    spec = hg.spec_for(3, 2, seed=4)
+    ddl, scenario = tmp_path / f"{spec.name}.ddl", tmp_path / f"{spec.name}.toml"
+    assert capsys.readouterr().out == f"wrote {ddl} and {scenario}\n"
+    assert ddl.read_text() == hg.generate(spec).ddl
+    assert load_scenario(scenario).domain.name == "Hospital_R2_K3_B2"
