@@ -25,12 +25,13 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from smtplan.app.run import config_from_scenario
 from smtplan.core.errors import ScenarioError
 from smtplan.core.refs import Reading
+from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.sensors import ScriptedSensors
+from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -64,8 +65,8 @@ def pct(xs: list[float], q: float) -> float:
 def long_run(hours: float) -> dict:
     sc = load_scenario(ROOT / "experiments" / "trials" / "trial1.toml")
     horizon = int(hours * 3_600_000) + 600_000
-    cfg = replace(config_from_scenario(sc), horizon=horizon)
-    ex = Executive(cfg, ScriptedSensors(hospital_readings(hours)), BuiltinExecutor())
+    cfg = replace(ExecutiveConfig.from_scenario(sc), horizon=horizon)
+    ex = Executive(cfg, ScriptedSensors(hospital_readings(hours)), BuiltinExecutor(), planner=plan)
     t0 = time.perf_counter()
     ex.run(int(hours * 3_600_000))
     wall = time.perf_counter() - t0
@@ -120,8 +121,8 @@ def lucia_repeated(times: int) -> dict:
         # each cycle starts from the living room with the stove off
         readings += [replace(r, time=r.time + off) for r in base]
     horizon = times * 25_000 + 100_000
-    cfg = replace(config_from_scenario(sc), horizon=horizon)
-    ex = Executive(cfg, ScriptedSensors(readings), BuiltinExecutor())
+    cfg = replace(ExecutiveConfig.from_scenario(sc), horizon=horizon)
+    ex = Executive(cfg, ScriptedSensors(readings), BuiltinExecutor(), planner=plan)
     ex.run(times * 25_000)
     ticks = [1000 * x for x in ex.tick_seconds]
     blocks = [round(statistics.median(ticks[i : i + 50]), 4) for i in range(0, len(ticks), 50)]

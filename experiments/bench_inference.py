@@ -21,11 +21,11 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from smtplan.app.run import config_from_scenario
 from smtplan.core.errors import ScenarioError
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef
 from smtplan.core.why import Why
+from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.sensors import ScriptedSensors
@@ -103,8 +103,8 @@ def lucia(ticks: int = 30) -> dict | None:
     except ScenarioError as exc:  # the meta-CSP corpus is not next to this checkout
         print(f"Lucia run skipped: {exc}")
         return None
-    cfg = config_from_scenario(sc)
-    ex = Executive(cfg, ScriptedSensors(sc.readings()), BuiltinExecutor())
+    cfg = ExecutiveConfig.from_scenario(sc)
+    ex = Executive(cfg, ScriptedSensors(sc.readings()), BuiltinExecutor(), planner=plan)
     for t in range(0, ticks * sc.tick + 1, sc.tick):
         ex.step(t)
     med, p95 = stats(ex.tick_seconds)

@@ -133,17 +133,23 @@ def run_size(
     import hospital_gen as hg
     from validate_plan import validate
 
-    from smtplan.app.run import config_from_scenario
+    from smtplan.execution.config import ExecutiveConfig
     from smtplan.execution.executive import Executive
     from smtplan.execution.executors import BuiltinExecutor
     from smtplan.execution.sensors import ScriptedSensors
+    from smtplan.planning.solve import plan
     from smtplan.scenario.loader import load_scenario
 
     spec = hg.spec_for(children, robots, seed=seed)
     gen = hg.generate(spec, episodes=samples, timeout_ms=timeout_ms)
     _, scenario_path = gen.write(workdir)
     sc = load_scenario(scenario_path)
-    ex = Executive(config_from_scenario(sc), ScriptedSensors(sc.readings()), BuiltinExecutor())
+    ex = Executive(
+        ExecutiveConfig.from_scenario(sc),
+        ScriptedSensors(sc.readings()),
+        BuiltinExecutor(),
+        planner=plan,
+    )
     timer = PhaseTimer()
     timer.install()
     episodes = list(gen.episodes)

@@ -28,16 +28,15 @@ from typing import Any
 
 from smtplan.core.errors import SmtPlanError
 from smtplan.core.norms import NormMode
-from smtplan.core.why import Why
-from smtplan.ddl.model import ConstraintSpec
+from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.events import EventLog
-from smtplan.execution.executive import Executive, ExecutiveConfig
+from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor, Fault
 from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
-from smtplan.planning.problem import Existing, ExistingConstraint, Goal, Origin, Status
+from smtplan.planning.solve import plan as solve_plan
 from smtplan.scenario.model import Scenario
 
-__all__ = ["RunResult", "config_from_scenario", "run_scenario"]
+__all__ = ["RunResult", "run_scenario"]
 
 
 @dataclass
@@ -49,48 +48,6 @@ class RunResult:
     out: Path | None = None
     world: Any = None
     extra: dict[str, Any] = field(default_factory=dict)
-
-
-def config_from_scenario(scenario: Scenario, norms: NormMode | None = None) -> ExecutiveConfig:
-    """The executive's settings from a scenario (facts, goals, norms, timeouts)."""
-    facts = []
-    for i, fact in enumerate(scenario.facts):
-        why = Why("fact", f"fact {fact.ref}", fact.pos)
-        ex = Existing(i, fact.ref, Status.OBSERVED, Origin.OBSERVED, why=why)
-        cons = tuple(
-            ExistingConstraint(
-                ConstraintSpec(s.type, s.bounds, (), s.pos),
-                i,
-                None,
-                Why("fact", f"{s} on fact {fact.ref}", s.pos),
-            )
-            for s in fact.constraints
-        )
-        facts.append((ex, cons))
-    goals = tuple(
-        (
-            g.at,
-            Goal(
-                key=f"goal{i}",
-                ref=g.ref,
-                why=Why("goal", f"goal {g.ref}", g.pos),
-                constraints=g.constraints,
-            ),
-        )
-        for i, g in enumerate(scenario.goals)
-    )
-    return ExecutiveConfig(
-        domain=scenario.domain,
-        horizon=scenario.horizon,
-        tick=scenario.tick,
-        norms=norms if norms is not None else scenario.norms,
-        norm_events=tuple((e.at, e.norm, e.enabled) for e in scenario.norm_events),
-        settings=scenario.settings,
-        default_timeout_ms=scenario.default_timeout_ms,
-        memory_ms=scenario.memory_ms,
-        goals=goals,
-        facts=tuple(facts),
-    )
 
 
 class _Status:
@@ -196,7 +153,7 @@ def run_scenario(
     log = EventLog(outdir / "events.jsonl" if outdir is not None else None)
     for diag in scenario.diagnostics:
         log.emit(0, "warning", text=str(diag))
-    cfg = config_from_scenario(scenario, norms)
+    cfg = ExecutiveConfig.from_scenario(scenario, norms)
     world = None
     stream: _WorldStream | None = None
     executor: Any
@@ -247,9 +204,9 @@ def run_scenario(
             stream.flush()
         status(e)
         if live is not None:
-            live.update(e)
+            live.update(e.run_record())
 
-    ex = Executive(cfg, source, executor, log, on_tick=on_tick)
+    ex = Executive(cfg, source, executor, log, planner=solve_plan, on_tick=on_tick)
     if keyboard is not None:
         print(f"keys: {keyboard.legend()}", file=status.stream)
     stop_at = (
@@ -294,10 +251,11 @@ def run_scenario(
                 json.dumps(summary, indent=2) + "\n", encoding="utf-8"
             )
             if timeline:
-                from smtplan.viz.timeline import plot_timeline, timeline_from_executive
+                from smtplan.viz.timeline import plot_timeline, timeline_from_run
 
                 plot_timeline(
-                    timeline_from_executive(ex, title=scenario.name), path=outdir / "timeline.png"
+                    timeline_from_run(ex.run_record(), title=scenario.name),
+                    path=outdir / "timeline.png",
                 )
         log.close()
     return RunResult(ex, summary, outdir, world)

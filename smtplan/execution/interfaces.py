@@ -1,8 +1,11 @@
-"""What the executive exchanges with the world: readings, dispatch messages, feedback.
+"""What the executive exchanges with the world and is given: readings, dispatch messages,
+feedback, and the planner.
 
 Sensor sources (scripted readings, ``.st`` traces, the keyboard, the simulated world) implement
 :class:`SensorSource`; executors (the built-in one, the simulated world, later a ROS bridge)
-implement :class:`Executor`.  Both work on the simulated clock, in integer milliseconds.
+implement :class:`Executor`.  Both work on the simulated clock, in integer milliseconds.  A
+:class:`Planner` turns the live network into a plan (the run wiring passes
+:func:`smtplan.planning.solve.plan`).
 """
 
 from __future__ import annotations
@@ -12,12 +15,15 @@ from enum import StrEnum
 from typing import Protocol, runtime_checkable
 
 from smtplan.core.refs import ActivityRef, Reading
+from smtplan.planning.plan import Plan
+from smtplan.planning.problem import Problem
 
 __all__ = [
     "DispatchMessage",
     "Executor",
     "Feedback",
     "FeedbackStatus",
+    "Planner",
     "SensorSource",
 ]
 
@@ -80,3 +86,9 @@ class Executor(Protocol):
     def poll(self, now: int) -> list[Feedback]:
         """Advance to ``now`` and return the feedback produced since the last call."""
         ...
+
+
+class Planner(Protocol):
+    """Plans one problem: the live network at one moment, to a plan."""
+
+    def __call__(self, problem: Problem, /) -> Plan: ...

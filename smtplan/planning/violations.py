@@ -38,8 +38,9 @@ class ViolationKind(StrEnum):
 class Violation:
     """A broken norm.
 
-    ``weight`` is the weight that applies (``None``: a hard norm, or the norm system off);
-    ``start`` and ``end`` bound the violated period (ms); ``activities`` are the ids of the
+    ``weight`` is the norm's weight, what breaking it costs under soft norms (``None``: the
+    norm has none), recorded under every mode; ``mode`` is the norm mode in force; ``start``
+    and ``end`` bound the violated period (ms); ``activities`` are the ids of the
     activities involved (the behaviour, the context, the scope) and ``labels`` their
     ``Var::Value`` names in the same order.
     """

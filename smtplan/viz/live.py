@@ -1,8 +1,8 @@
 """A live window of a run (``smtplan run --sim --view``): the world above, the timeline below.
 
-Each tick the executive calls :meth:`LiveView.update`, which redraws both panels from the
-world's bodies and recorded paths and the executive's history (it never solves or steps the
-world).  Without a display (no ``DISPLAY``/``WAYLAND_DISPLAY`` on Linux) the view cannot open
+Each tick the run calls :meth:`LiveView.update` with the run's record so far, which redraws
+both panels from the world's bodies and recorded paths and the record (it never solves or steps
+the world).  Without a display (no ``DISPLAY``/``WAYLAND_DISPLAY`` on Linux) the view cannot open
 and the caller is told so; with a non-interactive backend it still draws, which the tests use.
 """
 
@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import os
 import sys
-from typing import Any
+from typing import TYPE_CHECKING
 
-from smtplan.viz.timeline import plot_timeline, timeline_from_executive
+from smtplan.execution.runrecord import RunRecord
+from smtplan.viz.timeline import plot_timeline, timeline_from_run
+
+if TYPE_CHECKING:
+    from smtplan.sim.world import SimWorld
 
 __all__ = ["LiveView", "display_available"]
 
@@ -28,7 +32,7 @@ class LiveView:
     """Redraws the world and the timeline every ``every`` ticks."""
 
     def __init__(
-        self, world: Any, title: str = "", *, every: int = 1, interactive: bool = True
+        self, world: SimWorld, title: str = "", *, every: int = 1, interactive: bool = True
     ) -> None:
         import matplotlib
 
@@ -50,8 +54,8 @@ class LiveView:
             plt.ion()
             plt.show(block=False)
 
-    def update(self, ex: Any) -> None:
-        """Redraw from the executive's state at ``ex.now`` (every ``every`` ticks)."""
+    def update(self, record: RunRecord) -> None:
+        """Redraw from the run's record at ``record.now`` (every ``every`` ticks)."""
         self._ticks += 1
         if (self._ticks - 1) % self.every:
             return
@@ -65,9 +69,9 @@ class LiveView:
             self.ax_world,
             trajectories=paths,
             show_places=False,
-            title=f"{self.title}  t = {ex.now / 1000:.0f} s",
+            title=f"{self.title}  t = {record.now / 1000:.0f} s",
         )
-        plot_timeline(timeline_from_executive(ex), ax=self.ax_time)
+        plot_timeline(timeline_from_run(record), ax=self.ax_time)
         self.frames += 1
         if self.interactive:
             self.fig.canvas.draw_idle()

@@ -15,12 +15,16 @@ from __future__ import annotations
 
 import textwrap
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
+from smtplan.core.refs import Role
+from smtplan.planning.plan import Plan
 from smtplan.viz.timeline import ROLE_COLOURS, fmt_seconds
 
 __all__ = [
+    "EdgeKind",
     "NetworkData",
     "NetworkEdge",
     "NetworkNode",
@@ -29,8 +33,16 @@ __all__ = [
     "plot_network",
 ]
 
-_LAYER = {"sensor": 0, "undeclared": 1, "context": 1, "actuator": 2}
+_LAYER = {Role.SENSOR: 0, Role.UNDECLARED: 1, Role.CONTEXT: 1, Role.ACTUATOR: 2}
 FONT = 9.0
+
+
+class EdgeKind(StrEnum):
+    """What an edge of the network stands for."""
+
+    CONSTRAINT = "constraint"  # an Allen constraint of the domain
+    ORDERING = "ordering"  # posted by the scheduler or a norm
+    REQUIRES = "requires"  # a requirement link without a temporal relation
 
 
 @dataclass(frozen=True)
@@ -39,7 +51,7 @@ class NetworkNode:
 
     id: int
     label: str
-    role: str
+    role: Role
     est: int
     lst: int | None
     dmin: int | None = None
@@ -50,8 +62,7 @@ class NetworkNode:
 class NetworkEdge:
     """What joins ``frm`` to ``to``: Allen relations (``R(frm, to)``), a requirement link.
 
-    ``kind`` is ``constraint`` (from the domain), ``ordering`` (from the scheduler or a norm)
-    or ``requires`` (a requirement link without a relation); ``both`` marks requirement links
+    ``kind`` says where it comes from (:class:`EdgeKind`); ``both`` marks requirement links
     that go both ways (drawn as one edge).
     """
 
@@ -59,7 +70,7 @@ class NetworkEdge:
     to: int
     relations: tuple[str, ...]
     requires: bool
-    kind: str
+    kind: EdgeKind
     both: bool = False
 
     @property
@@ -84,7 +95,7 @@ class NetworkData:
 
 
 def network_from_plan(
-    plan: Any, title: str = "", *, variables: set[str] | None = None
+    plan: Plan, title: str = "", *, variables: set[str] | None = None
 ) -> NetworkData:
     """The graph of a plan's activities, constraints and requirement links."""
     keep = {a.id for a in plan.activities if variables is None or a.ref.variable in variables}
@@ -119,7 +130,7 @@ def network_from_plan(
         NetworkNode(
             a.id,
             f"{a.ref.variable}::{a.ref.value}",
-            a.role.value,
+            a.role,
             a.start[0] or 0,
             a.start[1],
             *durations.get(a.id, (None, None)),
@@ -129,7 +140,7 @@ def network_from_plan(
     )
     edges: list[NetworkEdge] = []
     for (frm, to), rels in relations.items():
-        kind = "constraint" if domain.get((frm, to)) else "ordering"
+        kind = EdgeKind.CONSTRAINT if domain.get((frm, to)) else EdgeKind.ORDERING
         edges.append(NetworkEdge(frm, to, tuple(rels), (frm, to) in links, kind))
     done: set[tuple[int, int]] = set()
     for frm, to in sorted(links):
@@ -138,7 +149,7 @@ def network_from_plan(
         both = (to, frm) in links and (to, frm) not in relations
         if both:
             done.add((to, frm))
-        edges.append(NetworkEdge(frm, to, (), True, "requires", both))
+        edges.append(NetworkEdge(frm, to, (), True, EdgeKind.REQUIRES, both))
     return NetworkData(title, nodes, tuple(edges), plan.now, plan.horizon)
 
 
@@ -197,15 +208,15 @@ def _node_text(n: NetworkNode) -> str:
     return "\n".join(lines)
 
 
-_STYLES = {
-    "constraint": ("-", "#222222"),
-    "ordering": (":", "#c0392b"),
-    "requires": ("--", "#7f8c8d"),
+_STYLES: dict[EdgeKind, tuple[Literal["-", ":", "--"], str]] = {
+    EdgeKind.CONSTRAINT: ("-", "#222222"),
+    EdgeKind.ORDERING: (":", "#c0392b"),
+    EdgeKind.REQUIRES: ("--", "#7f8c8d"),
 }
 _LEGEND = {
-    "constraint": "Allen constraint R(A, B): A → B",
-    "ordering": "scheduler / norm ordering R(A, B): A → B",
-    "requires": "requirement link, no temporal relation",
+    EdgeKind.CONSTRAINT: "Allen constraint R(A, B): A → B",
+    EdgeKind.ORDERING: "scheduler / norm ordering R(A, B): A → B",
+    EdgeKind.REQUIRES: "requirement link, no temporal relation",
 }
 
 
@@ -250,7 +261,7 @@ def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = No
             zorder=3,
             bbox={
                 "boxstyle": "round,pad=0.4",
-                "fc": ROLE_COLOURS.get(n.role, "#dddddd"),
+                "fc": ROLE_COLOURS[n.role],
                 "ec": "#333333",
             },
         )
@@ -292,10 +303,10 @@ def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = No
         from matplotlib.lines import Line2D
         from matplotlib.patches import Patch
 
-        kinds = [k for k in _STYLES if any(e.kind == k for e in data.edges)]
+        kinds = [k for k in _STYLES if any(e.kind is k for e in data.edges)]
         handles: list[Any] = [
             Patch(facecolor=ROLE_COLOURS[r], edgecolor="#333333")
-            for r in ("sensor", "context", "actuator")
+            for r in (Role.SENSOR, Role.CONTEXT, Role.ACTUATOR)
         ]
         labels = ["sensor reading", "inferred context", "robot behaviour"]
         for k in kinds:

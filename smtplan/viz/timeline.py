@@ -17,53 +17,58 @@ and a ``Time`` row for now.  This one keeps the layout and improves it:
 * readable at print size: 7 in wide, 9 pt text, labels placed where they fit and never on top
   of each other, a legend for every style.
 
-Data and drawing are apart: :func:`timeline_from_executive` and :func:`timeline_from_plan`
-extract a :class:`TimelineData` (plain values, testable), :func:`plot_timeline` draws one.
-:class:`TimelineRecorder` follows a closed-loop run for the two things the executive keeps
-only for a moment (the window of a planned step, the times of a violation).  Plotting never
-solves.
+Data and drawing are apart: :func:`timeline_from_run` (a run's
+:class:`~smtplan.execution.runrecord.RunRecord`: the windows and violation times the executive
+recorded as they happened) and :func:`timeline_from_plan` (one plan) extract a
+:class:`TimelineData` (plain values, testable), :func:`plot_timeline` draws one.  Plotting
+never solves and never re-derives a rule.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from smtplan.planning.plan import PlanStatus
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import Role
+from smtplan.ddl.model import Domain
+from smtplan.execution.records import PlannedWindow, RecordStatus
+from smtplan.execution.runrecord import RunRecord, shown_timelines
+from smtplan.planning.plan import Plan
+from smtplan.planning.problem import Origin
+from smtplan.planning.violations import Violation
 
 __all__ = [
     "Bar",
     "NormSpan",
     "PlannedWindow",
     "TimelineData",
-    "TimelineRecorder",
     "plot_timeline",
-    "timeline_from_executive",
     "timeline_from_plan",
-    "violation_spans",
+    "timeline_from_run",
 ]
 
-ROLE_COLOURS = {
-    "sensor": "#6fb4ee",  # the original's light blue
-    "context": "#eeea6f",  # the original's yellow
-    "actuator": "#7fd18b",
-    "undeclared": "#cfcfcf",
+ROLE_COLOURS: dict[Role, str] = {
+    Role.SENSOR: "#6fb4ee",  # the original's light blue
+    Role.CONTEXT: "#eeea6f",  # the original's yellow
+    Role.ACTUATOR: "#7fd18b",
+    Role.UNDECLARED: "#cfcfcf",
 }
 #: darker shades of the role colours, for the ticks and arrows of planned windows
-ROLE_EDGES = {
-    "sensor": "#2f6fa8",
-    "context": "#9a9620",
-    "actuator": "#2e7d3a",
-    "undeclared": "#777777",
+ROLE_EDGES: dict[Role, str] = {
+    Role.SENSOR: "#2f6fa8",
+    Role.CONTEXT: "#9a9620",
+    Role.ACTUATOR: "#2e7d3a",
+    Role.UNDECLARED: "#777777",
 }
 #: light tints of the role colours, opaque so that overlapping planned windows do not darken
-ROLE_TINTS = {
-    "sensor": "#dcecfa",
-    "context": "#f8f7d4",
-    "actuator": "#d9f1dc",
-    "undeclared": "#eeeeee",
+ROLE_TINTS: dict[Role, str] = {
+    Role.SENSOR: "#dcecfa",
+    Role.CONTEXT: "#f8f7d4",
+    Role.ACTUATOR: "#d9f1dc",
+    Role.UNDECLARED: "#eeeeee",
 }
 FAILED = "#c0392b"
 VIOLATION = "#e74c3c"
@@ -80,15 +85,16 @@ class Bar:
     known within bounds; a planned step's start is flexible); ``flex_end`` a planned step's
     latest end.  ``planned_at`` is when the step was first planned and ``plan_start``,
     ``plan_end``, ``plan_latest_end`` its earliest start, earliest end and latest end then
-    (``plan_latest_end`` None: unbounded).
+    (``plan_latest_end`` None: unbounded).  ``role`` and ``status`` may be given by their
+    names (as a run's JSON stores them).
     """
 
     variable: str
     value: str
-    role: str
+    role: Role
     start: int
     end: int
-    status: str = "done"  # observed, inferred, finished, running, planned, failed
+    status: RecordStatus = RecordStatus.FINISHED
     flex_start: int | None = None
     flex_end: int | None = None
     id: int = -1
@@ -97,6 +103,10 @@ class Bar:
     plan_end: int | None = None
     plan_latest_end: int | None = None
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "role", Role(self.role))
+        object.__setattr__(self, "status", RecordStatus(self.status))
+
     @property
     def label(self) -> str:
         return f"{self.variable}::{self.value}"
@@ -104,24 +114,24 @@ class Bar:
 
 @dataclass(frozen=True)
 class NormSpan:
-    """A norm violation as it happened: which norm, which behaviour, from when to when (ms)."""
+    """A norm violation as it happened: which norm, which behaviour, from when to when (ms),
+    the norm's weight and the run's norm mode (the weight is paid under soft norms)."""
 
     norm: str
     activity: str
     start: int
     end: int
     weight: int | None = None
-    mode: str | None = None  # the norm mode of the run: the weight is paid under "soft"
+    mode: NormMode | None = None
 
+    def __post_init__(self) -> None:
+        if self.mode is not None:
+            object.__setattr__(self, "mode", NormMode(self.mode))
 
-@dataclass(frozen=True)
-class PlannedWindow:
-    """A planned step's bounds when it was first planned (``latest_end`` None: unbounded)."""
-
-    planned_at: int
-    start: int
-    end: int | None
-    latest_end: int | None
+    @classmethod
+    def of(cls, v: Violation) -> NormSpan:
+        """The drawing of a recorded violation (on the row of the behaviour that broke it)."""
+        return cls(v.norm, v.labels[0] if v.labels else "", v.start, v.end, v.weight, v.mode)
 
 
 @dataclass(frozen=True)
@@ -130,13 +140,16 @@ class TimelineData:
 
     title: str
     rows: tuple[str, ...]
-    roles: tuple[str, ...]
+    roles: tuple[Role, ...]
     bars: tuple[Bar, ...]
     now: int
     t_max: int
     violations: tuple[NormSpan, ...] = ()
     notes: tuple[str, ...] = field(default=())
     horizon: int | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "roles", tuple(Role(r) for r in self.roles))
 
     def values(self, variable: str) -> tuple[str, ...]:
         """The values drawn on one row, in time order."""
@@ -149,198 +162,21 @@ class TimelineData:
         )
 
 
-# -- what the executive keeps only for a moment ---------------------------------------------------
-
-_NOT_HELD = ("retracted", "dropped", "failed", "planned")
-
-
-@dataclass(frozen=True)
-class _Period:
-    ref: str
-    status: str
-    start: int | None
-    end: int | None
-    latest_end: int | None
-    ongoing: bool
-
-
-def _snapshot(ex: Any) -> tuple[_Period, ...]:
-    """The records a norm's context or scope can match, as they are now."""
-    refs: set[str] = set()
-    for norm in ex.domain.norms:
-        refs.add(str(norm.context))
-        if norm.scope is not None:
-            refs.add(str(norm.scope))
-    return tuple(
-        _Period(str(r.ref), r.status, r.start[0], r.end[0], r.end[1], r.ongoing)
-        for r in ex.records.values()
-        if str(r.ref) in refs
-    )
-
-
-def _held(
-    periods: Sequence[_Period], ref: str, s: int, e: int, now: int, horizon: int
-) -> list[tuple[int, int]]:
-    # the rule of Executive._held: an ongoing record (or an inference whose end is only
-    # bounded by the horizon) holds until now
-    out = []
-    for p in periods:
-        if p.ref != ref or p.status in _NOT_HELD:
-            continue
-        a = p.start if p.start is not None else 0
-        b = now if (p.ongoing or p.end is None) else p.end
-        if p.status == "inferred" and p.latest_end is not None and p.latest_end >= horizon:
-            b = now
-        if a < e and s < b:
-            out.append((a, b))
-    return out
-
-
-def _norm_spans(
-    norm: Any, periods: Sequence[_Period], s: int, e: int, now: int, horizon: int
-) -> list[tuple[int, int]]:
-    """The overlaps of a behaviour ``[s, e]`` with a norm's context (within its scope), in the
-    order the executive measures them (Executive._actual_violations)."""
-    out = []
-    for c in _held(periods, str(norm.context), s, e, now, horizon):
-        scopes = (
-            _held(periods, str(norm.scope), s, e, now, horizon) if norm.scope is not None else [c]
-        )
-        for sc in scopes:
-            lo, hi = max(c[0], sc[0]), min(c[1], sc[1])
-            if lo >= hi or not (s < hi and lo < e):
-                continue
-            out.append((max(s, lo), min(e, hi)))
-    return out
-
-
-def _match(violations: Sequence[dict[str, Any]], spans: list[tuple[int, int]]) -> list[NormSpan]:
-    """Give each measured violation its span: the first one left of the same duration, else
-    the first one left (then it is drawn with the measured duration from that start)."""
-    left = list(spans)
-    out = []
-    for v in violations:
-        d = int(v["duration_ms"])
-        pick = next((sp for sp in left if sp[1] - sp[0] == d), left[0] if left else None)
-        if pick is None:
-            continue
-        left.remove(pick)
-        out.append(
-            NormSpan(v["norm"], v["activity"], pick[0], pick[0] + d, v.get("weight"), v.get("mode"))
-        )
-    return out
-
-
-def _grouped(violations: Iterable[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
-    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for v in violations:
-        groups.setdefault((v["activity"], v["norm"]), []).append(v)
-    return groups
-
-
-class TimelineRecorder:
-    """Follows a closed-loop run tick by tick for what the executive keeps only for a moment.
-
-    Call :meth:`observe` after every tick (``run_scenario(stop=...)`` calls its ``stop`` then).
-
-    * **Planned windows.**  ``ex.plan`` lists every step still to dispatch with its flexible
-      bounds; once dispatched, the step's record has its start fixed and the window is gone.
-      A step is followed across replans by its value and goal (a replan renumbers the steps
-      it keeps) and closed by its dispatch; :attr:`windows` keeps, per dispatched activity
-      id, its bounds in the first plan that had it, :attr:`pending` those of the steps not
-      dispatched yet.
-    * **Violation times.**  The executive measures a violation when a behaviour finishes, as
-      the overlap of the behaviour with the norm's context within its scope, and keeps only
-      the duration.  :attr:`spans` holds each with its times, computed by the same rule from
-      the records as they were at the end of the previous tick (what the executive saw when
-      it measured).
-    """
-
-    def __init__(self) -> None:
-        self.windows: dict[int, PlannedWindow] = {}
-        self.pending: dict[int, PlannedWindow] = {}
-        self.spans: list[NormSpan] = []
-        self._open: dict[tuple[str, str | None], PlannedWindow] = {}
-        self._seen = 0
-        self._periods: tuple[_Period, ...] = ()
-
-    def observe(self, ex: Any) -> None:
-        """Take what the tick that just ended left in ``ex`` (an :class:`Executive`)."""
-        self._follow_plan(ex)
-        self._follow_violations(ex)
-        self._periods = _snapshot(ex)
-
-    def _follow_plan(self, ex: Any) -> None:
-        plan = ex.plan
-        current: dict[tuple[str, str | None], PlannedWindow] = {}
-        self.pending = {}
-        if plan is not None and plan.status is not PlanStatus.NO_PLAN:
-            for a in plan.activities:
-                if not a.new or a.role.value != "actuator" or a.id in self.windows:
-                    continue
-                key = (str(a.ref), a.goal)
-                w = current.get(key) or self._open.get(key)
-                if w is None:
-                    est = a.start[0] if a.start[0] is not None else plan.now
-                    w = PlannedWindow(plan.now, est, a.end[0], a.end[1])
-                if a.id in ex.records:  # dispatched this tick
-                    self.windows[a.id] = w
-                else:
-                    current[key] = w
-                    self.pending[a.id] = w
-        self._open = current
-
-    def _follow_violations(self, ex: Any) -> None:
-        new = ex.violations[self._seen :]
-        self._seen = len(ex.violations)
-        if not new:
-            return
-        norms = {n.name: n for n in ex.domain.norms}
-        for (label, name), vs in _grouped(new).items():
-            recs = [
-                r
-                for r in ex.records.values()
-                if str(r.ref) == label and r.status == "finished" and r.end[0] == ex.now
-            ]
-            norm = norms.get(name)
-            spans: list[tuple[int, int]] = []
-            if recs and norm is not None:
-                rec = recs[-1]
-                s, e = rec.start[0] or 0, rec.end[0] or 0
-                spans = _norm_spans(norm, self._periods, s, e, ex.now, ex.cfg.horizon)
-            self.spans.extend(_match(vs, spans))
-
-
-def violation_spans(ex: Any) -> tuple[NormSpan, ...]:
-    """The executive's violations with their times, computed after the run from its final
-    records (when no :class:`TimelineRecorder` followed it): exact unless a norm's context
-    changed in the very tick the violating behaviour finished."""
-    periods = _snapshot(ex)
-    norms = {n.name: n for n in ex.domain.norms}
-    out: list[NormSpan] = []
-    for (label, name), vs in _grouped(ex.violations).items():
-        norm = norms.get(name)
-        if norm is None:
-            continue
-        spans: list[tuple[int, int]] = []
-        for r in ex.records.values():
-            if str(r.ref) == label and r.status == "finished":
-                s, e = r.start[0] or 0, r.end[0] or 0
-                spans += _norm_spans(norm, periods, s, e, ex.now, ex.cfg.horizon)
-        out += _match(vs, spans)
-    return tuple(sorted(out, key=lambda v: (v.start, v.norm)))
-
-
 # -- extraction -----------------------------------------------------------------------------------
 
+_S = RecordStatus
 
-def _rows(domain: Any, variables: Sequence[str]) -> list[str]:
-    order = list(domain.timelines_to_show) if domain.timelines_to_show else []
-    declared = [v.name for v in domain.variables]
-    for v in declared + list(variables):
-        if v not in order:
-            order.append(v)
-    return [v for v in order if v in variables]
+
+def _rows(
+    timelines: Sequence[tuple[str, Role]], variables: Sequence[str]
+) -> tuple[tuple[str, ...], tuple[Role, ...]]:
+    """The rows to draw (the variables with bars, in the domain's order of its timelines, then
+    the others in order of appearance) and their roles."""
+    role = dict(timelines)
+    order = [v for v, _ in timelines] + [v for v in variables if v not in role]
+    present = set(variables)
+    rows = tuple(v for v in order if v in present)
+    return rows, tuple(role.get(v, Role.UNDECLARED) for v in rows)
 
 
 def _windowed(bar: Bar, w: PlannedWindow | None) -> Bar:
@@ -355,59 +191,46 @@ def _windowed(bar: Bar, w: PlannedWindow | None) -> Bar:
     )
 
 
-def timeline_from_executive(
-    ex: Any, title: str = "", recorder: TimelineRecorder | None = None
-) -> TimelineData:
-    """The timeline of a closed-loop run so far (an :class:`Executive`'s history).
-
-    With the ``recorder`` that followed the run, behaviours carry their planned windows and
-    violations their times as they were measured; without, only the steps still planned have
-    a window (their current one) and violations are placed from the final records
-    (:func:`violation_spans`).
-    """
-    now = ex.now
-    horizon = ex.cfg.horizon
-    windows: dict[int, PlannedWindow] = {}
-    if recorder is not None:
-        windows.update(recorder.windows)
-        windows.update(recorder.pending)
+def timeline_from_run(record: RunRecord, title: str = "") -> TimelineData:
+    """The timeline of a closed-loop run so far: every recorded activity at its known times,
+    behaviours with their windows when first planned, the violations at their times."""
+    now, horizon = record.now, record.horizon
     bars: list[Bar] = []
-    for rec in ex.history():
-        if rec.status in ("retracted", "dropped"):
+    for rec in record.activities:
+        if rec.status is _S.RETRACTED:
             continue
         s = rec.start[0] if rec.start[0] is not None else 0
-        if rec.status == "planned":
+        if rec.status is _S.PLANNED:
             e = rec.end[0] if rec.end[0] is not None else s
             flex_end = rec.end[1]
             if flex_end is not None and flex_end >= horizon:
                 flex_end = None
-            w = windows.get(rec.id) or PlannedWindow(rec.created, s, rec.end[0], rec.end[1])
             bar = Bar(
                 rec.ref.variable,
                 rec.ref.value,
-                rec.role.value,
+                rec.role,
                 s,
                 e,
-                "planned",
+                _S.PLANNED,
                 rec.start[1],
                 flex_end,
                 rec.id,
             )
-            bars.append(_windowed(bar, w))
+            bars.append(_windowed(bar, rec.window))
             continue
-        if rec.ongoing or rec.status == "running":
+        if rec.ongoing or rec.status is _S.RUNNING:
             e = now
         else:
             e = rec.end[0] if rec.end[0] is not None else now
-            if rec.status == "inferred" and (rec.end[1] is None or rec.end[1] >= horizon):
+            if rec.status is _S.INFERRED and (rec.end[1] is None or rec.end[1] >= horizon):
                 e = now if rec.end[0] is None or rec.end[0] >= horizon else rec.end[0]
         # an inference only knows its start within bounds: keep the latest start to show it
         lst = rec.start[1]
-        flex = lst if rec.status == "inferred" and lst is not None and lst > s else None
+        flex = lst if rec.status is _S.INFERRED and lst is not None and lst > s else None
         bar = Bar(
             rec.ref.variable,
             rec.ref.value,
-            rec.role.value,
+            rec.role,
             s,
             max(s, e),
             rec.status,
@@ -415,18 +238,16 @@ def timeline_from_executive(
             None,
             rec.id,
         )
-        bars.append(_windowed(bar, windows.get(rec.id)))
-    variables = list(dict.fromkeys(b.variable for b in bars))
-    rows = _rows(ex.domain, variables)
-    roles = tuple(ex.domain.role(v).value for v in rows)
+        bars.append(_windowed(bar, rec.window))
+    rows, roles = _rows(record.timelines, list(dict.fromkeys(b.variable for b in bars)))
     # the axis covers what happened and the earliest schedule of what is planned; latest
     # ends (often the horizon) run off its right edge
     t_max = max([now] + [b.end for b in bars])
-    viols = tuple(recorder.spans) if recorder is not None else violation_spans(ex)
-    return TimelineData(title, tuple(rows), roles, tuple(bars), now, t_max, viols, horizon=horizon)
+    viols = tuple(NormSpan.of(v) for v in record.violations)
+    return TimelineData(title, rows, roles, tuple(bars), now, t_max, viols, horizon=horizon)
 
 
-def timeline_from_plan(plan: Any, domain: Any, title: str = "") -> TimelineData:
+def timeline_from_plan(plan: Plan, domain: Domain, title: str = "") -> TimelineData:
     """The timeline of one plan: activities at their earliest times, planned windows."""
     bars = []
     for a in plan.activities:
@@ -434,33 +255,28 @@ def timeline_from_plan(plan: Any, domain: Any, title: str = "") -> TimelineData:
         e = a.end[0] if a.end[0] is not None else s
         if a.ongoing or (a.end[0] is not None and a.end[0] >= plan.horizon):
             e = max(s, plan.now)
+        planned = a.new and a.role is Role.ACTUATOR
         status = (
-            "planned"
-            if a.new and a.role.value == "actuator"
-            else ("inferred" if a.origin.value == "inferred" else "observed")
+            _S.PLANNED if planned else (_S.INFERRED if a.origin is Origin.INFERRED else _S.OBSERVED)
         )
         flex_end = a.end[1] if a.end[1] is not None and a.end[1] < plan.horizon else None
         bar = Bar(
             a.ref.variable,
             a.ref.value,
-            a.role.value,
+            a.role,
             s,
             e,
             status,
-            a.start[1] if status == "planned" else None,
-            flex_end if status == "planned" else None,
+            a.start[1] if planned else None,
+            flex_end if planned else None,
             a.id,
         )
-        if status == "planned":
+        if planned:
             bar = _windowed(bar, PlannedWindow(plan.now, s, a.end[0], a.end[1]))
         bars.append(bar)
-    variables = list(dict.fromkeys(b.variable for b in bars))
-    rows = _rows(domain, variables)
-    roles = tuple(domain.role(v).value for v in rows)
+    rows, roles = _rows(shown_timelines(domain), list(dict.fromkeys(b.variable for b in bars)))
     t_max = max([plan.now] + [b.end for b in bars])
-    return TimelineData(
-        title, tuple(rows), roles, tuple(bars), plan.now, t_max, horizon=plan.horizon
-    )
+    return TimelineData(title, rows, roles, tuple(bars), plan.now, t_max, horizon=plan.horizon)
 
 
 # -- drawing --------------------------------------------------------------------------------------
@@ -501,14 +317,14 @@ def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
         run.clear()
 
     for b in bars:
-        if b.status == "failed":
+        if b.status is _S.FAILED:
             if run and run[-1].value != b.value:
                 flush()
             run.append(b)
             continue
         flush()
         inner = b.start
-        if b.flex_start is not None and b.flex_start > b.start and b.status != "planned":
+        if b.flex_start is not None and b.flex_start > b.start and b.status is not _S.PLANNED:
             inner = b.flex_start
         out.append(_Label(b.value, b.start / scale, b.end / scale, inner / scale))
     flush()
@@ -602,7 +418,7 @@ def _renderer(fig: Any) -> Any:
 def _violation_labels(violations: Sequence[NormSpan], scale: float) -> list[_Label]:
     out = []
     for v in sorted(violations, key=lambda v: v.start):
-        paid = f", cost {v.weight}" if v.weight is not None and v.mode == "soft" else ""
+        paid = f", cost {v.weight}" if v.weight is not None and v.mode is NormMode.SOFT else ""
         text = f"{v.norm} ({fmt_seconds(v.end - v.start)} s{paid})"
         out.append(_Label(text, v.start / scale, v.end / scale, v.start / scale, "#7b1d12"))
     return out
@@ -694,17 +510,17 @@ def plot_timeline(
     for i, var in enumerate(data.rows):
         y = n - 1 - i
         role = data.roles[i]
-        colour = ROLE_COLOURS.get(role, "#cccccc")
-        dark = ROLE_EDGES.get(role, "#777777")
+        colour = ROLE_COLOURS[role]
+        dark = ROLE_EDGES[role]
         bars = data.on(var)
         for b in bars:
             span_of.setdefault(b.label, []).append(b)
             if b.planned_at is not None and b.plan_start is not None:
-                _window(ax, b, y, height, xmax, ROLE_TINTS.get(role, "#eeeeee"), dark, scale)
+                _window(ax, b, y, height, xmax, ROLE_TINTS[role], dark, scale)
         for b in bars:
             x0, x1 = b.start / scale, b.end / scale
             w = max(x1 - x0, 0.002 * xmax)
-            if b.status == "planned":
+            if b.status is _S.PLANNED:
                 ax.add_patch(
                     Rectangle(
                         (x0, y - height / 2),
@@ -718,7 +534,7 @@ def plot_timeline(
                     )
                 )
                 continue
-            failed = b.status == "failed"
+            failed = b.status is _S.FAILED
             ax.add_patch(
                 Rectangle(
                     (x0, y - height / 2),
@@ -811,7 +627,7 @@ def plot_timeline(
             (t_now, -height / 2),
             xmax - t_now,
             height,
-            facecolor=ROLE_COLOURS["context"],
+            facecolor=ROLE_COLOURS[Role.CONTEXT],
             edgecolor="#333333",
             linewidth=0.7,
             zorder=2,
@@ -869,13 +685,13 @@ def _legend(fig: Any) -> None:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    green = ROLE_COLOURS["actuator"]
+    green = ROLE_COLOURS[Role.ACTUATOR]
     handles = [
-        Patch(facecolor=ROLE_COLOURS["sensor"], edgecolor="#333333"),
-        Patch(facecolor=ROLE_COLOURS["context"], edgecolor="#333333"),
+        Patch(facecolor=ROLE_COLOURS[Role.SENSOR], edgecolor="#333333"),
+        Patch(facecolor=ROLE_COLOURS[Role.CONTEXT], edgecolor="#333333"),
         Patch(facecolor=green, edgecolor="#333333"),
         Patch(facecolor="white", edgecolor="#333333", hatch="..", linewidth=0.7),
-        Patch(facecolor=ROLE_TINTS["actuator"], edgecolor="none"),
+        Patch(facecolor=ROLE_TINTS[Role.ACTUATOR], edgecolor="none"),
         Patch(facecolor=green, edgecolor="#555555", hatch="//"),
         Patch(facecolor=green, edgecolor=FAILED, linewidth=1.6),
         Patch(facecolor=VIOLATION, edgecolor="#7b1d12"),

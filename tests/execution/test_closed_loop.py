@@ -178,7 +178,7 @@ def test_a_late_reading_older_than_the_current_one_is_ignored(tmp_path: Path) ->
 
     r = run_text(tmp_path, hosp(end=3000, loc='[[0, "Bedroom"], [2000, "Corridor"]]'))
     ex = r.executive
-    ex._readings([Reading(1000, "ChildLocation", "School", None, "late")])
+    ex.intake.take([Reading(1000, "ChildLocation", "School", None, "late")], ex.now)
     w = events(r, "warning")[-1]
     assert "older than the current one" in w["text"]
 
@@ -351,7 +351,9 @@ def test_the_live_network_stays_bounded_over_a_long_run(tmp_path: Path) -> None:
 
     def sample(ex) -> bool:
         if ex.now % 10000 == 5000:
-            sizes.append((len(ex.problem().existing), len(ex.constraints), len(ex._unfrozen)))
+            sizes.append(
+                (len(ex.problem().existing), len(ex.constraints), len(ex.history.unfrozen()))
+            )
         return False
 
     r = run_text(

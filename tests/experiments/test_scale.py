@@ -25,9 +25,9 @@ import hospital_gen as hg  # noqa: E402
 import peers  # noqa: E402
 import validate_plan as vp  # noqa: E402
 
-from smtplan.app.run import config_from_scenario  # noqa: E402
 from smtplan.core.relations import RELATIONS as SMTPLAN_RELATIONS  # noqa: E402
 from smtplan.ddl import load_domain, parse_domain  # noqa: E402
+from smtplan.execution.config import ExecutiveConfig  # noqa: E402
 from smtplan.execution.executive import Executive  # noqa: E402
 from smtplan.execution.executors import BuiltinExecutor  # noqa: E402
 from smtplan.execution.sensors import ScriptedSensors  # noqa: E402
@@ -142,7 +142,12 @@ def test_validator_passes_the_closed_loop_and_one_shot_plans(
     gen = hg.generate(hg.spec_for(children, robots, seed=seed), episodes=2, norms=norms)
     _, path = gen.write(tmp_path)
     sc = load_scenario(path)
-    ex = Executive(config_from_scenario(sc), ScriptedSensors(sc.readings()), BuiltinExecutor())
+    ex = Executive(
+        ExecutiveConfig.from_scenario(sc),
+        ScriptedSensors(sc.readings()),
+        BuiltinExecutor(),
+        planner=plan,
+    )
     checked, problems = 0, []
     t = 0
     while t <= gen.end:

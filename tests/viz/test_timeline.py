@@ -1,5 +1,5 @@
-"""The timeline figure: its data (planned windows, violations with their times, recorded while
-a run goes) and its drawing (bands under labels, merged failed attempts, a complete legend,
+"""The timeline figure: its data (planned windows, violations with their times, as the run
+recorded them) and its drawing (bands under labels, merged failed attempts, a complete legend,
 readable at print size)."""
 
 from __future__ import annotations
@@ -18,6 +18,9 @@ import pytest
 from matplotlib.patches import Rectangle
 
 from smtplan.app.run import run_scenario
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import Role
+from smtplan.execution.records import RecordStatus
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import (
     FONT,
@@ -26,10 +29,8 @@ from smtplan.viz.timeline import (
     Bar,
     NormSpan,
     TimelineData,
-    TimelineRecorder,
     plot_timeline,
-    timeline_from_executive,
-    violation_spans,
+    timeline_from_run,
 )
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -186,23 +187,16 @@ def test_data_round_trips_through_json() -> None:
 
 
 def _run(name: str, end: int = 60000):
-    recorder = TimelineRecorder()
-
-    def stop(ex) -> bool:
-        recorder.observe(ex)
-        return False
-
     scenario = load_scenario(TRIALS / f"{name}.toml")
-    result = run_scenario(
-        scenario, None, stop=stop, timeline=False, end=end, status_stream=io.StringIO()
-    )
-    return result.executive, recorder
+    result = run_scenario(scenario, None, timeline=False, end=end, status_stream=io.StringIO())
+    return result.executive
 
 
-def test_recorder_keeps_each_behaviour_window_as_first_planned() -> None:
-    ex, recorder = _run("trial1")
-    data = timeline_from_executive(ex, "t", recorder)
-    behaviours = [b for b in data.bars if b.role == "actuator"]
+@pytest.mark.slow
+def test_the_run_record_keeps_each_behaviour_window_as_first_planned() -> None:
+    ex = _run("trial1")
+    data = timeline_from_run(ex.run_record(), "t")
+    behaviours = [b for b in data.bars if b.role is Role.ACTUATOR]
     assert behaviours and all(b.planned_at is not None for b in behaviours)
     for b in behaviours:
         assert b.planned_at <= b.start and b.plan_start <= b.start
@@ -212,23 +206,30 @@ def test_recorder_keeps_each_behaviour_window_as_first_planned() -> None:
     # when the robot had reached the bedroom
     assert follow.planned_at == 1000 and follow.plan_start == 2501 < follow.start
     assert follow.plan_latest_end == ex.cfg.horizon
-    # without the recorder the record's start is fixed at the dispatch: nothing to show
-    bare = timeline_from_executive(ex, "t")
-    assert all(b.planned_at is None for b in bare.bars if b.status != "planned")
 
 
-def test_recorder_gives_violations_their_times() -> None:
-    ex, recorder = _run("norms_off")
+@pytest.mark.slow
+def test_the_run_record_gives_violations_their_times() -> None:
+    ex = _run("norms_off")
     (v,) = ex.violations
-    (span,) = recorder.spans
-    assert span.norm == v["norm"] and span.activity == v["activity"]
-    assert span.end - span.start == v["duration_ms"] > 0
-    data = timeline_from_executive(ex, "t", recorder)
+    assert v.norm == "QuietNearSleepers" and v.labels[0] == "RobotInteraction::FollowMe"
+    assert v.duration_ms == v.end - v.start > 0
+    data = timeline_from_run(ex.run_record(), "t")
+    (span,) = data.violations
+    assert (span.norm, span.activity, span.start, span.end) == (
+        v.norm,
+        "RobotInteraction::FollowMe",
+        v.start,
+        v.end,
+    )
     (follow,) = [b for b in data.bars if b.value == "FollowMe"]
     (silent,) = [b for b in data.bars if b.value == "Silent"]
     assert follow.start <= span.start < span.end <= follow.end
     assert silent.start <= span.start and span.end <= silent.end
-    assert data.violations == (span,)
-    # computed again after the run from the final records, they agree here
-    assert violation_spans(ex) == (span,)
-    assert timeline_from_executive(ex, "t").violations == (span,)
+
+
+def test_roles_and_statuses_read_back_from_their_names() -> None:
+    bar = Bar("R", "Beep", "actuator", 0, 1, "failed")  # type: ignore[arg-type]
+    assert bar.role is Role.ACTUATOR and bar.status is RecordStatus.FAILED
+    span = NormSpan("N", "R::Beep", 0, 1, 2, "soft")  # type: ignore[arg-type]
+    assert span.mode is NormMode.SOFT

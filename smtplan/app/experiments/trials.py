@@ -6,9 +6,8 @@ simulated hospital, stops once the episode is over (every goal met or dropped, n
 do, Tom in the school) or at the scenario's end, and returns a JSON-ready record: the outcome
 (which interaction behaviour informed Tom, whether he reached the school and when, whether the
 robot woke John), the norm violations, the replans and planning latencies, and the data the
-figures are drawn from (the timeline and, when asked, the trajectories).  A
-:class:`~smtplan.viz.timeline.TimelineRecorder` follows the run tick by tick, so that the
-timeline keeps each behaviour's window as it was planned and each violation's times.
+figures are drawn from (the timeline, from the run's record: each behaviour's window as it
+was first planned and each violation's times, and, when asked, the trajectories).
 """
 
 from __future__ import annotations
@@ -23,8 +22,9 @@ from smtplan.app.experiments.figures import timeline_json
 from smtplan.app.run import run_scenario
 from smtplan.core.norms import NormMode
 from smtplan.execution.executive import Executive
+from smtplan.execution.records import GoalStatus
 from smtplan.scenario.loader import load_scenario
-from smtplan.viz.timeline import TimelineRecorder, timeline_from_executive
+from smtplan.viz.timeline import timeline_from_run
 
 __all__ = ["TrialSpec", "episode_over", "run_trial", "timeline_to_json"]
 
@@ -55,22 +55,20 @@ def episode_over(ex: Executive) -> bool:
     """Whether a hospital episode is over: Tom is in the school and nothing is left to do."""
     if ex.running or ex.pending:
         return False
-    if not ex.goals or any(g.status == "pending" for g in ex.goals.values()):
+    if not ex.goals or any(g.status is GoalStatus.PENDING for g in ex.goals.values()):
         return False
     loc = ex.current_reading.get("ChildLocation")
     return loc is not None and ex.records[loc].ref.value == "School"
 
 
-def timeline_to_json(
-    ex: Executive, title: str, recorder: TimelineRecorder | None = None
-) -> dict[str, Any]:
+def timeline_to_json(ex: Executive, title: str) -> dict[str, Any]:
     """The timeline of a run as plain data (what the timeline figures are drawn from).
 
-    ``bars`` carry the planned windows the ``recorder`` kept (``planned_at``, ``plan_start``,
+    ``bars`` carry the planned windows the executive recorded (``planned_at``, ``plan_start``,
     ``plan_end``, ``plan_latest_end``); ``violations`` are the norm violations with their
     times in ms (``norm``, ``activity``, ``start``, ``end``, ``weight``, ``mode``).
     """
-    return timeline_json(timeline_from_executive(ex, title=title, recorder=recorder))
+    return timeline_json(timeline_from_run(ex.run_record(), title=title))
 
 
 def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
@@ -88,12 +86,6 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
             settings=replace(scenario.settings, norm_weights=weights),
         )
     norms = NormMode(spec.norms) if spec.norms else None
-    recorder = TimelineRecorder()
-
-    def stop(ex: Executive) -> bool:
-        recorder.observe(ex)
-        return episode_over(ex)
-
     t0 = time.perf_counter()
     result = run_scenario(
         scenario,
@@ -103,7 +95,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         seed=spec.seed,
         sim_overrides=spec.sim or None,
         timeline=False,
-        stop=stop,
+        stop=episode_over,
         end=spec.end,
         status_stream=_Null(),
     )
@@ -133,8 +125,8 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         "john_woken": bool(woken),
         "john_woken_at": woken[0]["t"] if woken else None,
         "violations": len(ex.violations),
-        "violation_ms": sum(v["duration_ms"] for v in ex.violations),
-        "violation_weight": sum(v["weight"] or 0 for v in ex.violations),
+        "violation_ms": sum(v.duration_ms for v in ex.violations),
+        "violation_weight": sum(v.weight or 0 for v in ex.violations),
         "replans": ex.replans,
         "solves": ex.solves,
         "plan_ms_median": round(statistics.median(solve_ms), 3) if solve_ms else 0.0,
@@ -144,7 +136,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         "sim_time_ms": ex.now,
         "wall_seconds": round(wall, 3),
         "explanations": list(ex.explanations),
-        "timeline": timeline_to_json(ex, spec.label or scenario.name, recorder),
+        "timeline": timeline_to_json(ex, spec.label or scenario.name),
     }
     if spec.keep_trajectory and world is not None:
         record["trajectory"] = [
