@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,7 @@ from smtplan.core.norms import NormMode
 from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.events import EventLog
 from smtplan.execution.executive import Executive
-from smtplan.execution.executors import BuiltinExecutor, Fault
+from smtplan.execution.executors import BuiltinExecutor, Fault, FaultKind
 from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
 from smtplan.planning.solve import plan as solve_plan
 from smtplan.scenario.model import Scenario
@@ -138,7 +139,7 @@ def run_scenario(
     faults: list[Fault] | None = None,
     sim_overrides: dict[str, Any] | None = None,
     timeline: bool = True,
-    stop: Any = None,
+    stop: Callable[[Executive], bool] | None = None,
     view: Any = None,
 ) -> RunResult:
     """Run ``scenario`` in the closed loop; write the outputs into ``out`` if given.
@@ -184,7 +185,9 @@ def run_scenario(
         source = world.sensors
         stream = _WorldStream(world, log, outdir / "trajectory.csv" if outdir else None)
     else:
-        fl = list(faults or []) + [Fault(f.behaviour, f.kind, f.times) for f in scenario.faults]
+        fl = list(faults or []) + [
+            Fault(f.behaviour, FaultKind(f.kind), f.times) for f in scenario.faults
+        ]
         executor = BuiltinExecutor(fl)
         source = ScriptedSensors(scenario.readings())
     keyboard = None
@@ -215,14 +218,15 @@ def run_scenario(
     interrupted = False
     error: str | None = None
     restore = _cbreak(keyboard.stream) if keyboard is not None else None
-    try:
-        if keyboard is not None:
-            kb = keyboard
+    halt = stop
+    if keyboard is not None:
+        kb = keyboard
 
-            def halt(e: Executive) -> bool:
-                return kb.quit_requested or (stop is not None and stop(e))
-        else:
-            halt = stop
+        def halt_on_quit(e: Executive) -> bool:
+            return kb.quit_requested or (stop is not None and stop(e))
+
+        halt = halt_on_quit
+    try:
         ex.run(stop_at, realtime=realtime, stop=halt)
     except KeyboardInterrupt:
         interrupted = True

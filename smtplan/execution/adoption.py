@@ -142,19 +142,7 @@ class Adoption:
         committed: set[int] = set()
         posted: set[str] = set()
         for a in inferences:
-            rec = ActivityRecord(
-                a.id,
-                a.ref,
-                a.role,
-                Origin.INFERRED,
-                _S.INFERRED,
-                a.start,
-                a.end,
-                operator=a.operator,
-                links=a.links,
-                why=a.why,
-                created=now,
-            )
+            rec = _record(a, Origin.INFERRED, _S.INFERRED, now, serves=False)
             self.history.add(rec)
             committed.add(a.id)
             self.log.emit(
@@ -219,24 +207,7 @@ class Adoption:
             if window is None:
                 est = a.start[0] if a.start[0] is not None else result.now
                 window = first[key] = PlannedWindow(result.now, est, a.end[0], a.end[1])
-            steps.append(
-                ActivityRecord(
-                    a.id,
-                    a.ref,
-                    a.role,
-                    a.origin,
-                    _S.PLANNED,
-                    a.start,
-                    a.end,
-                    goal=a.goal,
-                    goals=a.goals,
-                    operator=a.operator,
-                    links=a.links,
-                    why=a.why,
-                    created=now,
-                    window=window,
-                )
-            )
+            steps.append(_record(a, a.origin, _S.PLANNED, now, window=window))
         for a in result.activities:
             self.history.reserve(a.id)
         return steps
@@ -255,6 +226,35 @@ class Adoption:
         for u in result.unplanned:
             if u.key not in self.goals and not quiet:
                 self.log.emit(now, "unplanned", activity=u.goal, key=u.key, reason=u.reason)
+
+
+def _record(
+    a: PlanActivity,
+    origin: Origin,
+    status: RecordStatus,
+    now: int,
+    *,
+    serves: bool = True,
+    window: PlannedWindow | None = None,
+) -> ActivityRecord:
+    """The record of a plan's activity, made at ``now`` (``serves``: with the goals it serves;
+    an inference serves none)."""
+    return ActivityRecord(
+        a.id,
+        a.ref,
+        a.role,
+        origin,
+        status,
+        a.start,
+        a.end,
+        goal=a.goal if serves else None,
+        goals=a.goals if serves else (),
+        operator=a.operator,
+        links=a.links,
+        why=a.why,
+        created=now,
+        window=window,
+    )
 
 
 def alternatives(domain: Domain, op_index: int, key: str, parent: int) -> tuple[Goal, ...]:

@@ -14,7 +14,7 @@ time makes the plan stale (:meth:`Dispatcher.stale`), which asks for a replan.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from smtplan.core.errors import SmtPlanError
 from smtplan.core.refs import Role
@@ -33,7 +33,7 @@ class ExecNetwork:
         self.stn = plan.network.copy() if plan.network is not None else None
         self.intervals = dict(plan.intervals)
 
-    def fix(self, aid: int, which: str, t: int) -> bool:
+    def fix(self, aid: int, which: Literal["start", "end"], t: int) -> bool:
         """Fix the ``start`` or ``end`` of ``aid`` at ``t``; False when the network cannot
         take it (the plan went stale)."""
         if self.stn is None or aid not in self.intervals:

@@ -4,6 +4,10 @@ Every event has ``t`` (simulated ms) and ``type``; events about one activity als
 ``"activity": "Var::Value"``.  Types: ``reading``, ``inference``, ``retraction``, ``goal``,
 ``drop``, ``plan``, ``replan``, ``unplanned``, ``explanation``, ``dispatch``, ``feedback``,
 ``timeout``, ``violation``, ``norm``, ``warning``, ``world`` (events of the simulated world).
+A ``violation`` that happened carries the violation record (``norm``, ``kind``, ``mode``,
+``weight``, ``start``, ``end``, ``duration_ms``, ``activities``, ``labels``); one the plan
+predicts, written when the behaviour is dispatched, carries ``norm``, ``weight`` and
+``predicted_ms``.
 Because each line is flushed at once, a run that is killed keeps everything up to the kill.
 
 Other sources of events (the simulated world) are *fed* into the log: before each event is

@@ -9,20 +9,32 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
+from enum import StrEnum
 
 from smtplan.core.refs import ActivityRef
 from smtplan.execution.interfaces import DispatchMessage, Feedback, FeedbackStatus
 
-__all__ = ["BuiltinExecutor", "Fault"]
+__all__ = ["BuiltinExecutor", "Fault", "FaultKind"]
+
+
+class FaultKind(StrEnum):
+    """What an injected fault does to a behaviour."""
+
+    FAIL = "fail"  # it fails at once
+    TIMEOUT = "timeout"  # it never finishes
 
 
 @dataclass
 class Fault:
-    """Make ``behaviour`` ``fail`` or ``timeout``; ``times`` dispatches (None: always)."""
+    """Make ``behaviour`` ``fail`` or ``timeout``; ``times`` dispatches (None: always).
+    ``kind`` may be given by its name (as a scenario writes it)."""
 
     behaviour: ActivityRef
-    kind: str
+    kind: FaultKind
     times: int | None = None
+
+    def __post_init__(self) -> None:
+        self.kind = FaultKind(self.kind)
 
 
 class BuiltinExecutor:
@@ -35,14 +47,14 @@ class BuiltinExecutor:
     ) -> None:
         self.faults = list(faults)
         self._left = {id(f): f.times for f in self.faults}
-        self._running: dict[int, tuple[DispatchMessage, str | None]] = {}
+        self._running: dict[int, tuple[DispatchMessage, FaultKind | None]] = {}
         self._targets = dict(targets or {})
         self.log: list[tuple[int, str, int]] = []
 
     def target(self, behaviour: ActivityRef) -> tuple[float, float] | None:
         return self._targets.get(behaviour)
 
-    def _fault_for(self, ref: ActivityRef) -> str | None:
+    def _fault_for(self, ref: ActivityRef) -> FaultKind | None:
         for f in self.faults:
             if f.behaviour != ref:
                 continue
@@ -65,9 +77,9 @@ class BuiltinExecutor:
     def poll(self, now: int) -> list[Feedback]:
         out: list[Feedback] = []
         for aid, (msg, fault) in list(self._running.items()):
-            if fault == "timeout":
+            if fault is FaultKind.TIMEOUT:
                 continue
-            if fault == "fail":
+            if fault is FaultKind.FAIL:
                 out.append(Feedback(aid, FeedbackStatus.FAILED, now, "injected failure"))
                 del self._running[aid]
                 continue

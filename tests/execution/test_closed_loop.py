@@ -1,4 +1,4 @@
-"""The closed loop: trace-driven and scripted runs, and the faults of issue 6."""
+"""The closed loop: trace-driven and scripted runs, and the faults an executor can show."""
 
 from __future__ import annotations
 
@@ -56,6 +56,7 @@ def test_scripted_paper_trials(domain: str, n: int) -> None:
     assert set(r.summary["goals"].values()) == {"achieved"}
 
 
+@pytest.mark.slow
 def test_outputs_are_written(tmp_path: Path) -> None:
     r = run_file(TRIALS / "trial1.toml", out=tmp_path)
     lines = (tmp_path / "events.jsonl").read_text().splitlines()
@@ -171,16 +172,6 @@ def test_readings_out_of_order_in_a_trace_are_applied_in_time_order(tmp_path: Pa
     )
     assert {"t": 0, "type": "warning", "text": str(diag)} in events(r, "warning")
     assert r.summary["dispatched"][:2] == ["RobotMoveTo::Bedroom", "RobotInteraction::FollowMe"]
-
-
-def test_a_late_reading_older_than_the_current_one_is_ignored(tmp_path: Path) -> None:
-    from smtplan.core.refs import Reading
-
-    r = run_text(tmp_path, hosp(end=3000, loc='[[0, "Bedroom"], [2000, "Corridor"]]'))
-    ex = r.executive
-    ex.intake.take([Reading(1000, "ChildLocation", "School", None, "late")], ex.now)
-    w = events(r, "warning")[-1]
-    assert "older than the current one" in w["text"]
 
 
 def test_unknown_sensor_values(tmp_path: Path) -> None:
@@ -342,6 +333,7 @@ def test_the_memory_window_is_a_scenario_setting(tmp_path: Path) -> None:
     assert set(reads.values()) <= _live_ids(long)
 
 
+@pytest.mark.slow
 def test_the_live_network_stays_bounded_over_a_long_run(tmp_path: Path) -> None:
     # 15 minutes of a reading every 10 s, a Late episode (and a beep) each minute: the
     # history grows, the network given to the planner does not

@@ -20,6 +20,7 @@ def _jsonl(path: Path) -> list[dict[str, Any]]:
     return [json.loads(x) for x in path.read_text().splitlines()]
 
 
+@pytest.mark.slow
 def test_a_sim_run_streams_world_events_and_trajectories_in_time_order(tmp_path: Path) -> None:
     from smtplan.sim.recording import format_trajectory_csv
 

@@ -19,8 +19,11 @@ from matplotlib.patches import Rectangle
 
 from smtplan.app.run import run_scenario
 from smtplan.core.norms import NormMode
-from smtplan.core.refs import Role
-from smtplan.execution.records import RecordStatus
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.execution.records import PlannedWindow, RecordStatus
+from smtplan.execution.runrecord import RecordedActivity, RunRecord
+from smtplan.planning.problem import Origin
+from smtplan.planning.violations import Violation
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import (
     FONT,
@@ -33,6 +36,7 @@ from smtplan.viz.timeline import (
     timeline_from_run,
 )
 
+S = RecordStatus
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "experiments" / "trials"
 
@@ -184,6 +188,71 @@ def test_data_round_trips_through_json() -> None:
     data = _data()
     record = json.loads(json.dumps(timeline_json(data)))
     assert timeline_from_json(record) == data
+
+
+def _record() -> RunRecord:
+    """A run in miniature: a reading, an inference, a finished, a failed and a planned step,
+    a retracted inference and one violation."""
+    a = RecordedActivity
+    ref = ActivityRef.parse
+    window = PlannedWindow(1000, 1000, 3000, 9000)
+    return RunRecord(
+        10_000,
+        100_000,
+        (
+            a(0, ref("S::a"), Role.SENSOR, Origin.OBSERVED, S.OBSERVED, (0, 0), (10_000, None),
+              ongoing=True),
+            a(1, ref("C::c"), Role.CONTEXT, Origin.INFERRED, S.INFERRED, (500, 2000),
+              (4000, 100_000)),
+            a(2, ref("C::c"), Role.CONTEXT, Origin.INFERRED, S.RETRACTED, (0, 0), (5000, 5000)),
+            a(3, ref("R::Beep"), Role.ACTUATOR, Origin.PLANNED, S.FINISHED, (2000, 2000),
+              (4000, 4000), window=window),
+            a(4, ref("R::Hum"), Role.ACTUATOR, Origin.PLANNED, S.FAILED, (5000, 5000),
+              (6000, 6000)),
+            a(5, ref("R::Show"), Role.ACTUATOR, Origin.PLANNED, S.PLANNED, (11_000, 20_000),
+              (12_000, 100_000), window=PlannedWindow(8000, 9000, 10_000, None)),
+            a(6, ref("X::y"), Role.UNDECLARED, Origin.OBSERVED, S.OBSERVED, (0, 0), (None, None)),
+        ),
+        (
+            Violation("Quiet", NormMode.SOFT, 4, 2000, 4000, (3, 1), ("R::Beep", "C::c")),
+        ),
+        (("C", Role.CONTEXT), ("S", Role.SENSOR), ("R", Role.ACTUATOR)),
+    )  # fmt: skip
+
+
+def test_a_run_record_is_drawn_as_recorded() -> None:
+    data = timeline_from_run(_record(), "mini")
+    assert data.rows == ("C", "S", "R", "X") and data.roles == (
+        Role.CONTEXT,
+        Role.SENSOR,
+        Role.ACTUATOR,
+        Role.UNDECLARED,
+    )
+    bars = {b.id: b for b in data.bars}
+    assert 2 not in bars  # retracted
+    assert (bars[0].start, bars[0].end) == (0, 10_000)  # ongoing: until now
+    # an inference only bounded by the horizon: its earliest end; its start within bounds
+    assert (bars[1].end, bars[1].flex_start) == (4000, 2000)
+    beep = bars[3]
+    assert (beep.planned_at, beep.plan_start, beep.plan_end, beep.plan_latest_end) == (
+        1000,
+        1000,
+        3000,
+        9000,
+    )
+    assert bars[4].status is S.FAILED and bars[4].planned_at is None
+    show = bars[5]
+    assert (show.status, show.start, show.end, show.flex_start, show.flex_end) == (
+        S.PLANNED,
+        11_000,
+        12_000,
+        20_000,
+        None,  # the latest end is the horizon
+    )
+    assert show.planned_at == 8000 and show.plan_latest_end is None
+    assert bars[6].end == 10_000  # an end not known yet: until now
+    assert data.violations == (NormSpan("Quiet", "R::Beep", 2000, 4000, 4, NormMode.SOFT),)
+    assert (data.now, data.t_max, data.horizon) == (10_000, 12_000, 100_000)
 
 
 def _run(name: str, end: int = 60000):
