@@ -7,7 +7,9 @@ from __future__ import annotations
 import io
 import json
 import struct
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -73,8 +75,9 @@ def _data() -> TimelineData:
     )  # fmt: skip
 
 
-@pytest.fixture
-def drawn() -> tuple[TimelineData, object]:
+@pytest.fixture(scope="module")
+def drawn() -> Iterator[tuple[TimelineData, Any]]:
+    """The miniature, drawn once (the tests only look at the figure)."""
     data = _data()
     ax = plot_timeline(data)
     ax.figure.canvas.draw()
