@@ -1,5 +1,5 @@
-"""The timeline figure: its data (planned windows, violations with their times, recorded while
-a run goes) and its drawing (bands under labels, merged failed attempts, a complete legend,
+"""The timeline figure: its data (planned windows, violations with their times, as the run
+recorded them) and its drawing (bands under labels, merged failed attempts, a complete legend,
 readable at print size)."""
 
 from __future__ import annotations
@@ -7,7 +7,9 @@ from __future__ import annotations
 import io
 import json
 import struct
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -18,6 +20,12 @@ import pytest
 from matplotlib.patches import Rectangle
 
 from smtplan.app.run import run_scenario
+from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef, Role
+from smtplan.execution.records import PlannedWindow, RecordStatus
+from smtplan.execution.runrecord import RecordedActivity, RunRecord
+from smtplan.planning.problem import Origin
+from smtplan.planning.violations import Violation
 from smtplan.scenario.loader import load_scenario
 from smtplan.viz.timeline import (
     FONT,
@@ -26,12 +34,11 @@ from smtplan.viz.timeline import (
     Bar,
     NormSpan,
     TimelineData,
-    TimelineRecorder,
     plot_timeline,
-    timeline_from_executive,
-    violation_spans,
+    timeline_from_run,
 )
 
+S = RecordStatus
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "experiments" / "trials"
 
@@ -68,8 +75,9 @@ def _data() -> TimelineData:
     )  # fmt: skip
 
 
-@pytest.fixture
-def drawn() -> tuple[TimelineData, object]:
+@pytest.fixture(scope="module")
+def drawn() -> Iterator[tuple[TimelineData, Any]]:
+    """The miniature, drawn once (the tests only look at the figure)."""
     data = _data()
     ax = plot_timeline(data)
     ax.figure.canvas.draw()
@@ -185,24 +193,82 @@ def test_data_round_trips_through_json() -> None:
     assert timeline_from_json(record) == data
 
 
-def _run(name: str, end: int = 60000):
-    recorder = TimelineRecorder()
+def _record() -> RunRecord:
+    """A run in miniature: a reading, an inference, a finished, a failed and a planned step,
+    a retracted inference and one violation."""
+    a = RecordedActivity
+    ref = ActivityRef.parse
+    window = PlannedWindow(1000, 1000, 3000, 9000)
+    return RunRecord(
+        10_000,
+        100_000,
+        (
+            a(0, ref("S::a"), Role.SENSOR, Origin.OBSERVED, S.OBSERVED, (0, 0), (10_000, None),
+              ongoing=True),
+            a(1, ref("C::c"), Role.CONTEXT, Origin.INFERRED, S.INFERRED, (500, 2000),
+              (4000, 100_000)),
+            a(2, ref("C::c"), Role.CONTEXT, Origin.INFERRED, S.RETRACTED, (0, 0), (5000, 5000)),
+            a(3, ref("R::Beep"), Role.ACTUATOR, Origin.PLANNED, S.FINISHED, (2000, 2000),
+              (4000, 4000), window=window),
+            a(4, ref("R::Hum"), Role.ACTUATOR, Origin.PLANNED, S.FAILED, (5000, 5000),
+              (6000, 6000)),
+            a(5, ref("R::Show"), Role.ACTUATOR, Origin.PLANNED, S.PLANNED, (11_000, 20_000),
+              (12_000, 100_000), window=PlannedWindow(8000, 9000, 10_000, None)),
+            a(6, ref("X::y"), Role.UNDECLARED, Origin.OBSERVED, S.OBSERVED, (0, 0), (None, None)),
+        ),
+        (
+            Violation("Quiet", NormMode.SOFT, 4, 2000, 4000, (3, 1), ("R::Beep", "C::c")),
+        ),
+        (("C", Role.CONTEXT), ("S", Role.SENSOR), ("R", Role.ACTUATOR)),
+    )  # fmt: skip
 
-    def stop(ex) -> bool:
-        recorder.observe(ex)
-        return False
 
-    scenario = load_scenario(TRIALS / f"{name}.toml")
-    result = run_scenario(
-        scenario, None, stop=stop, timeline=False, end=end, status_stream=io.StringIO()
+def test_a_run_record_is_drawn_as_recorded() -> None:
+    data = timeline_from_run(_record(), "mini")
+    assert data.rows == ("C", "S", "R", "X") and data.roles == (
+        Role.CONTEXT,
+        Role.SENSOR,
+        Role.ACTUATOR,
+        Role.UNDECLARED,
     )
-    return result.executive, recorder
+    bars = {b.id: b for b in data.bars}
+    assert 2 not in bars  # retracted
+    assert (bars[0].start, bars[0].end) == (0, 10_000)  # ongoing: until now
+    # an inference only bounded by the horizon: its earliest end; its start within bounds
+    assert (bars[1].end, bars[1].flex_start) == (4000, 2000)
+    beep = bars[3]
+    assert (beep.planned_at, beep.plan_start, beep.plan_end, beep.plan_latest_end) == (
+        1000,
+        1000,
+        3000,
+        9000,
+    )
+    assert bars[4].status is S.FAILED and bars[4].planned_at is None
+    show = bars[5]
+    assert (show.status, show.start, show.end, show.flex_start, show.flex_end) == (
+        S.PLANNED,
+        11_000,
+        12_000,
+        20_000,
+        None,  # the latest end is the horizon
+    )
+    assert show.planned_at == 8000 and show.plan_latest_end is None
+    assert bars[6].end == 10_000  # an end not known yet: until now
+    assert data.violations == (NormSpan("Quiet", "R::Beep", 2000, 4000, 4, NormMode.SOFT),)
+    assert (data.now, data.t_max, data.horizon) == (10_000, 12_000, 100_000)
 
 
-def test_recorder_keeps_each_behaviour_window_as_first_planned() -> None:
-    ex, recorder = _run("trial1")
-    data = timeline_from_executive(ex, "t", recorder)
-    behaviours = [b for b in data.bars if b.role == "actuator"]
+def _run(name: str, end: int = 60000):
+    scenario = load_scenario(TRIALS / f"{name}.toml")
+    result = run_scenario(scenario, None, timeline=False, end=end, status_stream=io.StringIO())
+    return result.executive
+
+
+@pytest.mark.slow
+def test_the_run_record_keeps_each_behaviour_window_as_first_planned() -> None:
+    ex = _run("trial1")
+    data = timeline_from_run(ex.run_record(), "t")
+    behaviours = [b for b in data.bars if b.role is Role.ACTUATOR]
     assert behaviours and all(b.planned_at is not None for b in behaviours)
     for b in behaviours:
         assert b.planned_at <= b.start and b.plan_start <= b.start
@@ -212,23 +278,30 @@ def test_recorder_keeps_each_behaviour_window_as_first_planned() -> None:
     # when the robot had reached the bedroom
     assert follow.planned_at == 1000 and follow.plan_start == 2501 < follow.start
     assert follow.plan_latest_end == ex.cfg.horizon
-    # without the recorder the record's start is fixed at the dispatch: nothing to show
-    bare = timeline_from_executive(ex, "t")
-    assert all(b.planned_at is None for b in bare.bars if b.status != "planned")
 
 
-def test_recorder_gives_violations_their_times() -> None:
-    ex, recorder = _run("norms_off")
+@pytest.mark.slow
+def test_the_run_record_gives_violations_their_times() -> None:
+    ex = _run("norms_off")
     (v,) = ex.violations
-    (span,) = recorder.spans
-    assert span.norm == v["norm"] and span.activity == v["activity"]
-    assert span.end - span.start == v["duration_ms"] > 0
-    data = timeline_from_executive(ex, "t", recorder)
+    assert v.norm == "QuietNearSleepers" and v.labels[0] == "RobotInteraction::FollowMe"
+    assert v.duration_ms == v.end - v.start > 0
+    data = timeline_from_run(ex.run_record(), "t")
+    (span,) = data.violations
+    assert (span.norm, span.activity, span.start, span.end) == (
+        v.norm,
+        "RobotInteraction::FollowMe",
+        v.start,
+        v.end,
+    )
     (follow,) = [b for b in data.bars if b.value == "FollowMe"]
     (silent,) = [b for b in data.bars if b.value == "Silent"]
     assert follow.start <= span.start < span.end <= follow.end
     assert silent.start <= span.start and span.end <= silent.end
-    assert data.violations == (span,)
-    # computed again after the run from the final records, they agree here
-    assert violation_spans(ex) == (span,)
-    assert timeline_from_executive(ex, "t").violations == (span,)
+
+
+def test_roles_and_statuses_read_back_from_their_names() -> None:
+    bar = Bar("R", "Beep", "actuator", 0, 1, "failed")  # type: ignore[arg-type]
+    assert bar.role is Role.ACTUATOR and bar.status is RecordStatus.FAILED
+    span = NormSpan("N", "R::Beep", 0, 1, 2, "soft")  # type: ignore[arg-type]
+    assert span.mode is NormMode.SOFT
