@@ -2,15 +2,16 @@
 
 The public entry points are :func:`parse_domain` / :func:`load_domain` (a ``.ddl`` file to an
 immutable :class:`~smtplan.ddl.model.Domain`), :func:`format_domain` (the model back to text),
-:func:`parse_trace` / :func:`load_trace` (meta-CSP ``.st`` sensor traces) and
-:func:`validate_reading`.
+:func:`parse_trace` / :func:`load_trace` (meta-CSP ``.st`` sensor traces),
+:func:`validate_reading` and :func:`parse_unary_constraint` (a constraint on one activity written
+as text, ``Deadline[0,60000]``, read as a domain reads it).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from smtplan.ddl.builder import parse_domain
+from smtplan.ddl.builder import parse_domain, parse_unary_constraint
 from smtplan.ddl.formatter import format_domain
 from smtplan.ddl.model import Domain
 from smtplan.ddl.sexpr import read_source
@@ -23,6 +24,7 @@ __all__ = [
     "load_trace",
     "parse_domain",
     "parse_trace",
+    "parse_unary_constraint",
     "validate_reading",
 ]
 

@@ -29,9 +29,8 @@ or with a Java exception:
 
 from __future__ import annotations
 
-import difflib
 import re
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NoReturn
 
@@ -45,6 +44,7 @@ from smtplan.core.errors import (
 )
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS, RelationSpec
+from smtplan.core.words import suggest
 from smtplan.ddl.model import (
     Bound,
     ConstraintSpec,
@@ -70,8 +70,8 @@ __all__ = [
     "build_domain",
     "parse_domain",
     "parse_ref",
+    "parse_unary_constraint",
     "read_constraint",
-    "suggest",
     "take_value",
 ]
 
@@ -112,21 +112,6 @@ NORM_KEYWORDS = ("Context", "Scope", "Forbidden", "Obliged", "Constraint", "Weig
 NORM_ARGS = ("Obliged", "Context", "Scope")
 
 _INT_RE = re.compile(r"-?[0-9]+")
-
-
-def suggest(word: str, candidates: Iterable[str]) -> str:
-    """Return ``"; did you mean 'X'?"`` for the candidate closest to ``word``, or ``""``.
-
-    A candidate equal to ``word`` up to case wins (relation types and keywords are
-    case-sensitive, so ``duration`` is a typo for ``Duration``); otherwise
-    :func:`difflib.get_close_matches` decides.
-    """
-    pool = sorted(set(candidates))
-    for cand in pool:
-        if cand.lower() == word.lower():
-            return f"; did you mean '{cand}'?"
-    close = difflib.get_close_matches(word, pool, n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 def _describe(node: Node) -> str:
@@ -275,17 +260,22 @@ def _bound_value(atom: Atom, lower: bool) -> int | None:
     return value
 
 
+def _is_punct(node: Node, *texts: str) -> bool:
+    """Tell whether ``node`` is one of the punctuation tokens ``texts``."""
+    return isinstance(node, Punct) and node.text in texts
+
+
 def _bound_group(items: Sequence[Node], i: int) -> tuple[tuple[Atom, Atom], Punct, int]:
     """Read ``[lb,ub]`` starting at the ``[`` at ``items[i]``; return atoms, ``[``, next index."""
     opener = items[i]
     assert isinstance(opener, Punct)
     j = i + 1
     # The group runs to the next "]"; a list or another "[" on the way means it is unclosed.
-    while j < len(items) and not (isinstance(items[j], Punct) and items[j].text in ("[", "]")):
+    while j < len(items) and not _is_punct(items[j], "[", "]"):
         if isinstance(items[j], SList):
             break
         j += 1
-    if j >= len(items) or not (isinstance(items[j], Punct) and items[j].text == "]"):
+    if j >= len(items) or not _is_punct(items[j], "]"):
         _syntax("unclosed '[' in a bound group: expected [lb,ub]", opener.pos)
     inner = items[i + 1 : j]
     if (
@@ -313,6 +303,57 @@ def _arguments(group: SList, name: str) -> list[Atom]:
     if not items or len(items) % 2 == 0:
         _syntax(f"the arguments of {name} are written (A) or (A,B)", group.pos)
     return args
+
+
+_Group = tuple[tuple[Atom, Atom], Punct]
+
+
+def _relation(type_atom: Atom) -> RelationSpec:
+    """Return the relation an atom names (an unknown name is an error with a did-you-mean)."""
+    spec = RELATIONS.get(type_atom.text)
+    if spec is None:
+        hint = suggest(type_atom.text, RELATIONS)
+        _semantic(f"unknown relation type '{type_atom.text}'{hint}", type_atom.pos)
+    return spec
+
+
+def _bound_groups(items: Sequence[Node], i: int) -> tuple[list[_Group], int]:
+    """Read the bound groups ``[lb,ub]...`` from ``items[i]`` on; return them and the next index."""
+    groups: list[_Group] = []
+    while i < len(items) and _is_punct(items[i], "["):
+        atoms, opener, i = _bound_group(items, i)
+        groups.append((atoms, opener))
+    return groups, i
+
+
+def _bounds(spec: RelationSpec, type_atom: Atom, groups: Sequence[_Group]) -> list[Bound]:
+    """Check the number of bound groups of a relation and the bounds in them."""
+    name = spec.name
+    if groups and len(groups) != spec.params:
+        if spec.params == 0:
+            _semantic(f"{name} takes no bound groups, got {len(groups)}", type_atom.pos)
+        _semantic(
+            f"{name} takes {_plural(spec.params, 'bound group')} [lb,ub] (or none for the "
+            f"defaults), got {len(groups)}",
+            type_atom.pos,
+        )
+    bounds: list[Bound] = []
+    for index, ((lo_atom, hi_atom), opener) in enumerate(groups):
+        lo = _bound_value(lo_atom, lower=True)
+        hi = _bound_value(hi_atom, lower=False)
+        if lo is not None and hi is not None and lo > hi:
+            _semantic(f"lower bound {lo} is above upper bound {hi}", opener.pos)
+        if spec.strict[index] and (lo is None or lo < 1):
+            which = "its bound group" if spec.params == 1 else f"its bound group {index + 1}"
+            alt = _non_strict_form(spec)
+            tip = f"; for a gap of 0 use {alt}" if alt else ""
+            _semantic(
+                f"{name} is strict: the lower bound of {which} must be at least 1, "
+                f"got {lo_atom.text}{tip}",
+                lo_atom.pos,
+            )
+        bounds.append((lo, hi))
+    return bounds
 
 
 def read_constraint(
@@ -350,16 +391,9 @@ def read_constraint(
     type_atom = items[1]
     assert isinstance(type_atom, Atom)
     name = type_atom.text
-    spec = RELATIONS.get(name)
-    if spec is None:
-        hint = suggest(name, RELATIONS)
-        _semantic(f"unknown relation type '{name}'{hint}", type_atom.pos)
+    spec = _relation(type_atom)
 
-    groups: list[tuple[tuple[Atom, Atom], Punct]] = []
-    i = 2
-    while i < len(items) and isinstance(items[i], Punct) and items[i].text == "[":
-        atoms, opener, i = _bound_group(items, i)
-        groups.append((atoms, opener))
+    groups, i = _bound_groups(items, 2)
     if i >= len(items):
         args_text = example.split(",")[0] if spec.unary else example
         _syntax(f"{name} needs its arguments in parentheses, e.g. {name}({args_text})", form.pos)
@@ -372,30 +406,7 @@ def read_constraint(
         )
     _expect_end(form, i + 1, f"(Constraint {name}[lb,ub](A,B))")
 
-    if groups and len(groups) != spec.params:
-        if spec.params == 0:
-            _semantic(f"{name} takes no bound groups, got {len(groups)}", type_atom.pos)
-        _semantic(
-            f"{name} takes {_plural(spec.params, 'bound group')} [lb,ub] (or none for the "
-            f"defaults), got {len(groups)}",
-            type_atom.pos,
-        )
-    bounds: list[Bound] = []
-    for index, ((lo_atom, hi_atom), opener) in enumerate(groups):
-        lo = _bound_value(lo_atom, lower=True)
-        hi = _bound_value(hi_atom, lower=False)
-        if lo is not None and hi is not None and lo > hi:
-            _semantic(f"lower bound {lo} is above upper bound {hi}", opener.pos)
-        if spec.strict[index] and (lo is None or lo < 1):
-            which = "its bound group" if spec.params == 1 else f"its bound group {index + 1}"
-            alt = _non_strict_form(spec)
-            tip = f"; for a gap of 0 use {alt}" if alt else ""
-            _semantic(
-                f"{name} is strict: the lower bound of {which} must be at least 1, "
-                f"got {lo_atom.text}{tip}",
-                lo_atom.pos,
-            )
-        bounds.append((lo, hi))
+    bounds = _bounds(spec, type_atom, groups)
 
     args = _arguments(group, name)
     if spec.unary:
@@ -410,6 +421,59 @@ def read_constraint(
         if args[0].text == args[1].text:
             _semantic(f"{name} relates {args[0].text} to itself", args[1].pos)
     return ConstraintSpec(name, tuple(bounds), tuple(a.text for a in args), form.pos), args
+
+
+def parse_unary_constraint(text: str, pos: SourcePos | None = None) -> ConstraintSpec:
+    """Read a unary constraint on one activity, written without its argument: ``Deadline[0,60000]``.
+
+    The text is read as the domain language reads ``(Constraint TYPE[lb,ub](X))`` (the same
+    relation names, bound groups and messages), for the places that name the activity apart
+    (a scenario's goals and facts).
+
+    Parameters
+    ----------
+    text:
+        ``TYPE`` followed by its bound groups (none: the relation's defaults).
+    pos:
+        Where the text is written; errors are placed there (None: at the column in ``text``).
+
+    Raises
+    ------
+    DDLSyntaxError
+        For text that is not ``TYPE[lb,ub]...``.
+    DDLSemanticError
+        For an unknown or binary relation, a wrong number of bound groups or a bad bound.
+    """
+    try:
+        return _unary_constraint(text, pos)
+    except (DDLSyntaxError, DDLSemanticError) as exc:
+        if pos is None:
+            raise
+        raise type(exc)(exc.message, pos) from None
+
+
+def _unary_constraint(text: str, pos: SourcePos | None) -> ConstraintSpec:
+    items = parse(text, "<constraint>")
+    shape = "TYPE[lb,ub], e.g. Deadline[0,60000]"
+    if not items or not isinstance(items[0], Atom):
+        where = items[0].pos if items else SourcePos("<constraint>", 1, 1)
+        _syntax(f"a constraint on one activity is written {shape}", where)
+    type_atom = items[0]
+    spec = _relation(type_atom)
+    if not spec.unary:
+        unary = ", ".join(sorted(name for name, r in RELATIONS.items() if r.unary))
+        _semantic(
+            f"{spec.name} relates two activities; a constraint on one activity is one of {unary}",
+            type_atom.pos,
+        )
+    groups, i = _bound_groups(items, 1)
+    if i < len(items):
+        _syntax(
+            f"unexpected {_describe(items[i])}: a constraint on one activity is written "
+            f"{spec.name}[lb,ub] (its activity is named apart)",
+            items[i].pos,
+        )
+    return ConstraintSpec(spec.name, tuple(_bounds(spec, type_atom, groups)), (), pos)
 
 
 # --- the builder ----------------------------------------------------------------------------
@@ -624,9 +688,9 @@ class _Builder:
         shape = "(Cost Variable::Value N)"
         ref, i = parse_ref(form.items, 1, form.pos)
         self.refs.append((ref, form.items[1].pos, None))
-        if i >= len(form.items) or not isinstance(form.items[i], Atom):
+        cost_atom = form.items[i] if i < len(form.items) else None
+        if not isinstance(cost_atom, Atom):
             _syntax(f"the form is written {shape}", form.pos)
-        cost_atom = form.items[i]
         _expect_end(form, i + 1, shape)
         cost = _int(cost_atom.text)
         if cost is None or cost < 0:

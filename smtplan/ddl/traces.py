@@ -25,7 +25,8 @@ from pathlib import Path
 
 from smtplan.core.errors import DDLSyntaxError, Diagnostic, Severity, SourcePos, TraceError
 from smtplan.core.refs import Reading, Role
-from smtplan.ddl.builder import suggest, take_value
+from smtplan.core.words import suggest
+from smtplan.ddl.builder import take_value
 from smtplan.ddl.model import Domain
 from smtplan.ddl.sexpr import Atom, Node, SList, parse, read_source
 

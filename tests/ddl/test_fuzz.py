@@ -74,6 +74,7 @@ def _mutate(pieces: list[str], mutations: list[tuple[str, int, int]]) -> str:
     return "".join(out)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not DOMAIN_TEXTS, reason="no domain files present")
 @settings(max_examples=300, **_SETTINGS)
 @given(
