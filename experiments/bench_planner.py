@@ -21,10 +21,9 @@ from pathlib import Path
 
 from smtplan.core.settings import Settings
 from smtplan.core.why import Why
-from smtplan.ddl import parse_domain
+from smtplan.ddl import parse_domain, parse_unary_constraint
 from smtplan.planning.problem import Goal, Problem
 from smtplan.planning.solve import plan
-from smtplan.scenario.loader import parse_unary_constraint
 
 ORIGINAL_MS = {32: 44, 64: 154, 128: 1000, 240: 6000}
 TARGETS_MS = {64: 150, 256: 1000, 1000: 10000}

@@ -202,25 +202,17 @@ def run_scenario(
     executor: Any
     source: Any
     if sim:
+        from smtplan.scenario.simtable import SimTable, sim_table_from
         from smtplan.sim.world import SimWorld
 
-        table = dict(scenario.sim or {})
-        table.update(sim_overrides or {})
-        world_path = table.pop("world", None)
-        table.pop("seed", None)
-        if world_path is not None:
-            world_path = Path(scenario.path).parent / world_path
-        world_seed = (
-            seed if seed is not None else int((scenario.sim or {}).get("seed", scenario.seed))
-        )
-        from smtplan.core.toml import load_toml
-
-        src = load_toml(scenario.path, lambda msg, pos: SmtPlanError(msg, pos))
-        world = SimWorld.load(
-            world_path,
-            seed=world_seed,
-            overrides=table or None,
-            locate=lambda parts: src.locate(["sim", *parts]),
+        # the scenario's [sim] table, read and checked with the scenario, with its positions
+        table = scenario.sim or SimTable()
+        if sim_overrides:
+            table = table.merged(sim_table_from(sim_overrides, Path(scenario.path).parent))
+        world_seed = seed if seed is not None else table.seed
+        world = SimWorld.from_table(
+            table,
+            seed=world_seed if world_seed is not None else scenario.seed,
             domain=scenario.domain,
         )
         executor = world.executor

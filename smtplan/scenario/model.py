@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 from smtplan.core.errors import Diagnostic, SourcePos
 from smtplan.core.norms import NormMode, NormWindow, norm_windows
 from smtplan.core.refs import ActivityRef, Reading
 from smtplan.core.settings import Settings
 from smtplan.ddl.model import ConstraintSpec, Domain
+from smtplan.scenario.simtable import SimTable
 
 __all__ = ["ExecutorFault", "FactSpec", "GoalSpec", "NormEvent", "Scenario", "SensorSpec"]
 
@@ -85,7 +85,8 @@ class Scenario:
     #: how long the executive keeps ended activities live (``[executor] memory_ms``)
     memory_ms: int = 60_000
     faults: tuple[ExecutorFault, ...] = ()
-    sim: dict[str, Any] | None = field(default=None, compare=False)
+    #: ``[sim]``: the simulated world (None: the scenario has no such table)
+    sim: SimTable | None = field(default=None, compare=False)
     seed: int = 0
     name: str = ""
     description: str = ""

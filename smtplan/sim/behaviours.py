@@ -18,7 +18,12 @@ ended (:meth:`Behaviour.end`) when it finishes or is cancelled.  None reports su
 
 Behaviours that use the robot's base (moving or turning it) exclude each other: a new one
 pre-empts the running one, which then fails; one refused at once (:meth:`Behaviour.refuse`)
-pre-empts nothing.
+pre-empts nothing.  :class:`RunningBehaviours` keeps the behaviours in progress, their dispatch
+timeouts and the feedback they produce; a world action that is broken fails at once.
+
+A behaviour sees the world only through :class:`WorldOps` (the world's frozen description,
+the robot's body and path planner, the rooms of bodies, the line of sight, the sound, the
+screen and the world's event record) and the child it escorts only through :class:`ChildOps`.
 """
 
 from __future__ import annotations
@@ -28,23 +33,48 @@ from abc import ABC, abstractmethod
 from collections.abc import Collection
 from typing import Any, Protocol
 
-from smtplan.execution.interfaces import FeedbackStatus
+from smtplan.core.refs import ActivityRef
+from smtplan.execution.interfaces import DispatchMessage, Feedback, FeedbackStatus
+from smtplan.sim.binding import ActionSpec, Binding
 from smtplan.sim.bodies import Mover
-from smtplan.sim.children import John, Tom, TomState
-from smtplan.sim.config import ActionSpec, WorldConfig
+from smtplan.sim.children import TomState
 from smtplan.sim.geometry import Point
-from smtplan.sim.navigation import NavMap
+from smtplan.sim.layout import ROBOT, WorldConfig
 
 __all__ = [
     "Behaviour",
+    "ChildOps",
     "Display",
     "Escort",
     "MoveTo",
     "Outcome",
+    "RunningBehaviours",
     "Say",
     "WorldOps",
     "make_behaviour",
 ]
+
+Event = dict[str, Any]
+
+
+class ChildOps(Protocol):
+    """What a behaviour may see and do of the child it talks to (Tom implements it)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def state(self) -> TomState: ...
+    @property
+    def waiting_for_robot(self) -> bool: ...
+    @property
+    def position(self) -> Point: ...
+    @property
+    def destination(self) -> Point: ...
+    @property
+    def radius(self) -> float: ...
+
+    def follow(self, leader: Mover, now: int) -> list[Event]: ...
+    def release(self, now: int, room: str | None) -> list[Event]: ...
 
 
 class WorldOps(Protocol):
@@ -55,20 +85,21 @@ class WorldOps(Protocol):
     @property
     def robot(self) -> Mover: ...
     @property
-    def robot_nav(self) -> NavMap: ...
-    @property
-    def tom(self) -> Tom: ...
+    def child(self) -> ChildOps: ...
 
+    def robot_path(self, goal: Point) -> list[Point] | None: ...
+    def nearest_room(self, p: Point) -> str: ...
     def room_of(self, body: str) -> str: ...
     def line_of_sight(self, a: Point, b: Point) -> bool: ...
-    def nearest_awake_child(self) -> Tom | John: ...
-    def emit(self, events: Collection[dict[str, Any]]) -> None: ...
+    def nearest_awake_child(self) -> Point: ...
+    def emit(self, events: Collection[Event]) -> None: ...
     def start_sound(
         self, activity_id: int, message: str, loudness: float, now: int, until: int
     ) -> None: ...
     def stop_sound(self, activity_id: int) -> None: ...
     def show(self, activity_id: int, message: str, now: int) -> None: ...
     def hide(self, activity_id: int) -> None: ...
+
 
 Outcome = tuple[FeedbackStatus, str]
 
@@ -171,11 +202,9 @@ class MoveTo(Behaviour):
             return _fail(
                 f"target ({self.target[0]:.2f}, {self.target[1]:.2f}) is outside the building"
             )
-        self._path = w.robot_nav.path(w.robot.position, self.target)
+        self._path = w.robot_path(self.target)
         if self._path is None:
-            return _fail(
-                f"no path from {w.room_of('robot')} to {w.robot_nav.room_at(self.target).name}"
-            )
+            return _fail(f"no path from {w.room_of(ROBOT)} to {w.nearest_room(self.target)}")
         return None
 
     def begin(self, now: int) -> Outcome | None:
@@ -248,8 +277,7 @@ class Display(Behaviour):
     def _face(self) -> None:
         w = self.world
         me = w.robot.position
-        child = w.nearest_awake_child()
-        p = child.position
+        p = w.nearest_awake_child()
         w.robot.face(math.atan2(p[1] - me[1], p[0] - me[0]))
 
     def end(self, now: int) -> None:
@@ -263,7 +291,7 @@ class Escort(Behaviour):
     uses_base = True
 
     def refuse(self, now: int) -> Outcome | None:
-        tom = self.world.tom
+        tom = self.world.child
         if tom.waiting_for_robot:
             return None
         why = {
@@ -289,12 +317,12 @@ class Escort(Behaviour):
         w = self.world
         # head for where he is going, not where he is: a walking child is a moving target,
         # but his waiting place is fixed, so the path (and the stuck watch) stay valid
-        goal = w.tom.destination
+        goal = w.child.destination
         if self._meet_goal is not None and math.dist(goal, self._meet_goal) < _REPLAN_DISTANCE:
             return None
-        path = w.robot_nav.path(w.robot.position, goal)
+        path = w.robot_path(goal)
         if path is None:
-            return _fail(f"no path to {w.tom.name} in {w.room_of(w.tom.name)}")
+            return _fail(f"no path to {w.child.name} in {w.room_of(w.child.name)}")
         self._meet_goal = goal
         w.robot.follow(path, w.config.robot.max_speed, w.config.robot.arrive_tolerance)
         self._progress.reset(now, w.robot.remaining())
@@ -304,11 +332,11 @@ class Escort(Behaviour):
         w = self.world
         if self.phase == "meet":
             self.phase = "lead"
-            w.emit(w.tom.follow(w.robot, now))
+            w.emit(w.child.follow(w.robot, now))
         assert self.target is not None
-        path = w.robot_nav.path(w.robot.position, self.target)
+        path = w.robot_path(self.target)
         if path is None:
-            return _fail(f"no path from {w.room_of('robot')} to {self.room.name}")
+            return _fail(f"no path from {w.room_of(ROBOT)} to {self.room.name}")
         w.robot.follow(path, w.config.robot.max_speed, w.config.robot.arrive_tolerance)
         self._progress.reset(now, w.robot.remaining())
         self._waiting = False
@@ -316,12 +344,12 @@ class Escort(Behaviour):
 
     def step(self, now: int) -> Outcome | None:
         w = self.world
-        robot, tom = w.robot, w.tom
-        gap = math.dist(robot.position, tom.mover.position)
+        robot, tom = w.robot, w.child
+        gap = math.dist(robot.position, tom.position)
         if self.phase == "meet":
             # he joins once he is close and can see the robot (not through a wall)
             if gap <= w.config.escort.join_distance and w.line_of_sight(
-                robot.position, tom.mover.position
+                robot.position, tom.position
             ):
                 return self._lead(now)
             outcome = self._plan_meet(now)
@@ -345,7 +373,7 @@ class Escort(Behaviour):
         # both wholly inside (by their radius), not merely over the threshold
         inside = (
             self.room.depth(robot.position) >= radius
-            and self.room.depth(tom.mover.position) >= tom.params.radius
+            and self.room.depth(tom.position) >= tom.radius
         )
         if inside and now >= self.min_end:
             return _ok()
@@ -365,7 +393,7 @@ class Escort(Behaviour):
     def end(self, now: int) -> None:
         w = self.world
         w.robot.stop()
-        w.emit(w.tom.release(now, w.room_of(w.tom.name)))
+        w.emit(w.child.release(now, w.room_of(w.child.name)))
 
 
 _KINDS: dict[str, type[Behaviour]] = {
@@ -381,3 +409,137 @@ def make_behaviour(
 ) -> Behaviour:
     """Create the behaviour object for a world action."""
     return _KINDS[spec.action](world, activity_id, spec, min_end, target)
+
+
+#: what a broken action's immediate failure says
+_BROKEN = {
+    "display": "screen broken",
+    "say": "speaker broken",
+    "move_to": "base broken",
+    "escort": "base broken",
+}
+
+
+class RunningBehaviours:
+    """The robot's behaviours in progress, their dispatch timeouts and their feedback.
+
+    Parameters
+    ----------
+    world:
+        The world they act in.
+    binding:
+        The world actions of the domain's behaviours.
+    broken:
+        World actions that fail at once.
+    """
+
+    def __init__(self, world: WorldOps, binding: Binding, broken: frozenset[str]) -> None:
+        self.world = world
+        self.binding = binding
+        self.broken = broken
+        self._running: dict[int, Behaviour] = {}
+        self._deadlines: dict[int, tuple[int, int] | None] = {}  # (at, timeout)
+        self._feedback: list[Feedback] = []
+
+    def target(self, behaviour: ActivityRef) -> Point | None:
+        """Return the navigation goal of a move or escort behaviour, None for the others."""
+        spec = self.binding.action(behaviour)
+        if spec is None or spec.action not in ("move_to", "escort"):
+            return None
+        assert spec.room is not None
+        config = self.world.config
+        return config.place(config.room(spec.room).robot_spot)
+
+    def start(self, message: DispatchMessage, now: int) -> bool:
+        """Start a behaviour at ``now``; return whether it runs (else its feedback is kept).
+
+        Raises
+        ------
+        ValueError
+            If the activity is already running (dispatched twice).
+        """
+        aid = message.activity_id
+        if aid in self._running:
+            raise ValueError(f"activity {aid} is already running")
+        spec = self.binding.action(message.behaviour)
+        if spec is None:
+            self._feedback.append(
+                Feedback(
+                    aid, FeedbackStatus.FAILED, now, f"no world action for {message.behaviour}"
+                )
+            )
+            return False
+        # a broken part fails at once, like a robot whose screen is dead
+        if spec.action in self.broken:
+            self._feedback.append(Feedback(aid, FeedbackStatus.FAILED, now, _BROKEN[spec.action]))
+            return False
+        target = message.target if message.target is not None else self.target(message.behaviour)
+        # durations count from the dispatch time, not from the (earlier) step it landed on
+        min_end = message.time + max(0, message.min_duration_ms)
+        behaviour = make_behaviour(self.world, aid, spec, min_end, target)
+        refused = behaviour.refuse(now)
+        if refused is not None:
+            self._feedback.append(Feedback(aid, refused[0], now, refused[1]))
+            return False
+        if behaviour.uses_base:
+            for other_id, other in list(self._running.items()):
+                if other.uses_base:
+                    self._finish(
+                        other_id,
+                        (
+                            FeedbackStatus.FAILED,
+                            f"pre-empted by activity {aid} ({message.behaviour})",
+                        ),
+                        now,
+                    )
+        outcome = behaviour.begin(now)
+        if outcome is not None:
+            behaviour.end(now)
+            self._feedback.append(Feedback(aid, outcome[0], now, outcome[1]))
+            return False
+        self._running[aid] = behaviour
+        timeout = message.timeout_ms
+        self._deadlines[aid] = (message.time + timeout, timeout) if timeout > 0 else None
+        return True
+
+    def step(self, now: int) -> None:
+        """Advance every running behaviour after a physics step; finish those that are done."""
+        for aid in list(self._running):
+            behaviour = self._running[aid]
+            outcome = behaviour.step(now)
+            deadline = self._deadlines[aid]
+            # honour the dispatch timeout here too, so the world alone never runs forever
+            if outcome is None and deadline is not None and now >= deadline[0]:
+                outcome = (FeedbackStatus.FAILED, f"timed out after {deadline[1]} ms")
+            if outcome is not None:
+                self._finish(aid, outcome, now)
+
+    def cancel(self, activity_id: int, now: int) -> bool:
+        """Stop a behaviour silently; return whether it was running.
+
+        No feedback about it is given afterwards, also none produced before.
+        """
+        behaviour = self._running.pop(activity_id, None)
+        self._deadlines.pop(activity_id, None)
+        if behaviour is not None:
+            behaviour.end(now)
+        return behaviour is not None
+
+    def forget(self, activity_id: int) -> None:
+        """Drop the feedback of an activity not yet taken (the executive gave up on it)."""
+        self._feedback = [f for f in self._feedback if f.activity_id != activity_id]
+
+    def running(self) -> tuple[int, ...]:
+        """Return the ids of the behaviours running now."""
+        return tuple(self._running)
+
+    def take_feedback(self) -> list[Feedback]:
+        """Return and forget the feedback produced so far."""
+        out, self._feedback = self._feedback, []
+        return out
+
+    def _finish(self, activity_id: int, outcome: Outcome, now: int) -> None:
+        behaviour = self._running.pop(activity_id)
+        self._deadlines.pop(activity_id, None)
+        behaviour.end(now)
+        self._feedback.append(Feedback(activity_id, outcome[0], now, outcome[1]))

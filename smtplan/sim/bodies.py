@@ -1,4 +1,4 @@
-"""Bodies in the pymunk space: static walls and circles driven by a control body.
+"""Bodies in the pymunk space: walls, circles driven by a control body, and the world's bodies.
 
 A moving body (the robot, a child) is a dynamic circle joined to a kinematic *control body*
 by a ``PivotJoint`` and a ``GearJoint`` whose ``max_force`` emulates friction, the idiom of
@@ -10,6 +10,11 @@ then win over the bounded joint force, so a body stops at a wall instead of sink
 The controller drives like a differential-drive robot: it turns to face its next waypoint
 (at most ``turn_rate`` rad/s, the gear joint's ``max_bias``) and moves along its heading,
 turning on the spot when the waypoint is more than 30 degrees off.
+
+:class:`Bodies` is the world's physics: the space with the building's walls, the robot and the
+two children in it, and the room each body is in.  That room is sticky: it changes once the
+body is ``room_hysteresis`` metres inside another room, so a child standing on a threshold
+does not make a sensor flicker.
 """
 
 from __future__ import annotations
@@ -20,8 +25,20 @@ from collections.abc import Sequence
 import pymunk
 
 from smtplan.sim.geometry import Point
+from smtplan.sim.layout import ROBOT, WorldConfig
 
-__all__ = ["BODY_CATEGORY", "WALL_CATEGORY", "Mover", "add_walls", "wrap_angle"]
+__all__ = [
+    "BODY_CATEGORY",
+    "WALL_CATEGORY",
+    "Bodies",
+    "BodyState",
+    "Mover",
+    "add_walls",
+    "wrap_angle",
+]
+
+#: a body now: ``(x, y, angle, room)``, the angle in (-pi, pi]
+BodyState = tuple[float, float, float, str]
 
 #: collision categories: walls and moving bodies (queries may look at walls only)
 WALL_CATEGORY = 0b01
@@ -239,3 +256,105 @@ class Mover:
         if t >= 1.0:
             return target
         return (a[0] + dx * t, a[1] + dy * t)
+
+
+class Bodies:
+    """The world's physics: the space and its walls, the robot, Tom and John, and their rooms.
+
+    Parameters
+    ----------
+    config:
+        The world: walls, where each body starts, the bodies' sizes and speeds.
+    """
+
+    def __init__(self, config: WorldConfig) -> None:
+        self.config = config
+        space = pymunk.Space()
+        space.iterations = 10
+        space.collision_slop = 0.002  # the default 0.1 is pixels, far too much in metres
+        add_walls(space, config.wall_segments, config.wall_thickness)
+        self.space = space
+        rp, tp, jp = config.robot, config.tom, config.john
+        self.robot = Mover(
+            space,
+            radius=rp.radius,
+            mass=rp.mass,
+            position=config.place(rp.start),
+            angle=math.radians(rp.heading),
+            max_speed=rp.max_speed,
+            turn_rate=rp.turn_rate,
+        )
+        tom = Mover(
+            space,
+            radius=tp.radius,
+            mass=tp.mass,
+            position=config.place(tp.start),
+            angle=0.0,
+            max_speed=max(tp.walk_speed, tp.play_speed),
+            turn_rate=4.0,
+        )
+        john = Mover(
+            space,
+            radius=jp.radius,
+            mass=jp.mass,
+            position=config.place(jp.bed),
+            angle=0.0,
+            max_speed=0.5,
+            turn_rate=2.0,
+        )
+        #: the bodies by name, in recording order (the robot, Tom, John)
+        self.movers: dict[str, Mover] = {ROBOT: self.robot, tp.name: tom, jp.name: john}
+        self._rooms: dict[str, str] = {
+            name: config.nearest_room(m.position).name for name, m in self.movers.items()
+        }
+
+    def mover(self, body: str) -> Mover:
+        """Return the body called ``body`` (KeyError naming the bodies if there is none)."""
+        try:
+            return self.movers[body]
+        except KeyError:
+            raise KeyError(f"no body {body!r} (bodies: {', '.join(self.movers)})") from None
+
+    def step(self, dt: float) -> None:
+        """Drive every body for one step of ``dt`` seconds, then update their rooms."""
+        for mover in self.movers.values():
+            mover.update()
+        self.space.step(dt)
+        self._track_rooms()
+
+    def room_of(self, body: str) -> str:
+        """Return the room a body is in (sticky at thresholds, see the module)."""
+        self.mover(body)
+        return self._rooms[body]
+
+    def states(self) -> dict[str, BodyState]:
+        """Return ``{body: (x, y, angle, room)}`` for every body, now."""
+        return {
+            name: (*m.position, wrap_angle(m.angle), self._rooms[name])
+            for name, m in self.movers.items()
+        }
+
+    def teleport(self, body: str, position: Point, angle: float | None = None) -> None:
+        """Put a body at rest somewhere in the building.
+
+        Raises
+        ------
+        ValueError
+            If ``position`` is outside every room.
+        """
+        room = self.config.room_at(position)
+        if room is None:
+            raise ValueError(f"({position[0]}, {position[1]}) is outside the building")
+        self.mover(body).teleport(position, angle)
+        self._rooms[body] = room.name
+
+    def _track_rooms(self) -> None:
+        margin = self.config.room_hysteresis
+        for name, mover in self.movers.items():
+            p = mover.position
+            if self.config.room(self._rooms[name]).contains(p):
+                continue  # the common case: still in the same room, one polygon test
+            for room in self.config.rooms:
+                if room.name != self._rooms[name] and room.contains(p) and room.depth(p) >= margin:
+                    self._rooms[name] = room.name
+                    break

@@ -29,8 +29,8 @@ import numpy as np
 
 import smtplan.sim.geometry as geo
 from smtplan.sim.bodies import Mover
-from smtplan.sim.config import JohnParams, Room, TomParams, WorldConfig
 from smtplan.sim.geometry import Point
+from smtplan.sim.layout import JohnParams, Room, TomParams, WorldConfig
 from smtplan.sim.navigation import NavMap
 
 __all__ = ["John", "Tom", "TomState"]
@@ -116,6 +116,10 @@ class Tom:
     @property
     def position(self) -> Point:
         return self.mover.position
+
+    @property
+    def radius(self) -> float:
+        return self.params.radius
 
     @property
     def destination(self) -> Point:

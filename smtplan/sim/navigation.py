@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import smtplan.sim.geometry as geo
 from smtplan.core.errors import WorldError
-from smtplan.sim.config import Door, Room, WorldConfig
 from smtplan.sim.geometry import Point
+from smtplan.sim.layout import Door, Room, WorldConfig
 
 __all__ = ["NavMap", "path_length"]
 
@@ -121,10 +121,7 @@ class NavMap:
 
     def room_at(self, p: Point) -> Room:
         """Return the room containing ``p``, or the nearest room if ``p`` is outside all."""
-        room = self.config.room_at(p)
-        if room is not None:
-            return room
-        return min(self.config.rooms, key=lambda r: geo.boundary_distance(p, r.polygon))
+        return self.config.nearest_room(p)
 
     def path(self, start: Point, goal: Point) -> list[Point] | None:
         """Return the waypoints from ``start`` (excluded) to ``goal`` (included), or None.

@@ -1,4 +1,7 @@
-"""Trajectories of the world's bodies: samples, the ``trajectory.csv`` format, reading it back.
+"""What a world records: its events, and its bodies' trajectories (the ``trajectory.csv`` format).
+
+A :class:`Recorder` keeps the world's events (dicts with at least ``t`` and ``type``) and a
+sample of every body at a fixed period of simulated time.
 
 The world samples every body at a fixed period of simulated time.  The CSV has the header
 ``t_ms,body,x,y,angle,room`` and one row per body and sample, in time order and, within a
@@ -10,14 +13,16 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from smtplan.sim.geometry import Point
 
 __all__ = [
     "CSV_HEADER",
+    "Recorder",
     "TrajectorySample",
     "format_trajectory_csv",
     "format_trajectory_row",
@@ -88,3 +93,43 @@ def trajectories_by_body(
     for s in samples:
         out.setdefault(s.body, []).append((s.x, s.y))
     return out
+
+
+class Recorder:
+    """A world's record: its events and its bodies' samples, in time order."""
+
+    def __init__(self) -> None:
+        self._events: list[dict[str, Any]] = []
+        self._samples: list[TrajectorySample] = []
+
+    def emit(self, events: Collection[dict[str, Any]]) -> None:
+        """Record world events (dicts with at least ``t`` and ``type``)."""
+        self._events.extend(events)
+
+    def events(self) -> list[dict[str, Any]]:
+        """Return a copy of the events so far."""
+        return [dict(e) for e in self._events]
+
+    def events_since(self, index: int) -> list[dict[str, Any]]:
+        """Return a copy of the events from the ``index``-th on (to stream them)."""
+        return [dict(e) for e in self._events[index:]]
+
+    def counts(self) -> dict[str, int]:
+        """Return how many events of each type were recorded, in order of first occurrence."""
+        counts: dict[str, int] = {}
+        for e in self._events:
+            counts[e["type"]] = counts.get(e["type"], 0) + 1
+        return counts
+
+    def sample(self, t_ms: int, bodies: Mapping[str, tuple[float, float, float, str]]) -> None:
+        """Record every body of ``{body: (x, y, angle, room)}`` at ``t_ms``."""
+        for name, (x, y, angle, room) in bodies.items():
+            self._samples.append(TrajectorySample(t_ms, name, x, y, angle, room))
+
+    def trajectory(self) -> list[TrajectorySample]:
+        """Return every sample, in time then body order."""
+        return list(self._samples)
+
+    def trajectory_since(self, index: int) -> list[TrajectorySample]:
+        """Return the samples from the ``index``-th on (to stream them)."""
+        return self._samples[index:]

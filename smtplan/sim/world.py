@@ -1,7 +1,11 @@
 """The simulated hospital: a pymunk world that senses and acts for the closed-loop executive.
 
-:class:`SimWorld` owns the physics space, the robot, Tom and John, and a simulated clock in
-integer milliseconds that advances in fixed steps of ``dt_ms``.  It never sleeps and never
+:class:`SimWorld` is a thin facade over the world's parts: its bodies and their rooms
+(:class:`~smtplan.sim.bodies.Bodies`), the children (:mod:`smtplan.sim.children`), what they
+perceive and what the sensors read (:mod:`smtplan.sim.perception`), the robot's running
+behaviours (:class:`~smtplan.sim.behaviours.RunningBehaviours`) and the record of events and
+trajectories (:class:`~smtplan.sim.recording.Recorder`).  It keeps a simulated clock in
+integer milliseconds that advances in fixed steps of ``dt_ms``; it never sleeps and never
 opens a window; with the same seed it does the same thing.  The executive talks to it through
 two facades that share the world's clock:
 
@@ -15,70 +19,52 @@ two facades that share the world's clock:
 
 Both ``poll`` methods call :meth:`SimWorld.advance_to`, which is idempotent, so the executive
 may call them in either order within a tick.
-
-What the children perceive is decided here.  A sound is *heard* by Tom while he is in the
-robot's room; the screen is *seen* by Tom when he is within ``view_distance`` of the robot,
-inside the ``view_angle`` cone of its front and not behind a wall.  A sound made in John's room
-may wake him (:class:`~smtplan.sim.children.John`); a sound elsewhere never does.  Which room a
-body is in is sticky: it changes once the body is ``room_hysteresis`` metres inside another
-room, so a child standing on a threshold does not make a sensor flicker.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Callable, Collection, Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pymunk
 
-import smtplan.sim.geometry as geo
+from smtplan.core.errors import SourcePos
 from smtplan.core.refs import ActivityRef, Reading
 from smtplan.ddl.model import Domain
-from smtplan.execution.interfaces import DispatchMessage, Feedback, FeedbackStatus
-from smtplan.sim.behaviours import Behaviour, make_behaviour
-from smtplan.sim.bodies import Mover, add_walls, wrap_angle
+from smtplan.execution.interfaces import DispatchMessage, Feedback
+from smtplan.scenario.simtable import SimSetting, SimTable
+from smtplan.sim.behaviours import RunningBehaviours
+from smtplan.sim.binding import check_against_domain
+from smtplan.sim.bodies import Bodies, BodyState, wrap_angle
 from smtplan.sim.children import John, Tom
-from smtplan.sim.config import (
-    ROBOT,
-    Locate,
-    SensorSpec,
-    WorldConfig,
-    check_against_domain,
-    load_world_config,
-)
 from smtplan.sim.geometry import Point
+from smtplan.sim.layout import WorldConfig
 from smtplan.sim.navigation import NavMap
+from smtplan.sim.perception import Perception, WorldSensors
 from smtplan.sim.recording import (
+    Recorder,
     TrajectorySample,
     format_trajectory_csv,
     trajectories_by_body,
 )
+from smtplan.sim.worldfile import load_world_config
 
 __all__ = ["SimExecutor", "SimSensors", "SimWorld"]
 
 #: margin (metres) that paths keep from walls beyond a body's radius, in non-convex rooms
 _NAV_MARGIN = 0.05
-#: what a broken action's immediate failure says
-_BROKEN = {
-    "display": "screen broken",
-    "say": "speaker broken",
-    "move_to": "base broken",
-    "escort": "base broken",
-}
 
 Event = dict[str, Any]
 
 
 class SimWorld:
-    """The hospital world: physics, bodies, behaviours, sensors, clock and recording.
+    """The hospital world: bodies, children, perception, behaviours, clock and recording.
 
     Parameters
     ----------
     config:
-        The world (see :func:`~smtplan.sim.config.load_world_config`).
+        The world (see :func:`~smtplan.sim.worldfile.load_world_config`).
     seed:
         Seeds the world's only random generator, from which the children's are spawned.
     domain:
@@ -101,65 +87,30 @@ class SimWorld:
         # so what John draws never shifts where Tom plays
         rng = np.random.default_rng(seed)
         tom_rng, john_rng = rng.spawn(2)
-        space = pymunk.Space()
-        space.iterations = 10
-        space.collision_slop = 0.002  # the default 0.1 is pixels, far too much in metres
-        add_walls(space, config.wall_segments, config.wall_thickness)
-        self.space = space
-        rp, tp, jp = config.robot, config.tom, config.john
-        self.robot = Mover(
-            space,
-            radius=rp.radius,
-            mass=rp.mass,
-            position=config.place(rp.start),
-            angle=math.radians(rp.heading),
-            max_speed=rp.max_speed,
-            turn_rate=rp.turn_rate,
+        self._bodies = Bodies(config)
+        self.robot = self._bodies.robot
+        tp, jp = config.tom, config.john
+        self._robot_nav = NavMap(config, config.robot.radius + _NAV_MARGIN)
+        self.tom = Tom(
+            tp,
+            config,
+            self._bodies.mover(tp.name),
+            NavMap(config, tp.radius + _NAV_MARGIN),
+            tom_rng,
         )
-        tom_mover = Mover(
-            space,
-            radius=tp.radius,
-            mass=tp.mass,
-            position=config.place(tp.start),
-            angle=0.0,
-            max_speed=max(tp.walk_speed, tp.play_speed),
-            turn_rate=4.0,
+        self.john = John(jp, self._bodies.mover(jp.name), john_rng)
+        self._recorder = Recorder()
+        self._perception = Perception(
+            config, self._bodies, self.tom, self.john, self._recorder.emit
         )
-        john_mover = Mover(
-            space,
-            radius=jp.radius,
-            mass=jp.mass,
-            position=config.place(jp.bed),
-            angle=0.0,
-            max_speed=0.5,
-            turn_rate=2.0,
-        )
-        self.robot_nav = NavMap(config, rp.radius + _NAV_MARGIN)
-        self.tom = Tom(tp, config, tom_mover, NavMap(config, tp.radius + _NAV_MARGIN), tom_rng)
-        self.john = John(jp, john_mover, john_rng)
-        self._movers: dict[str, Mover] = {
-            ROBOT: self.robot,
-            tp.name: tom_mover,
-            jp.name: john_mover,
-        }
-        self._rooms: dict[str, str] = {
-            name: self.robot_nav.room_at(m.position).name for name, m in self._movers.items()
-        }
-        self._behaviours: dict[int, Behaviour] = {}
-        self._deadlines: dict[int, tuple[int, int] | None] = {}  # (at, timeout)
-        self._feedback: list[Feedback] = []
-        self._sounds: dict[int, str] = {}  # activity id -> message, while it sounds
-        self._screen: tuple[int, str] | None = None
-        self._events: list[Event] = []
-        self._samples: list[TrajectorySample] = []
-        self._sensor_specs: tuple[SensorSpec, ...] = (
-            check_against_domain(config, domain)
+        reported = (
+            check_against_domain(config.binding, domain, rooms=config.room_names)
             if domain is not None
-            else tuple(s for s in config.sensors if not s.optional)
+            else tuple(s for s in config.binding.sensors if not s.optional)
         )
-        self._values: dict[str, str] = {}
-        self._readings: list[Reading] = []
-        self._read_sensors()
+        self._sensing = WorldSensors(reported, self._bodies, self.john)
+        self._behaviours = RunningBehaviours(self, config.binding, config.broken)
+        self._sensing.read(self.now)
         self._record()
         self.executor = SimExecutor(self)
         self.sensors = SimSensors(self)
@@ -170,9 +121,9 @@ class SimWorld:
         path: str | Path | None = None,
         *,
         seed: int,
-        overrides: Mapping[str, Any] | None = None,
-        locate: Locate | None = None,
+        settings: Iterable[SimSetting] = (),
         domain: Domain | None = None,
+        path_pos: SourcePos | None = None,
     ) -> SimWorld:
         """Read a world file (None: the default hospital) and build the world.
 
@@ -182,21 +133,27 @@ class SimWorld:
             The world file.
         seed:
             The random seed.
-        overrides:
-            A scenario's ``[sim]`` table (keys in :data:`~smtplan.sim.config.OVERRIDE_KEYS`).
-        locate:
-            Places a key of ``overrides`` in the scenario file, e.g.
-            ``lambda parts: source.locate(["sim", *parts])``.
+        settings:
+            The world settings of a scenario's ``[sim]`` table, placed in the scenario.
         domain:
             The domain the world must speak (see the class).
+        path_pos:
+            Where ``path`` is written, to place a missing file.
 
         Raises
         ------
         WorldError
-            For any mistake in the world file, the overrides or the fit with the domain.
+            For any mistake in the world file, the settings or the fit with the domain.
         """
-        config = load_world_config(path, overrides=overrides, locate=locate)
+        config = load_world_config(path, settings=settings, path_pos=path_pos)
         return cls(config, seed=seed, domain=domain)
+
+    @classmethod
+    def from_table(cls, table: SimTable, *, seed: int, domain: Domain | None = None) -> SimWorld:
+        """Build the world a scenario's ``[sim]`` table describes, with ``seed``."""
+        return cls.load(
+            table.world, seed=seed, settings=table.settings, domain=domain, path_pos=table.world_pos
+        )
 
     # -- the clock -----------------------------------------------------------------------
 
@@ -222,27 +179,16 @@ class SimWorld:
         return True
 
     def _step(self) -> None:
-        for mover in self._movers.values():
-            mover.update()
-        self.space.step(self._dt)
+        self._bodies.step(self._dt)
         self.now += self.config.dt_ms
         self.steps += 1
         now = self.now
-        self._track_rooms()
         self.emit(self.john.step(now))
         # behaviours finish before perception, so a sound that ends now is not heard now
-        for aid in list(self._behaviours):
-            behaviour = self._behaviours[aid]
-            outcome = behaviour.step(now)
-            deadline = self._deadlines[aid]
-            # honour the dispatch timeout here too, so the world alone never runs forever
-            if outcome is None and deadline is not None and now >= deadline[0]:
-                outcome = (FeedbackStatus.FAILED, f"timed out after {deadline[1]} ms")
-            if outcome is not None:
-                self._finish(aid, outcome)
-        self._perceive(now)
+        self._behaviours.step(now)
+        self._perception.perceive(now)
         self.emit(self.tom.step(now))
-        self._read_sensors()
+        self._sensing.read(now)
         # sample on the period's multiples: the same times for every seed and tick length
         if now % self.config.record_period_ms == 0:
             self._record()
@@ -251,23 +197,19 @@ class SimWorld:
 
     def position(self, body: str) -> Point:
         """Return the position (metres) of ``robot``, Tom or John."""
-        return self._mover(body).position
+        return self._bodies.mover(body).position
 
     def angle(self, body: str) -> float:
         """Return the heading (radians, in (-pi, pi]) of a body."""
-        return wrap_angle(self._mover(body).angle)
+        return wrap_angle(self._bodies.mover(body).angle)
 
     def room_of(self, body: str) -> str:
-        """Return the room a body is in (sticky at thresholds, see the module)."""
-        self._mover(body)
-        return self._rooms[body]
+        """Return the room a body is in (sticky at thresholds, see :mod:`.bodies`)."""
+        return self._bodies.room_of(body)
 
-    def bodies(self) -> dict[str, tuple[float, float, float, str]]:
+    def bodies(self) -> dict[str, BodyState]:
         """Return ``{body: (x, y, angle, room)}`` for every body, now."""
-        return {
-            name: (*m.position, wrap_angle(m.angle), self._rooms[name])
-            for name, m in self._movers.items()
-        }
+        return self._bodies.states()
 
     def teleport(self, body: str, position: Point, angle: float | None = None) -> None:
         """Put a body at rest somewhere in the building (for tests and set-ups).
@@ -277,119 +219,59 @@ class SimWorld:
         ValueError
             If ``position`` is outside every room.
         """
-        room = self.config.room_at(position)
-        if room is None:
-            raise ValueError(f"({position[0]}, {position[1]}) is outside the building")
-        self._mover(body).teleport(position, angle)
-        self._rooms[body] = room.name
-        self._read_sensors()
+        self._bodies.teleport(body, position, angle)
+        self._sensing.read(self.now)
 
-    def _mover(self, body: str) -> Mover:
-        try:
-            return self._movers[body]
-        except KeyError:
-            raise KeyError(f"no body {body!r} (bodies: {', '.join(self._movers)})") from None
+    # -- what behaviours see and do (WorldOps) -------------------------------------------
 
-    def _track_rooms(self) -> None:
-        margin = self.config.room_hysteresis
-        for name, mover in self._movers.items():
-            p = mover.position
-            if self.config.room(self._rooms[name]).contains(p):
-                continue  # the common case: still in the same room, one polygon test
-            for room in self.config.rooms:
-                if room.name != self._rooms[name] and room.contains(p) and room.depth(p) >= margin:
-                    self._rooms[name] = room.name
-                    break
+    @property
+    def child(self) -> Tom:
+        """The child the robot talks to and escorts."""
+        return self.tom
+
+    def robot_path(self, goal: Point) -> list[Point] | None:
+        """Return the robot's waypoints from where it is to ``goal`` (None: no path)."""
+        return self._robot_nav.path(self.robot.position, goal)
+
+    def nearest_room(self, p: Point) -> str:
+        """Return the name of the room containing ``p`` (the nearest one outside)."""
+        return self.config.nearest_room(p).name
 
     def line_of_sight(self, a: Point, b: Point) -> bool:
         """Tell whether no wall lies between ``a`` and ``b``."""
-        return not any(geo.segments_cross(a, b, p, q) for p, q in self.config.wall_segments)
+        return self._perception.line_of_sight(a, b)
 
-    def nearest_awake_child(self) -> Tom | John:
-        """Return the nearest child who is awake (the nearest child if none is)."""
-        me = self.robot.position
-        children: list[Tom | John] = [self.tom, self.john]
-        # a sleeping child reads no screen: turn to him only if nobody else is there
-        awake = [c for c in children if c is self.tom or not self.john.asleep] or children
-        return min(awake, key=lambda c: math.dist(me, c.position))
+    def nearest_awake_child(self) -> Point:
+        """Return where the nearest child who is awake is (the nearest child if none is)."""
+        return self._perception.nearest_awake_child().position
 
     def screen_visible(self, body: str) -> bool:
         """Tell whether the robot's front (its screen) can be read from ``body`` now."""
-        me, p = self.robot.position, self.position(body)
-        rp = self.config.robot
-        if math.dist(me, p) > rp.view_distance:
-            return False
-        off = wrap_angle(math.atan2(p[1] - me[1], p[0] - me[0]) - self.robot.angle)
-        return abs(off) <= math.radians(rp.view_angle) and self.line_of_sight(me, p)
-
-    # -- perception ----------------------------------------------------------------------
+        return self._perception.screen_visible(body)
 
     def start_sound(
         self, activity_id: int, message: str, loudness: float, now: int, until: int
     ) -> None:
         """Make a sound from the robot (called by the say behaviour)."""
-        room = self._rooms[ROBOT]
-        self._sounds[activity_id] = message
-        self.emit(
-            [
-                {
-                    "t": now,
-                    "type": "sound",
-                    "message": message,
-                    "loudness": loudness,
-                    "room": room,
-                    "until": until,
-                    "activity_id": activity_id,
-                }
-            ]
-        )
-        # one wake draw per sound, where it starts: a sound elsewhere never reaches John
-        if room == self._rooms[self.john.name]:
-            self.emit(self.john.hear(now, loudness, message, activity_id))
-        self._perceive(now)  # Tom may hear it at once, not a step later
+        self._perception.start_sound(activity_id, message, loudness, now, until)
 
     def stop_sound(self, activity_id: int) -> None:
         """End a sound (its behaviour ended)."""
-        self._sounds.pop(activity_id, None)
+        self._perception.stop_sound(activity_id)
 
     def show(self, activity_id: int, message: str, now: int) -> None:
         """Show a message on the robot's screen (called by the display behaviour)."""
-        self._screen = (activity_id, message)
-        self.emit(
-            [
-                {
-                    "t": now,
-                    "type": "display",
-                    "message": message,
-                    "room": self._rooms[ROBOT],
-                    "activity_id": activity_id,
-                }
-            ]
-        )
+        self._perception.show(activity_id, message, now)
 
     def hide(self, activity_id: int) -> None:
         """Clear the screen if it still shows the activity's message."""
-        if self._screen is not None and self._screen[0] == activity_id:
-            self._screen = None
-
-    def _perceive(self, now: int) -> None:
-        tom = self.tom
-        come = tom.params.come_message
-        heard = self._rooms[ROBOT] == self._rooms[tom.name]
-        if heard and come in self._sounds.values():
-            self.emit(tom.tell(now, "sound", come))
-        if self._screen is not None and self._screen[1] == come and self.screen_visible(tom.name):
-            self.emit(tom.tell(now, "display", come))
+        self._perception.hide(activity_id)
 
     # -- behaviours ----------------------------------------------------------------------
 
     def target(self, behaviour: ActivityRef) -> Point | None:
         """Return the navigation goal of a move or escort behaviour, None for the others."""
-        spec = self.config.action(behaviour)
-        if spec is None or spec.action not in ("move_to", "escort"):
-            return None
-        assert spec.room is not None
-        return self.config.place(self.config.room(spec.room).robot_spot)
+        return self._behaviours.target(behaviour)
 
     def dispatch(self, message: DispatchMessage) -> None:
         """Start a behaviour at ``message.time`` (advancing the world to it first).
@@ -401,166 +283,87 @@ class SimWorld:
         """
         # the executive may dispatch before polling this tick: catch the world up first
         self.advance_to(message.time)
-        aid = message.activity_id
-        if aid in self._behaviours:
-            raise ValueError(f"activity {aid} is already running")
-        now = self.now
-        spec = self.config.action(message.behaviour)
-        if spec is None:
-            self._feedback.append(
-                Feedback(
-                    aid, FeedbackStatus.FAILED, now, f"no world action for {message.behaviour}"
-                )
-            )
-            return
-        # a broken part fails at once, like a robot whose screen is dead
-        if spec.action in self.config.broken:
-            self._feedback.append(Feedback(aid, FeedbackStatus.FAILED, now, _BROKEN[spec.action]))
-            return
-        target = message.target if message.target is not None else self.target(message.behaviour)
-        # durations count from the dispatch time, not from the (earlier) step it landed on
-        min_end = message.time + max(0, message.min_duration_ms)
-        behaviour = make_behaviour(self, aid, spec, min_end, target)
-        refused = behaviour.refuse(now)
-        if refused is not None:
-            self._feedback.append(Feedback(aid, refused[0], now, refused[1]))
-            return
-        if behaviour.uses_base:
-            for other_id, other in list(self._behaviours.items()):
-                if other.uses_base:
-                    self._finish(
-                        other_id,
-                        (
-                            FeedbackStatus.FAILED,
-                            f"pre-empted by activity {aid} ({message.behaviour})",
-                        ),
-                    )
-        outcome = behaviour.begin(now)
-        if outcome is not None:
-            behaviour.end(now)
-            self._feedback.append(Feedback(aid, outcome[0], now, outcome[1]))
-            return
-        self._behaviours[aid] = behaviour
-        timeout = message.timeout_ms
-        self._deadlines[aid] = (message.time + timeout, timeout) if timeout > 0 else None
-        # a sound may have woken John right now: stamp the change now, not a step later
-        self._read_sensors()
+        if self._behaviours.start(message, self.now):
+            # a sound may have woken John right now: stamp the change now, not a step later
+            self._sensing.read(self.now)
 
     def cancel(self, activity_id: int, now: int) -> None:
         """Stop a behaviour at ``now``; no feedback about it is given afterwards."""
         self.advance_to(now)
-        behaviour = self._behaviours.pop(activity_id, None)
-        self._deadlines.pop(activity_id, None)
-        if behaviour is not None:
-            behaviour.end(self.now)
+        if self._behaviours.cancel(activity_id, self.now):
             self.emit([{"t": self.now, "type": "cancelled", "activity_id": activity_id}])
-            self._read_sensors()
+            self._sensing.read(self.now)
         # the executive gave up on it: a late report would only confuse it
-        self._feedback = [f for f in self._feedback if f.activity_id != activity_id]
+        self._behaviours.forget(activity_id)
 
     def running(self) -> tuple[int, ...]:
         """Return the ids of the behaviours running now."""
-        return tuple(self._behaviours)
-
-    def _finish(self, activity_id: int, outcome: tuple[FeedbackStatus, str]) -> None:
-        behaviour = self._behaviours.pop(activity_id)
-        self._deadlines.pop(activity_id, None)
-        behaviour.end(self.now)
-        self._feedback.append(Feedback(activity_id, outcome[0], self.now, outcome[1]))
+        return self._behaviours.running()
 
     def take_feedback(self) -> list[Feedback]:
         """Return and forget the feedback produced so far."""
-        out, self._feedback = self._feedback, []
-        return out
+        return self._behaviours.take_feedback()
 
     # -- sensors -------------------------------------------------------------------------
 
     @property
     def sensor_names(self) -> tuple[str, ...]:
         """Return the names of the sensors this world reports."""
-        return tuple(s.name for s in self._sensor_specs)
-
-    def _read_sensors(self) -> None:
-        for spec in self._sensor_specs:
-            expected_end = None
-            if spec.kind == "room_of":
-                value = self._rooms[spec.body]
-            else:
-                value = spec.asleep if self.john.asleep else spec.awake
-                wakes_at = self.john.params.wakes_at
-                if (
-                    self.john.asleep
-                    and wakes_at is not None
-                    and wakes_at > self.now
-                    and self.john.params.predict_wake
-                ):
-                    expected_end = wakes_at  # a scenario may predict when he wakes
-            # report changes only, stamped now: the executive wants events, not samples
-            if self._values.get(spec.name) != value:
-                self._values[spec.name] = value
-                self._readings.append(Reading(self.now, spec.name, value, expected_end, "sim"))
+        return self._sensing.names
 
     def take_readings(self) -> list[Reading]:
         """Return and forget the sensor changes produced so far."""
-        out, self._readings = self._readings, []
-        return out
+        return self._sensing.take()
 
     # -- recording -----------------------------------------------------------------------
 
     def emit(self, events: Collection[Event]) -> None:
         """Record world events (dicts with at least ``t`` and ``type``)."""
-        self._events.extend(events)
+        self._recorder.emit(events)
 
     def events(self) -> list[Event]:
         """Return a copy of the world events so far, in time order."""
-        return [dict(e) for e in self._events]
+        return self._recorder.events()
 
     def events_since(self, index: int) -> list[Event]:
         """Return a copy of the world events from the ``index``-th on (to stream them)."""
-        return [dict(e) for e in self._events[index:]]
+        return self._recorder.events_since(index)
 
     def summary(self) -> dict[str, Any]:
         """Return the world's state now, JSON-ready (for a run's ``summary.json``)."""
-        counts: dict[str, int] = {}
-        for e in self._events:
-            counts[e["type"]] = counts.get(e["type"], 0) + 1
         return {
             "seed": self.seed,
             "time_ms": self.now,
             "steps": self.steps,
             "bodies": {
                 name: {"x": round(x, 4), "y": round(y, 4), "angle": round(a, 4), "room": room}
-                for name, (x, y, a, room) in self.bodies().items()
+                for name, (x, y, a, room) in self._bodies.states().items()
             },
             "tom": self.tom.state.value,
             "john_asleep": self.john.asleep,
-            "events": counts,
+            "events": self._recorder.counts(),
         }
 
     def _record(self) -> None:
-        for name, mover in self._movers.items():
-            x, y = mover.position
-            self._samples.append(
-                TrajectorySample(self.now, name, x, y, wrap_angle(mover.angle), self._rooms[name])
-            )
+        self._recorder.sample(self.now, self._bodies.states())
 
     def trajectory(self) -> list[TrajectorySample]:
         """Return every recorded sample, in time then body order."""
-        return list(self._samples)
+        return self._recorder.trajectory()
 
     def trajectory_since(self, index: int) -> list[TrajectorySample]:
         """Return the recorded samples from the ``index``-th on (to stream them)."""
-        return self._samples[index:]
+        return self._recorder.trajectory_since(index)
 
     def trajectories(self) -> dict[str, list[Point]]:
         """Return the recorded ``[(x, y), ...]`` line of each body."""
-        return trajectories_by_body(self._samples)
+        return trajectories_by_body(self._recorder.trajectory())
 
     def write_trajectory_csv(self, path: str | Path) -> Path:
         """Write the recorded samples as ``trajectory.csv`` (see :mod:`.recording`)."""
         out = Path(path)
         with out.open("w", encoding="utf-8", newline="\n") as fh:
-            fh.write(format_trajectory_csv(self._samples))
+            fh.write(format_trajectory_csv(self._recorder.trajectory()))
         return out
 
 

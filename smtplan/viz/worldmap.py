@@ -2,7 +2,7 @@
 
 The map is the counterpart of the paper's Figure 2 (the PEIS home with its three rooms) and
 the background of trial animations.  It only reads data: a world file's
-:class:`~smtplan.sim.config.WorldConfig` (bodies drawn at their start places) or a
+:class:`~smtplan.sim.layout.WorldConfig` (bodies drawn at their start places) or a
 :class:`~smtplan.sim.world.SimWorld` (bodies drawn where they are now), plus recorded
 trajectories; it never steps the physics.  matplotlib is imported inside the functions, so the
 module is cheap to import and safe under the Agg backend.
@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import smtplan.sim.geometry as geo
-from smtplan.sim.config import ROBOT, WorldConfig
 from smtplan.sim.geometry import Point
+from smtplan.sim.layout import ROBOT, WorldConfig
 from smtplan.sim.recording import TrajectorySample, read_trajectory_csv, trajectories_by_body
 
 if TYPE_CHECKING:

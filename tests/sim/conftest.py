@@ -6,7 +6,8 @@ from dataclasses import replace
 
 import pytest
 
-from smtplan.sim.config import WorldConfig, load_world_config
+from smtplan.sim.layout import WorldConfig
+from smtplan.sim.worldfile import load_world_config
 
 
 @pytest.fixture(scope="session")

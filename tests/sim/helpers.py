@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from smtplan.core.refs import ActivityRef
 from smtplan.execution.interfaces import DispatchMessage, Feedback
+from smtplan.scenario.simtable import SimSetting, sim_table_from
 from smtplan.sim.world import SimWorld
+
+
+def settings(**values: Any) -> tuple[SimSetting, ...]:
+    """The world settings of a ``[sim]`` table with these values (checked as a scenario's)."""
+    return sim_table_from(values, Path(".")).settings
 
 
 def dispatch(

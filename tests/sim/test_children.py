@@ -10,9 +10,9 @@ import pytest
 from smtplan.core.refs import Reading
 from smtplan.execution.interfaces import FeedbackStatus
 from smtplan.sim.children import TomState
-from smtplan.sim.config import WorldConfig
+from smtplan.sim.layout import WorldConfig
 from smtplan.sim.world import SimWorld
-from tests.sim.helpers import dispatch, run, tell_and_escort
+from tests.sim.helpers import dispatch, run, settings, tell_and_escort
 
 
 def told(world: SimWorld) -> list[dict]:
@@ -185,7 +185,7 @@ def test_screen_visibility_geometry(still_tom: WorldConfig) -> None:
 
 
 def test_loud_behaviour_in_the_bedroom_wakes_john(hospital: WorldConfig) -> None:
-    world = SimWorld.load(seed=0, overrides={"wake_probability": 1.0})
+    world = SimWorld.load(seed=0, settings=settings(wake_probability=1.0))
     assert [r.value for r in world.sensors.poll(0) if r.sensor == "OtherChild"] == ["Sleeping"]
     run(world, 1, "RobotMoveTo::Bedroom")
     now = world.now
@@ -203,16 +203,17 @@ def test_loud_behaviour_in_the_bedroom_wakes_john(hospital: WorldConfig) -> None
 def test_loud_behaviour_in_the_bedroom_wakes_john_with_its_probability() -> None:
     woke = 0
     for seed in range(40):
-        world = SimWorld.load(seed=seed, overrides={"wake_probability": 1.0})
+        world = SimWorld.load(seed=seed, settings=settings(wake_probability=1.0))
         world.teleport("robot", (2.2, 2.1))
         run(world, 1, "RobotInteraction::Welcome")  # loudness 0.6
         woke += not world.john.asleep
     assert 10 < woke < 38  # about 24 of 40
 
 
+@pytest.mark.slow
 def test_loud_behaviour_in_the_schoolroom_never_wakes_john() -> None:
     for seed in range(40):
-        world = SimWorld.load(seed=seed, overrides={"wake_probability": 1.0})
+        world = SimWorld.load(seed=seed, settings=settings(wake_probability=1.0))
         assert world.room_of("robot") == "School"
         run(world, 1, "RobotInteraction::FollowMe")
         run(world, 2, "RobotInteraction::Welcome")
@@ -223,14 +224,14 @@ def test_loud_behaviour_in_the_schoolroom_never_wakes_john() -> None:
 
 
 def test_display_never_wakes_john() -> None:
-    world = SimWorld.load(seed=0, overrides={"wake_probability": 1.0})
+    world = SimWorld.load(seed=0, settings=settings(wake_probability=1.0))
     run(world, 1, "RobotMoveTo::Bedroom")
     run(world, 2, "RobotInteraction::DisplayFollowMe", min_ms=5000)
     assert world.john.asleep
 
 
 def test_john_wakes_by_himself_and_the_sensor_predicts_it() -> None:
-    world = SimWorld.load(seed=0, overrides={"john_wakes_at": 5000})
+    world = SimWorld.load(seed=0, settings=settings(john_wakes_at=5000))
     assert world.sensors.poll(0) == [
         Reading(0, "ChildLocation", "Bedroom", None, "sim"),
         Reading(0, "OtherChild", "Sleeping", 5000, "sim"),
@@ -241,7 +242,7 @@ def test_john_wakes_by_himself_and_the_sensor_predicts_it() -> None:
 
 
 def test_john_awake_from_the_start() -> None:
-    world = SimWorld.load(seed=0, overrides={"john_wakes_at": 0})
+    world = SimWorld.load(seed=0, settings=settings(john_wakes_at=0))
     assert [r.value for r in world.sensors.poll(0)] == ["Bedroom", "None"]
     assert not any(e["type"] == "john_woke" for e in world.events())
 

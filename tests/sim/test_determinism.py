@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from smtplan.sim.config import WorldConfig
+from smtplan.sim.layout import WorldConfig
 from smtplan.sim.recording import CSV_HEADER, read_trajectory_csv
 from smtplan.sim.world import SimWorld
 from tests.sim.helpers import tell_and_escort

@@ -10,9 +10,10 @@ import pytest
 
 import smtplan.sim.geometry as geo
 from smtplan.execution.interfaces import FeedbackStatus
-from smtplan.sim.config import WorldConfig, load_world_config
+from smtplan.sim.layout import WorldConfig
 from smtplan.sim.navigation import NavMap, path_length
 from smtplan.sim.world import SimWorld
+from smtplan.sim.worldfile import load_world_config
 from tests.sim.helpers import run
 
 SQUARE = ((0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0))
@@ -103,7 +104,7 @@ def test_robot_drives_round_the_corner(tmp_path: Path) -> None:
 
 
 def test_no_path_to_a_room_without_doors(hospital: WorldConfig) -> None:
-    from smtplan.sim.config import Room
+    from smtplan.sim.layout import Room
 
     closet = Room("Closet", ((10.5, 0.0), (12.0, 0.0), (12.0, 2.0), (10.5, 2.0)), "school_spot")
     nav = NavMap(replace(hospital, rooms=(*hospital.rooms, closet)), 0.23)

@@ -10,9 +10,9 @@ import pytest
 
 import smtplan.sim.geometry as geo
 from smtplan.execution.interfaces import FeedbackStatus
-from smtplan.sim.config import Room, Wall, WorldConfig
+from smtplan.sim.layout import Room, Wall, WorldConfig
 from smtplan.sim.world import SimWorld
-from tests.sim.helpers import dispatch, feedback_of, run, tell_and_escort
+from tests.sim.helpers import dispatch, feedback_of, run, settings, tell_and_escort
 
 ROOMS = ("Bedroom", "Corridor", "School")
 
@@ -176,7 +176,7 @@ def test_no_success_before_the_minimum_duration(hospital: WorldConfig) -> None:
 
 
 def test_broken_display_fails_at_once(hospital: WorldConfig) -> None:
-    world = SimWorld.load(seed=0, overrides={"broken": ["display"]})
+    world = SimWorld.load(seed=0, settings=settings(broken=["display"]))
     world.advance_to(2000)
     fb = run(world, 1, "RobotInteraction::DisplayFollowMe", min_ms=2000)
     assert (fb.status, fb.time, fb.reason) == (FeedbackStatus.FAILED, 2000, "screen broken")

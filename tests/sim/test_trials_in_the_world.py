@@ -33,6 +33,7 @@ EXPECTED = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("domain", ["hospital.ddl", "hospital-norms.ddl"])
 @pytest.mark.parametrize("n", [1, 2])
 def test_paper_trials_in_the_simulated_world(n: int, domain: str) -> None:
@@ -50,6 +51,7 @@ def test_paper_trials_in_the_simulated_world(n: int, domain: str) -> None:
     assert "ChildLocation::Corridor" in sources
 
 
+@pytest.mark.slow
 def test_run_sim_writes_the_trajectories(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert (
         main(["run", str(TRIALS / "trial1.toml"), "--sim", "--seed", "3", "--out", str(tmp_path)])
@@ -64,6 +66,7 @@ def test_run_sim_writes_the_trajectories(tmp_path: Path, capsys: pytest.CaptureF
         assert (tmp_path / name).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_the_live_view_draws_world_and_timeline() -> None:
     scenario = load_scenario(TRIALS / "trial2.toml")
     views = []
@@ -81,3 +84,43 @@ def test_the_live_view_draws_world_and_timeline() -> None:
     assert view.ax_world.get_title().startswith("trial 2")
     assert view.ax_time.get_yticklabels()[0].get_text() == "Time"
     view.close()
+
+
+@pytest.mark.parametrize(
+    ("sim", "message"),
+    [
+        ('world = "nowhere.toml"', "no such world file: {dir}/nowhere.toml"),
+        (
+            'broken = ["screen"]',
+            "unknown action 'screen' in 'sim.broken' (actions: display, escort, move_to, say)",
+        ),
+        ('seed = "one"', "'sim.seed' must be an integer, got 'one'"),
+    ],
+)
+def test_a_sim_table_the_world_refuses_is_one_line_in_the_scenario(
+    tmp_path: Path, capsys: pytest.CaptureFixture, sim: str, message: str
+) -> None:
+    text = (TRIALS / "trial1.toml").read_text().replace("../../domains", str(ROOT / "domains"))
+    head = text.split("[sim]")[0]
+    path = tmp_path / "s.toml"
+    path.write_text(head + "[sim]\n" + sim + "\n")
+    line = head.count("\n") + 2
+    assert main(["run", str(path), "--sim", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"{path}:{line}:1: {message.format(dir=tmp_path)}"]
+
+
+def test_the_sim_table_reaches_the_world(tmp_path: Path) -> None:
+    text = (TRIALS / "trial2.toml").read_text().replace("../../domains", str(ROOT / "domains"))
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace("seed = 1", 'seed = 4\nbroken = ["display"]\njohn_wakes_at = 0'))
+    scenario = load_scenario(path)
+    quiet = {"timeline": False, "status_stream": io.StringIO(), "end": 1000, "sim": True}
+    world = run_scenario(scenario, None, **quiet).world
+    assert (world.seed, world.config.broken, world.john.asleep) == (4, {"display"}, False)
+    # the command line's seed wins; a run's own settings replace the scenario's
+    world = run_scenario(
+        scenario, None, seed=7, sim_overrides={"broken": [], "tom_start": "corridor_wait"}, **quiet
+    ).world
+    assert (world.seed, world.config.broken, world.config.tom.start) == (7, set(), "corridor_wait")
+    assert world.config.john.wakes_at == 0

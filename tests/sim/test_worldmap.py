@@ -8,7 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from smtplan.sim.config import WorldConfig
+from smtplan.sim.layout import WorldConfig
 from smtplan.sim.world import SimWorld
 from smtplan.viz.worldmap import draw_world, render_world
 

@@ -79,7 +79,7 @@ def _paths(
 
 def world_figure(record: dict[str, Any], path: Path, title: str) -> Path:
     """The hospital with the paths of every body in one run."""
-    from smtplan.sim.config import load_world_config
+    from smtplan.sim.worldfile import load_world_config
     from smtplan.viz.worldmap import render_world
 
     paths = {k: v for k, v in _paths(record).items() if k in ("robot", "Tom")}
@@ -183,7 +183,7 @@ def animate_trial(
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from smtplan.sim.config import load_world_config
+    from smtplan.sim.worldfile import load_world_config
     from smtplan.viz.worldmap import draw_world
 
     config = load_world_config()
