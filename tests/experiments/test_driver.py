@@ -13,7 +13,7 @@ from typing import Any
 import pytest
 
 from smtplan.app.bench import driver
-from smtplan.app.bench.driver import Benchmark, Outcome
+from smtplan.app.bench.driver import Benchmark, BenchStatus, Outcome
 from smtplan.cli import main
 from smtplan.core.errors import SmtPlanError
 
@@ -29,7 +29,7 @@ def test_a_benchmark_runs_in_its_own_process_and_its_targets_are_counted(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = driver.run_one(_fake(), True, tmp_path, None, [], ROOT)
-    assert (out.status, out.returncode, out.passes) == ("ok", 0, 3)
+    assert (out.status, out.returncode, out.passes) == (BenchStatus.OK, 0, 3)
     assert out.misses == ["second target: 9 ms MISS"]
     assert json.loads((tmp_path / "fake.json").read_text()) == {"benchmark": "fake", "quick": True}
     printed = capsys.readouterr().out.splitlines()
@@ -43,16 +43,16 @@ def test_a_benchmark_runs_in_its_own_process_and_its_targets_are_counted(
 
 def test_a_failing_or_hanging_benchmark_is_reported_as_such(tmp_path: Path) -> None:
     failed = driver.run_one(_fake(), False, tmp_path, None, ["--end", "fail"], ROOT)
-    assert (failed.status, failed.returncode) == ("failed", 3)
+    assert (failed.status, failed.returncode) == (BenchStatus.FAILED, 3)
     hung = driver.run_one(_fake(), False, tmp_path, 0.5, ["--end", "hang"], ROOT)
-    assert hung.status == "timeout" and hung.seconds < 30
+    assert hung.status is BenchStatus.TIMEOUT and hung.seconds < 30
 
 
 def test_a_benchmark_that_needs_the_checkout_says_so_in_one_line_elsewhere(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = driver.run_one(_fake("trials", needs_checkout=True), False, tmp_path, None, [], None)
-    assert out.status == "skipped" and not (tmp_path / "trials.json").exists()
+    assert out.status is BenchStatus.SKIPPED and not (tmp_path / "trials.json").exists()
     assert capsys.readouterr().out == (
         "== trials: skipped: needs experiments/trials and domains/ of a smtplan checkout "
         "(run smtplan bench from the root of one to measure nothing real)\n"
@@ -71,9 +71,10 @@ def test_the_results_go_to_the_checkout_or_to_the_current_directory(
 
 def test_a_partial_run_updates_its_own_entries_of_the_summary(tmp_path: Path) -> None:
     path = tmp_path / "summary.json"
-    first = [Outcome("sim", "m.sim", "ok", 1.0), Outcome("temporal", "m.temporal", "ok", 2.0)]
+    ok, failed = BenchStatus.OK, BenchStatus.FAILED
+    first = [Outcome("sim", "m.sim", ok, 1.0), Outcome("temporal", "m.temporal", ok, 2.0)]
     driver.write_summary(path, first, False, {"commit": "aaa"})
-    driver.write_summary(path, [Outcome("sim", "m.sim", "failed", 3.0)], True, {"commit": "bbb"})
+    driver.write_summary(path, [Outcome("sim", "m.sim", failed, 3.0)], True, {"commit": "bbb"})
     data = json.loads(path.read_text())
     # in the order the benchmarks run, whatever the order they were written in
     assert [(b["name"], b["status"], b["quick"]) for b in data["benchmarks"]] == [

@@ -14,12 +14,13 @@ import pytest
 
 from smtplan.app import hospitals as hg
 from smtplan.app import validator as vp
-from smtplan.app.run import config_from_scenario
 from smtplan.core.relations import RELATIONS as SMTPLAN_RELATIONS
 from smtplan.ddl import load_domain
+from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor
 from smtplan.execution.sensors import ScriptedSensors
+from smtplan.planning.plan import PlanStatus
 from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
@@ -332,7 +333,12 @@ def test_validator_passes_the_closed_loop_and_one_shot_plans(
     gen = hg.generate(hg.spec_for(children, robots, seed=seed), episodes=2, norms=norms)
     _, path = gen.write(tmp_path)
     sc = load_scenario(path)
-    ex = Executive(config_from_scenario(sc), ScriptedSensors(sc.readings()), BuiltinExecutor())
+    ex = Executive(
+        ExecutiveConfig.from_scenario(sc),
+        ScriptedSensors(sc.readings()),
+        BuiltinExecutor(),
+        planner=plan,
+    )
     checked, problems = 0, []
     t = 0
     while t <= gen.end:
@@ -359,11 +365,11 @@ def test_validator_passes_the_closed_loop_and_one_shot_plans(
     for ep in gen.episodes:
         for at in (ep.start + 1000, ep.corridor + 1000, ep.school + 1000):
             p = plan(problem_at(sc, at))
-            assert p.status == "plan"
+            assert p.status is PlanStatus.PLAN
             assert vp.validate(vp.plan_json(p), sc.domain) == []
     snap = hg.snapshot(hg.spec_for(children, robots, seed=seed), norms=norms)
     _, snap_path = snap.write(tmp_path)
     ssc = load_scenario(snap_path)
     p = plan(problem_at(ssc, 1000))
-    assert p.status == "plan"
+    assert p.status is PlanStatus.PLAN
     assert vp.validate(vp.plan_json(p), ssc.domain) == []

@@ -35,6 +35,7 @@ import threading
 import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +44,15 @@ from smtplan.app.bench.common import run_main
 from smtplan.app.checkout import find_checkout
 from smtplan.core.errors import SmtPlanError
 
-__all__ = ["BENCHMARKS", "Benchmark", "Outcome", "default_out", "main", "run_benchmarks"]
+__all__ = [
+    "BENCHMARKS",
+    "BenchStatus",
+    "Benchmark",
+    "Outcome",
+    "default_out",
+    "main",
+    "run_benchmarks",
+]
 
 _PASS = re.compile(r"\bPASS\b")
 _MISS = re.compile(r"\bMISS\b")
@@ -77,13 +86,23 @@ BENCHMARKS: tuple[Benchmark, ...] = (
 NAMES: tuple[str, ...] = tuple(b.name for b in BENCHMARKS)
 
 
+class BenchStatus(StrEnum):
+    """How a benchmark ended: it ran to its end (``ok``; missed targets are not failures), it
+    exited with an error, it could not run here, or it was stopped at its time limit."""
+
+    OK = "ok"
+    FAILED = "failed"
+    SKIPPED = "skipped"
+    TIMEOUT = "timeout"
+
+
 @dataclass
 class Outcome:
     """What one benchmark did (``script``: the module it ran)."""
 
     name: str
     script: str
-    status: str  # "ok", "failed", "skipped", "timeout"
+    status: BenchStatus
     seconds: float = 0.0
     returncode: int | None = None
     json: str | None = None
@@ -126,7 +145,7 @@ def run_one(
     if bench.needs_checkout and root is None:
         note = missing_checkout(bench)
         print(f"== {bench.name}: skipped: {note}", flush=True)
-        return Outcome(bench.name, bench.module, "skipped", note=note)
+        return Outcome(bench.name, bench.module, BenchStatus.SKIPPED, note=note)
     target = out / f"{bench.name}.json"
     cmd = [sys.executable, "-m", bench.module, "--json", str(target), *extra]
     if quick:
@@ -168,7 +187,10 @@ def run_one(
         if watchdog is not None:
             watchdog.cancel()
     seconds = time.perf_counter() - t0
-    status = "timeout" if killed.is_set() else ("ok" if proc.returncode == 0 else "failed")
+    if killed.is_set():
+        status = BenchStatus.TIMEOUT
+    else:
+        status = BenchStatus.OK if proc.returncode == 0 else BenchStatus.FAILED
     return Outcome(
         bench.name,
         bench.module,
@@ -209,7 +231,7 @@ def _summary_lines(outcomes: Sequence[Outcome], quick: bool, total: float) -> li
     lines = ["== summary" + (" (--quick)" if quick else "")]
     for o in outcomes:
         line = f"{o.name:<12} {o.status:<8} {o.seconds:7.1f} s"
-        if o.status == "skipped":
+        if o.status is BenchStatus.SKIPPED:
             line += f"  {o.note}"
         else:
             line += f"  exit {o.returncode}  {o.passes} PASS, {len(o.misses)} MISS"
@@ -274,7 +296,7 @@ def run_benchmarks(
     if not quick and root is not None and out == default_out(root, False).resolve():
         readme = root / "README.md"
     report.write(out, readme)
-    failed = any(o.status in ("failed", "timeout") for o in outcomes)
+    failed = any(o.status in (BenchStatus.FAILED, BenchStatus.TIMEOUT) for o in outcomes)
     return 1 if failed else 0
 
 
