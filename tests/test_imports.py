@@ -4,7 +4,8 @@ One fresh interpreter imports the libraries the package's modules import at load
 forks one child per module of the package, as many at a time as there are cores; each child
 starts with no smtplan module loaded and imports only its own, so a module that works only once
 another has been imported fails here.  (The forks spare every child the interpreter's start and
-the libraries' import.)
+the libraries' import.)  Every package and the command line are checked in the fast suite, every
+module (about 10 s of imports) in the full one.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ import ast
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -55,11 +58,11 @@ print("".join(failed).strip())
 """
 
 
-def _modules() -> list[str]:
+def _modules(packages_only: bool = False) -> list[str]:
     names = []
     for path in sorted((ROOT / "smtplan").rglob("*.py")):
         parts = path.relative_to(ROOT).with_suffix("").parts
-        if parts[-1] == "__main__":
+        if parts[-1] == "__main__" or (packages_only and parts[-1] != "__init__"):
             continue
         names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
     return names
@@ -77,9 +80,7 @@ def _libraries() -> list[str]:
     return sorted(m for m in out if m.split(".")[0] not in ("smtplan", "__future__"))
 
 
-def test_every_module_imports_first() -> None:
-    names = _modules()
-    assert "smtplan.execution.interfaces" in names and "smtplan.app.bench.driver" in names
+def _failures(names: list[str]) -> str:
     out = subprocess.run(
         [sys.executable, "-c", _SCRIPT, ",".join(_libraries()), *names],
         capture_output=True,
@@ -87,7 +88,22 @@ def test_every_module_imports_first() -> None:
         cwd=ROOT,
         check=True,
     )
-    assert out.stdout.strip() == ""
+    return out.stdout.strip()
+
+
+def test_every_package_imports_first() -> None:
+    # a package's __init__ is where a cycle through the package shows first (fast; the whole
+    # package is checked below)
+    names = _modules(packages_only=True)
+    assert {"smtplan", "smtplan.app.bench", "smtplan.execution"} <= set(names)
+    assert _failures([*names, "smtplan.cli"]) == ""
+
+
+@pytest.mark.slow
+def test_every_module_imports_first() -> None:
+    names = _modules()
+    assert "smtplan.execution.interfaces" in names and "smtplan.app.bench.driver" in names
+    assert _failures(names) == ""
 
 
 def test_a_module_that_needs_another_imported_first_is_caught(tmp_path: Path) -> None:
