@@ -1,12 +1,13 @@
 """The Z3 encoding of simple temporal networks: integer difference logic with explanations.
 
-A network's time points become integer constants (``t0`` is the origin, ``t<p>`` point ``p``)
-and each constraint ``v - u in [lo, hi]`` the difference atoms ``t_v - t_u <= hi`` and
-``t_u - t_v <= -lo``.  Everything is pure difference logic, so the problem goes to Z3's
-Bellman-Ford based difference-logic solver (``smt.arith.solver=1``, set by
+A network's time points become integer variables (:func:`point`; point 0 is the origin) and
+each constraint ``v - u in [lo, hi]`` the difference atoms ``t_v - t_u >= lo`` and
+``t_v - t_u <= hi`` (written by :func:`~smtplan.encode.terms.difference`, as the planner's
+relations are).  Everything is pure difference logic, so the problem goes to Z3's Bellman-Ford
+based difference-logic solver (``smt.arith.solver=1``, set by
 :class:`~smtplan.encode.smt.SmtProblem`): with Z3's default integer arithmetic a 1,000-point
-network takes over a minute, with difference logic about 0.1 s (measured on a 2-core machine).  The
-origin is a variable like the others, because a bound ``t <= c`` is not a difference atom;
+network takes over a minute, with difference logic about 0.1 s (measured on a 2-core machine).
+The origin is a variable like the others, because a bound ``t <= c`` is not a difference atom;
 values are reported relative to it.
 
 Every constraint is *tracked* under its label, so an inconsistent network is explained by an
@@ -26,40 +27,26 @@ import time
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
 
-from smtplan.encode.smt import SmtProblem, and_, diff_le, num
+from smtplan.encode.smt import SmtProblem, SmtStatus
+from smtplan.encode.terms import IntVar, and_, difference
 from smtplan.temporal.stn import STN
 
 __all__ = [
     "Edge",
     "Z3Verdict",
     "check_with_z3",
-    "difference",
     "encode_edges",
     "encode_stn",
-    "point_name",
+    "point",
 ]
 
 #: A constraint as a plain tuple: ``(u, v, lo, hi, label)`` for ``v - u in [lo, hi]``.
 Edge = tuple[int, int, int | None, int | None, Hashable]
 
 
-def point_name(p: int, prefix: str = "t") -> str:
-    """Return the SMT name of time point ``p`` (``t17``)."""
-    return f"{prefix}{p}"
-
-
-def difference(x: str, y: str, lo: int | None, hi: int | None) -> str:
-    """Return the SMT-LIB formula ``y - x in [lo, hi]`` (``true`` when both are None)."""
-    if x == y:
-        return "true" if (lo is None or lo <= 0) and (hi is None or hi >= 0) else "false"
-    if lo is not None and lo == hi:
-        return f"(= (- {y} {x}) {num(lo)})"
-    parts = []
-    if hi is not None:
-        parts.append(diff_le(x, y, hi))
-    if lo is not None:
-        parts.append(diff_le(y, x, -lo))
-    return and_(*parts)
+def point(p: int, kind: str = "t") -> IntVar:
+    """The variable of time point ``p``."""
+    return IntVar(kind, (p,))
 
 
 @dataclass
@@ -77,7 +64,7 @@ class Z3Verdict:
     seconds:
         Z3's solving time; ``build_seconds`` is the time to write and parse the problem.
     status:
-        ``sat``, ``unsat`` or ``unknown`` (a time limit).
+        Z3's answer (``UNKNOWN``: a time limit).
     """
 
     consistent: bool
@@ -85,7 +72,7 @@ class Z3Verdict:
     values: dict[int, int] = field(default_factory=dict)
     seconds: float = 0.0
     build_seconds: float = 0.0
-    status: str = ""
+    status: SmtStatus = SmtStatus.UNKNOWN
 
 
 def encode_edges(
@@ -95,8 +82,8 @@ def encode_edges(
     horizon: int | None = None,
     track: bool = True,
     problem: SmtProblem | None = None,
-    prefix: str = "t",
-) -> tuple[SmtProblem, dict[int, str]]:
+    kind: str = "t",
+) -> tuple[SmtProblem, dict[int, IntVar]]:
     """Encode ``n_points`` time points (point 0 the origin) and the constraints ``edges``.
 
     Parameters
@@ -112,24 +99,23 @@ def encode_edges(
         Track each constraint under its label (needed for cores; slower to solve).
     problem:
         An existing problem to add to (the planner's); default a new one.
-    prefix:
-        The prefix of the point names.
+    kind:
+        The kind of the point variables.
 
     Returns
     -------
     tuple
-        The problem and the map point id -> SMT name.
+        The problem and the map point id -> variable.
     """
     prob = problem if problem is not None else SmtProblem()
-    names = {p: prob.int(point_name(p, prefix)) for p in range(n_points)}
+    names = {p: point(p, kind) for p in range(n_points)}
+    prob.declare(*names.values())
     o = names[STN.ORIGIN]
     for p in range(1, n_points):
         t = names[p]
-        prob.add(diff_le(t, o, 0))  # t >= origin
-        if horizon is not None:
-            prob.add(diff_le(o, t, horizon))
+        prob.add(and_(*difference(o, t, 0, horizon)))  # origin <= t (<= origin + horizon)
     for i, (u, v, lo, hi, label) in enumerate(edges):
-        expr = difference(names[u], names[v], lo, hi)
+        expr = and_(*difference(names[u], names[v], lo, hi))
         if track:
             prob.track(expr, label if label is not None else f"c{i}")
         else:
@@ -138,8 +124,8 @@ def encode_edges(
 
 
 def encode_stn(
-    stn: STN, *, track: bool = True, problem: SmtProblem | None = None, prefix: str = "t"
-) -> tuple[SmtProblem, dict[int, str]]:
+    stn: STN, *, track: bool = True, problem: SmtProblem | None = None, kind: str = "t"
+) -> tuple[SmtProblem, dict[int, IntVar]]:
     """Encode an STN: its points, the implicit bounds and every constraint under its label.
 
     The constraints are written latest first (by the larger earliest time of their two
@@ -153,7 +139,7 @@ def encode_stn(
     items = [(c.u, c.v, c.lo, c.hi, c.label) for _, c in stn.constraints()]
     items.sort(key=lambda e: -max(est[e[0]], est[e[1]]))
     return encode_edges(
-        stn.n_points, items, horizon=stn.horizon, track=track, problem=problem, prefix=prefix
+        stn.n_points, items, horizon=stn.horizon, track=track, problem=problem, kind=kind
     )
 
 
@@ -195,18 +181,18 @@ def check_with_z3(
     encode_seconds = time.perf_counter() - t0
     res = prob.solve(timeout_ms=timeout_ms, minimize_core=minimize_core)
     verdict = Z3Verdict(
-        consistent=res.status == "sat",
+        consistent=res.status is SmtStatus.SAT,
         seconds=res.seconds,
         build_seconds=encode_seconds + res.build_seconds,
         status=res.status,
     )
-    if res.status == "unsat":
+    if res.status is SmtStatus.UNSAT:
         labels: list[Hashable] = []
         for lab in res.core:
             if lab not in labels:
                 labels.append(lab)
         verdict.core_labels = tuple(labels)
-    elif res.status == "sat":
-        base = res.ints.get(names[STN.ORIGIN], 0)
-        verdict.values = {p: res.ints.get(n, 0) - base for p, n in names.items()}
+    elif res.status is SmtStatus.SAT:
+        base = res[names[STN.ORIGIN]]
+        verdict.values = {p: res[v] - base for p, v in names.items()}
     return verdict

@@ -1,42 +1,46 @@
-"""Write an SMT problem as SMT-LIB 2 text, solve it with Z3, decode the answer.
+"""Solve SMT problems built from typed terms with Z3, and decode the answers.
 
-Why text: building terms through Z3's Python API costs more than solving small networks (measured
-here: ``from_string`` was 4-10x cheaper), so encoders write
-strings and Z3 parses them once.  Time points are integers and every solver is configured for
-difference logic (``smt.arith.solver=1``, Bellman-Ford based), which keeps networks of
-thousands of points fast; with Z3's default arithmetic a 1,000-point network took over a minute.
+Problems are made of the terms of :mod:`smtplan.encode.terms` and reach Z3 as SMT-LIB text:
+building terms through Z3's Python API costs more than solving small networks (measured here:
+``from_string`` was 4-10x cheaper), so the problem is printed once and Z3 parses it.  Time
+points are integers and every solver is configured for difference logic
+(``smt.arith.solver=1``, Bellman-Ford based), which keeps networks of thousands of points fast;
+with Z3's default arithmetic a 1,000-point network took over a minute.
 
-Names are deterministic: the encoder chooses them (``s7``, ``p12``), so a model or an unsat core
-decodes back to the objects they stand for.  Tracked assertions (``track``) are guarded by a
-fresh Boolean passed as an assumption, so an unsat core lists their labels.  Soft constraints
-(``soft``) and objectives make the problem an optimisation, solved with ``Optimize``; groups of
-soft constraints are optimised lexicographically in the order they first appear.
+Answers come back as plain Python: an :class:`SmtResult` holds the value of every variable
+asked for, read from Z3's model through its C API (never by parsing printed text), keyed by the
+variables themselves.  Tracked assertions (``track``) are guarded by a fresh Boolean passed as
+an assumption, so an unsat core lists their labels.  Soft constraints (``soft``) and
+objectives make the problem an optimisation, solved with ``Optimize``, or with the cheaper
+incremental :class:`Session`; groups of soft constraints are optimised lexicographically.
+Nothing of Z3 leaves this package.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
-import re
 import threading
 import time
 from collections.abc import Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from enum import StrEnum
+from typing import Any, overload
 
 import z3
 
-__all__ = [
-    "Session",
-    "SmtProblem",
-    "SmtResult",
-    "and_",
-    "at_most_one",
-    "diff_le",
-    "implies",
-    "not_",
-    "num",
-    "or_",
-]
+from smtplan.encode.terms import (
+    RESERVED,
+    TRUE,
+    BoolTerm,
+    BoolVar,
+    Implies,
+    IntVar,
+    Printer,
+    Var,
+)
+
+__all__ = ["Session", "SmtProblem", "SmtResult", "SmtStatus"]
 
 
 class _Contexts:
@@ -53,6 +57,14 @@ class _Contexts:
     way, so the answers stay the same.  Forking waits until the worker is idle and the child
     starts afresh, so the pool is safe under ``multiprocessing``.
     """
+
+    _cond: threading.Condition
+    _spare: tuple[z3.Context, Any] | None
+    _make: bool  # a spare is asked for or being made
+    _trash: list[Any]
+    _busy: bool
+    _worker: threading.Thread | None
+    _pid: int
 
     def __init__(self) -> None:
         self.reset()
@@ -130,8 +142,9 @@ class _Contexts:
     def _start(self) -> None:
         """Start the worker if there is none (called with the lock held)."""
         if self._worker is None:
-            self._worker = threading.Thread(target=self._run, name="z3-contexts", daemon=True)
-            self._worker.start()
+            worker = threading.Thread(target=self._run, name="z3-contexts", daemon=True)
+            self._worker = worker
+            worker.start()
 
     def before_fork(self) -> None:
         """Wait until the worker is idle (a child must not inherit a half-made context)."""
@@ -142,11 +155,11 @@ class _Contexts:
     def reset(self) -> None:
         """Start afresh (also in a forked child, where the worker did not survive)."""
         self._cond = threading.Condition()
-        self._spare: tuple[z3.Context, Any] | None = None
-        self._make = False  # a spare is asked for or being made
-        self._trash: list[Any] = []
+        self._spare = None
+        self._make = False
+        self._trash = []
         self._busy = False
-        self._worker: threading.Thread | None = None
+        self._worker = None
         self._pid = os.getpid()
 
 
@@ -155,6 +168,7 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 
 
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
+_TIMEOUT_SLACK_MS = 10
 
 
 def _no_ctrl_c(solver: Any) -> None:
@@ -180,84 +194,33 @@ def _raise_if_interrupted(reason: str) -> None:
         raise KeyboardInterrupt
 
 
-def _bool_const(ref: Any, bool_sort: Any, name: str) -> Any:
-    """A Boolean constant as a raw C-API handle holding one reference (freed with its
-    context): cheaper than Z3's Python objects, whose making and checking cost more than
-    the small checks of a planning step."""
-    ast = z3.Z3_mk_const(ref, z3.Z3_mk_string_symbol(ref, name), bool_sort)
-    z3.Z3_inc_ref(ref, ast)
-    return ast
+class SmtStatus(StrEnum):
+    """Z3's answer to a check."""
+
+    SAT = "sat"
+    UNSAT = "unsat"
+    UNKNOWN = "unknown"  # a time limit (or a bound on the effort) was reached
 
 
-_TIMEOUT_SLACK_MS = 10
-
-
-def num(c: int) -> str:
-    """An integer literal (SMT-LIB writes negatives as ``(- 5)``)."""
-    return str(c) if c >= 0 else f"(- {-c})"
-
-
-def diff_le(x: str, y: str, c: int) -> str:
-    """The difference atom ``y - x <= c``."""
-    return f"(<= (- {y} {x}) {num(c)})"
-
-
-def and_(*parts: str) -> str:
-    parts = tuple(p for p in parts if p != "true")
-    if any(p == "false" for p in parts):
-        return "false"
-    if not parts:
-        return "true"
-    return parts[0] if len(parts) == 1 else f"(and {' '.join(parts)})"
-
-
-def or_(*parts: str) -> str:
-    parts = tuple(p for p in parts if p != "false")
-    if any(p == "true" for p in parts):
-        return "true"
-    if not parts:
-        return "false"
-    return parts[0] if len(parts) == 1 else f"(or {' '.join(parts)})"
-
-
-def not_(p: str) -> str:
-    if p == "true":
-        return "false"
-    if p == "false":
-        return "true"
-    return f"(not {p})"
-
-
-def at_most_one(lits: Sequence[str]) -> str:
-    """At most one of the literals holds (Z3's cardinality constraint, linear in size)."""
-    lits = [x for x in lits if x != "false"]
-    if len(lits) <= 1:
-        return "true"
-    if len(lits) == 2:
-        return or_(not_(lits[0]), not_(lits[1]))
-    return f"((_ at-most 1) {' '.join(lits)})"
-
-
-def implies(a: str, b: str) -> str:
-    if a == "true":
-        return b
-    if a == "false" or b == "true":
-        return "true"
-    return f"(=> {a} {b})"
+def _status(answer: z3.CheckSatResult) -> SmtStatus:
+    if answer == z3.sat:
+        return SmtStatus.SAT
+    return SmtStatus.UNSAT if answer == z3.unsat else SmtStatus.UNKNOWN
 
 
 @dataclass
 class SmtResult:
     """The decoded answer of one solve.
 
-    ``status`` is ``sat``, ``unsat`` or ``unknown`` (a time limit; ``ints``/``bools`` then hold
-    the best model found, if any, and ``optimal`` is False).  ``core`` lists the labels of the
-    tracked assertions of an unsat core.
+    ``status`` says what Z3 found (with :attr:`SmtStatus.UNKNOWN` after a time limit, the best
+    model found so far, if any: ``has_model``, and ``optimal`` is False).  ``values`` holds the
+    value of every variable decoded from the model; ``result[var]`` reads one (a variable the
+    model leaves free reads 0 or False).  ``core`` lists the labels of the tracked assertions
+    of an unsat core.
     """
 
-    status: str
-    ints: dict[str, int] = field(default_factory=dict)
-    bools: dict[str, bool] = field(default_factory=dict)
+    status: SmtStatus
+    values: dict[Var, int | bool] = field(default_factory=dict)
     core: tuple[Any, ...] = ()
     optimal: bool = False
     has_model: bool = False
@@ -267,72 +230,162 @@ class SmtResult:
 
     @property
     def sat(self) -> bool:
-        return self.status == "sat"
+        return self.status is SmtStatus.SAT
+
+    @overload
+    def __getitem__(self, var: IntVar) -> int: ...
+
+    @overload
+    def __getitem__(self, var: BoolVar) -> bool: ...
+
+    def __getitem__(self, var: Var) -> int | bool:
+        value = self.values.get(var)
+        if value is None:
+            return 0 if isinstance(var, IntVar) else False
+        return value
+
+
+class _Reader:
+    """Values of variables in Z3 models, through the C API (one context).
+
+    Each variable's constant is made once (a raw handle holding one reference, freed with
+    its context) and evaluated in every model asked about: cheaper than printing the model
+    and much cheaper than Z3's Python objects, about 0.1 ms per constant.
+    """
+
+    def __init__(self, ref: Any) -> None:
+        self.ref = ref
+        self._int = z3.Z3_mk_int_sort(ref)
+        self._bool = z3.Z3_mk_bool_sort(ref)
+        self._asts: dict[str, Any] = {}
+        self._out = (z3.Ast * 1)()
+        self._value = ctypes.c_int64()
+
+    def const(self, name: str, integer: bool = False) -> Any:
+        """The constant ``name`` (Boolean unless ``integer``)."""
+        ast = self._asts.get(name)
+        if ast is None:
+            sort = self._int if integer else self._bool
+            ast = z3.Z3_mk_const(self.ref, z3.Z3_mk_string_symbol(self.ref, name), sort)
+            z3.Z3_inc_ref(self.ref, ast)
+            self._asts[name] = ast
+        return ast
+
+    def is_true(self, model: Any, ast: Any) -> bool:
+        """Whether a Boolean term is true in ``model`` (read at once, before another call
+        may free the value)."""
+        out = self._out
+        return bool(
+            z3.Z3_model_eval(self.ref, model, ast, True, out)
+            and z3.Z3_get_bool_value(self.ref, out[0]) == z3.Z3_L_TRUE
+        )
+
+    def read(self, model: Any, names: Iterable[tuple[Var, str]]) -> dict[Var, int | bool]:
+        """The values of the variables (with their names) in ``model``."""
+        ref, out, value = self.ref, self._out, self._value
+        pvalue = ctypes.byref(value)
+        evaluate, const = z3.Z3_model_eval, self.const
+        values: dict[Var, int | bool] = {}
+        for var, name in names:
+            if isinstance(var, IntVar):
+                if evaluate(ref, model, const(name, True), True, out) and z3.Z3_get_numeral_int64(
+                    ref, out[0], pvalue
+                ):
+                    values[var] = value.value
+                else:
+                    values[var] = 0
+            elif evaluate(ref, model, const(name), True, out):
+                values[var] = z3.Z3_get_bool_value(ref, out[0]) == z3.Z3_L_TRUE
+            else:
+                values[var] = False
+        return values
 
 
 class SmtProblem:
-    """An SMT-LIB problem under construction: declarations, assertions, soft terms, objectives."""
+    """An SMT problem under construction: variables, assertions, soft terms, objectives.
+
+    Variables are declared by :meth:`declare`, or when an assertion first uses them; the text
+    declares them in that order.  Assertions are printed as they are added and kept as terms
+    too (:attr:`assertions`).
+    """
 
     def __init__(self) -> None:
+        self._printer = Printer(self._declared)
         self._decls: list[str] = []
-        self._names: set[str] = set()
-        self._ints: list[str] = []
-        self._bools: list[str] = []
-        self._asserts: list[str] = []
-        self._tracks: dict[str, Hashable] = {}
-        self._label_lit: dict[Hashable, str] = {}
-        self._soft: list[tuple[str, str]] = []
-        self._soft_terms: list[tuple[str, str, int]] = []
+        self._vars: list[tuple[Var, str]] = []
+        self._asserts: list[BoolTerm] = []
+        self._lines: list[str] = []  # the assertions' text
+        self._tracks: dict[str, Hashable] = {}  # tracking literal's name -> label
+        self._label_lit: dict[Hashable, BoolVar] = {}
+        self._soft: list[tuple[str, BoolTerm, int]] = []
         self._soft_groups: list[str] = []
-        self._objectives: list[str] = []
+        self._objectives: list[IntVar] = []
+        self._internal = False
 
     # -- declarations -------------------------------------------------------------------------
 
-    def int(self, name: str) -> str:
-        """Declare an integer constant (idempotent) and return its symbol."""
-        if name not in self._names:
-            self._names.add(name)
-            self._ints.append(name)
-            self._decls.append(f"(declare-const {name} Int)")
-        return name
+    def _declared(self, var: Var, name: str) -> None:
+        if var.kind in RESERVED and not self._internal:
+            raise ValueError(f"variable kind {var.kind!r} is reserved for the SMT layer")
+        self._vars.append((var, name))
+        sort = "Int" if isinstance(var, IntVar) else "Bool"
+        self._decls.append(f"(declare-const {name} {sort})")
 
-    def bool(self, name: str) -> str:
-        """Declare a Boolean constant (idempotent) and return its symbol."""
-        if name not in self._names:
-            self._names.add(name)
-            self._bools.append(name)
-            self._decls.append(f"(declare-const {name} Bool)")
-        return name
+    def declare(self, *variables: Var) -> None:
+        """Declare variables (idempotent): the text declares them in this order."""
+        name = self._printer.var
+        for v in variables:
+            name(v)
+
+    def has(self, var: Var) -> bool:
+        """Whether ``var`` is a variable of the problem."""
+        return var in self._printer.names
+
+    @property
+    def variables(self) -> tuple[Var, ...]:
+        """The variables, in the order they were declared."""
+        return tuple(v for v, _ in self._vars)
 
     # -- assertions -----------------------------------------------------------------------------
 
-    def add(self, expr: str) -> None:
-        """Assert ``expr`` (skipping the trivial ``true``)."""
-        if expr != "true":
-            self._asserts.append(f"(assert {expr})")
+    @property
+    def assertions(self) -> tuple[BoolTerm, ...]:
+        """The hard assertions so far (a tracked one as ``Implies(tracking literal, term)``)."""
+        return tuple(self._asserts)
 
-    def track(self, expr: str, label: Hashable) -> str:
-        """Assert ``expr`` under the tracking literal of ``label``; return the literal.
+    def add(self, term: BoolTerm) -> None:
+        """Assert ``term`` (skipping the trivial ``true``)."""
+        if term is not TRUE:
+            self._asserts.append(term)
+            self._lines.append(f"(assert {self._printer.text(term)})")
+
+    def track(self, term: BoolTerm, label: Hashable) -> BoolVar:
+        """Assert ``term`` under the tracking literal of ``label``; return the literal.
 
         Assertions with equal labels share one literal, so a core names each label once.
         """
         lit = self._label_lit.get(label)
         if lit is None:
-            lit = self.bool(f"trk{len(self._tracks)}")
-            self._tracks[lit] = label
+            lit = BoolVar("trk", (len(self._tracks),))
+            self._internal = True
+            try:
+                self._tracks[self._printer.var(lit)] = label
+            finally:
+                self._internal = False
             self._label_lit[label] = lit
-        if expr != "true":
-            self._asserts.append(f"(assert (=> {lit} {expr}))")
+        if term is not TRUE:
+            tracked = Implies(lit, term)
+            self._asserts.append(tracked)
+            self._lines.append(f"(assert {self._printer.text(tracked)})")
         return lit
 
-    def soft(self, expr: str, weight: int, group: str = "soft") -> None:
-        """Prefer ``expr`` with ``weight`` (a positive integer) in lexicographic ``group``."""
-        if weight <= 0 or expr == "true":
+    def soft(self, term: BoolTerm, weight: int, group: str = "soft") -> None:
+        """Prefer ``term`` with ``weight`` (a positive integer) in lexicographic ``group``."""
+        if weight <= 0 or term is TRUE:
             return
         if group not in self._soft_groups:
             self._soft_groups.append(group)
-        self._soft.append((group, f"(assert-soft {expr} :weight {weight} :id {group})"))
-        self._soft_terms.append((group, expr, weight))
+        self._soft.append((group, term, weight))
 
     def order_groups(self, groups: Sequence[str]) -> None:
         """Fix the lexicographic order of soft groups (earlier = more important).
@@ -342,9 +395,15 @@ class SmtProblem:
         rest = [g for g in self._soft_groups if g not in groups]
         self._soft_groups = [*groups, *rest]
 
-    def minimize(self, term: str) -> None:
-        """Minimise an integer term after every soft group declared so far."""
-        self._objectives.append(f"(minimize {term})")
+    @property
+    def groups(self) -> tuple[str, ...]:
+        """The soft groups, most important first."""
+        return tuple(self._soft_groups)
+
+    def minimize(self, var: IntVar) -> None:
+        """Minimise an integer variable after every soft group."""
+        self.declare(var)
+        self._objectives.append(var)
 
     @property
     def optimizing(self) -> bool:
@@ -353,17 +412,36 @@ class SmtProblem:
     @property
     def size(self) -> tuple[int, int, int]:
         """(integer constants, Boolean constants, assertions): a measure of the problem."""
-        return len(self._ints), len(self._bools), len(self._asserts)
+        ints = sum(1 for v, _ in self._vars if isinstance(v, IntVar))
+        return ints, len(self._vars) - ints, len(self._asserts)
+
+    # -- text --------------------------------------------------------------------------------
+
+    def term_text(self, term: BoolTerm) -> str:
+        """The text of one term (declaring what it uses)."""
+        return self._printer.text(term)
 
     def text(self, with_objectives: bool = True) -> str:
-        """The problem as one SMT-LIB string (objectives only when ``with_objectives``)."""
-        body = self._decls + self._asserts
+        """The problem as one SMT-LIB string (soft terms and objectives only when
+        ``with_objectives``)."""
+        body: list[str] = []
         if with_objectives:
             rank = {g: i for i, g in enumerate(self._soft_groups)}
+            text = self._printer.text
             # Z3 optimises soft groups lexicographically in the order they first appear
-            body += [line for _, line in sorted(self._soft, key=lambda x: rank[x[0]])]
-            body += self._objectives
-        return "\n".join(body)
+            soft = [
+                f"(assert-soft {text(t)} :weight {w} :id {g})"
+                for g, t, w in sorted(self._soft, key=lambda x: rank[x[0]])
+            ]
+            body = soft + [f"(minimize {self._printer.var(v)})" for v in self._objectives]
+        return "\n".join(self._decls + self._lines + body)
+
+    def names(self, variables: Iterable[Var] | None) -> list[tuple[Var, str]]:
+        """The variables (default: all) with their names, for decoding."""
+        if variables is None:
+            return list(self._vars)
+        known = self._printer.names
+        return [(v, known[v]) for v in variables if v in known]
 
     # -- solving -------------------------------------------------------------------------------
 
@@ -373,7 +451,7 @@ class SmtProblem:
         timeout_ms: int | None = None,
         optimize: bool | None = None,
         minimize_core: bool = False,
-        decode: Iterable[str] | None = None,
+        decode: Iterable[Var] | None = None,
     ) -> SmtResult:
         """Solve and decode.
 
@@ -386,12 +464,12 @@ class SmtProblem:
         minimize_core:
             Ask Z3 for a minimal unsat core (slower; for explanations).
         decode:
-            Names to read from the model (default: every declared constant).
+            Variables to read from the model (default: every variable).
         """
         t0 = time.perf_counter()
         use_opt = self.optimizing if optimize is None else optimize
         # a plain solver without Z3's tactic preprocessing: on difference logic it is the
-        # fast path (a 10,000-point network checked in 1.5 s instead of 2.4-4 s)
+        # same search, minus a few milliseconds of setup per check
         ctx, spare = _CONTEXTS.take()  # fresh per solve: the same input, the same answer
         solver = spare
         if use_opt:
@@ -413,13 +491,14 @@ class SmtProblem:
         timeout_ms: int | None,
         use_opt: bool,
         minimize_core: bool,
-        decode: Iterable[str] | None,
+        decode: Iterable[Var] | None,
     ) -> SmtResult:
         if timeout_ms is not None:
             solver.set("timeout", max(1, int(timeout_ms)))
         if minimize_core:
             solver.set("smt.core.minimize", True)
         solver.from_string(self.text(with_objectives=use_opt))
+        reader = _Reader(ctx.ref())
         if use_opt:
             assumptions = [z3.Bool(lit, ctx) for lit in self._tracks]
             t1 = time.perf_counter()
@@ -428,33 +507,30 @@ class SmtProblem:
             # tracked literals and the check straight through Z3's C API: for the 30,000
             # tracked constraints of a 10,000-point network the Python objects cost 0.6 s to
             # make and the wrapper's checks of them 0.3 s, a third of solving
-            ref = ctx.ref()
-            bool_sort = z3.Z3_mk_bool_sort(ref)
             array = (z3.Ast * len(self._tracks))()
             for i, lit in enumerate(self._tracks):
-                array[i] = _bool_const(ref, bool_sort, lit)
+                array[i] = reader.const(lit)
             t1 = time.perf_counter()
             answer = z3.CheckSatResult(
-                z3.Z3_solver_check_assumptions(ref, solver.solver, len(self._tracks), array)
+                z3.Z3_solver_check_assumptions(reader.ref, solver.solver, len(self._tracks), array)
             )
         t2 = time.perf_counter()
-        result = SmtResult(status=str(answer), build_seconds=t1 - t0, seconds=t2 - t1)
-        if answer == z3.unsat:
+        result = SmtResult(status=_status(answer), build_seconds=t1 - t0, seconds=t2 - t1)
+        if result.status is SmtStatus.UNSAT:
             result.core = tuple(self._tracks[str(c)] for c in solver.unsat_core())
             return result
-        if answer == z3.unknown:
+        if result.status is SmtStatus.UNKNOWN:
             result.reason = solver.reason_unknown()
             _raise_if_interrupted(result.reason)
+            if not use_opt:
+                return result
         try:
             model = solver.model()
         except z3.Z3Exception:
             return result
         result.has_model = True
-        result.optimal = answer == z3.sat
-        if answer == z3.unknown and not use_opt:
-            result.has_model = False
-            return result
-        _decode(model.sexpr(), result, self._ints, self._bools, decode)
+        result.optimal = result.status is SmtStatus.SAT
+        result.values = reader.read(model.model, self.names(decode))
         return result
 
     def session(self, timeout_ms: int | None = None, proof_conflicts: int | None = None) -> Session:
@@ -484,6 +560,8 @@ class Session:
     same plan in 0.2 s.  A check cut off by the bound keeps the model found so far and the
     result is not proven optimal; the bound counts Z3's conflicts, not time, so the answer
     is the same on every run.
+
+    ``checks`` counts the solver's checks.
     """
 
     def __init__(
@@ -496,23 +574,26 @@ class Session:
         self.deadline = (time.perf_counter() + timeout_ms / 1000.0) if timeout_ms else None
         t0 = time.perf_counter()
         # fresh, so that the same problem gets the same answer
-        self.ctx, self.solver = _CONTEXTS.take()
+        ctx, solver = _CONTEXTS.take()
+        self.ctx: z3.Context | None = ctx
+        self.solver: Any = solver
         # literals and models are raw handles of Z3's C API, each holding one reference: the
         # Python objects cost more to make and check than the small checks themselves
-        self._ref = self.solver.ctx.ref()
-        self._s = self.solver.solver
-        self._bool = z3.Z3_mk_bool_sort(self._ref)
-        lines = [problem.text(with_objectives=False)]
+        self._ref = solver.ctx.ref()
+        self._s = solver.solver
+        self._reader = _Reader(self._ref)
+        lines: list[str] = []
         self.groups: dict[str, list[tuple[int, str]]] = {}
-        for i, (group, expr, weight) in enumerate(problem._soft_terms):
+        for i, (group, term, weight) in enumerate(problem._soft):
             name = f"sv{i}"
             lines.append(f"(declare-const {name} Bool)")
-            lines.append(f"(assert (or {expr} {name}))")  # sv_i: the soft term is broken
+            # sv_i: the soft term is broken
+            lines.append(f"(assert (or {problem.term_text(term)} {name}))")
             self.groups.setdefault(group, []).append((weight, name))
-        self.solver.from_string("\n".join(lines))
+        # the hard part is printed after the soft terms: it declares whatever they use
+        solver.from_string("\n".join([problem.text(with_objectives=False), *lines]))
         self.build_seconds = time.perf_counter() - t0
         self._model: Any = None
-        self._lits: dict[str, Any] = {}
         self._negs: dict[str, Any] = {}
         self._guards: list[Any] = []  # the bounds in force (assumed in every check)
         self._nguards = 0
@@ -573,25 +654,28 @@ class Session:
                 self.timed_out = True
         return answer
 
-    def _guarded(self, expr: str) -> Any:
-        """Assert ``expr`` under a fresh guard literal and return the guard."""
+    def _guarded(self, term: BoolTerm | str) -> Any:
+        """Assert a term (or the text of one) under a fresh guard literal; return the guard."""
+        text = term if isinstance(term, str) else self._text(term)
         name = f"gd{self._nguards}"
         self._nguards += 1
-        self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {expr}))")
+        self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {text}))")
         return self._lit(name)
+
+    def _text(self, term: BoolTerm) -> str:
+        """The text of a term over the problem's variables (new ones are refused: the solver
+        has parsed the problem's declarations already)."""
+        known = len(self.problem._vars)
+        text = self.problem.term_text(term)
+        if len(self.problem._vars) != known:
+            new = ", ".join(n for _, n in self.problem._vars[known:])
+            raise ValueError(f"a term added to a session uses undeclared variables: {new}")
+        return text
 
     def _cost(self, terms: Sequence[tuple[int, str]]) -> int:
         """The model's cost of ``terms`` (the weights of the broken ones)."""
-        ref, m, out = self._ref, self._model, (z3.Ast * 1)()
-        total = 0
-        for w, name in terms:
-            # the value is read at once, before another call may free it
-            if (
-                z3.Z3_model_eval(ref, m, self._lit(name), True, out)
-                and z3.Z3_get_bool_value(ref, out[0]) == z3.Z3_L_TRUE
-            ):
-                total += w
-        return total
+        m, true = self._model, self._reader.is_true
+        return sum(w for w, name in terms if true(m, self._lit(name)))
 
     def _neg(self, name: str) -> Any:
         lit = self._negs.get(name)
@@ -601,11 +685,8 @@ class Session:
         return lit
 
     def _lit(self, name: str) -> Any:
-        lit = self._lits.get(name)
-        if lit is None:
-            self._open()
-            lit = self._lits[name] = _bool_const(self._ref, self._bool, name)
-        return lit
+        self._open()
+        return self._reader.const(name)
 
     def _open(self) -> None:
         if self.solver is None:
@@ -668,7 +749,7 @@ class Session:
             # below the smallest weight only cost 0 is left, which was just found impossible
             floor = min(w for w, _ in terms) if group not in dense else 0
             while cost > 0 and cost - 1 >= floor:
-                bound = self._guarded(_pb_le(terms, cost - 1))
+                bound = self._guarded(_pb_text(terms, cost - 1))
                 answer = self._check([bound], proof=group in dense)
                 if answer == z3.sat:
                     self._take_model()
@@ -681,7 +762,7 @@ class Session:
             if cost == 0:
                 self._guards.extend(self._neg(n) for _, n in terms)
             else:
-                self._guards.append(self._guarded(_pb_le(terms, cost)))
+                self._guards.append(self._guarded(_pb_text(terms, cost)))
         if self._model is None:
             if self._check() != z3.sat:
                 return self._fail()
@@ -699,91 +780,63 @@ class Session:
         # the raw handles need no release of their own: deleting the context frees them
         _CONTEXTS.dispose(self.solver, self.ctx)
         self._model = self.solver = self.ctx = self._ref = self._s = None
-        self._lits, self._negs, self._guards, self._decoded = {}, {}, [], None
+        self._reader = _Reader.__new__(_Reader)
+        self._negs, self._guards, self._decoded = {}, [], None
 
     def relax(self) -> None:
         """Take back the bounds of :meth:`minimize_groups` and :meth:`improve`."""
         self._guards = []
 
-    def improve(self, bound: str) -> bool:
-        """Try to satisfy ``bound`` too; keep it (and the new model) if possible."""
+    def improve(self, bound: BoolTerm) -> SmtStatus:
+        """Try to satisfy ``bound`` too (a check bounded like a proof); keep it and the new
+        model if possible.
+
+        Returns
+        -------
+        SmtStatus
+            ``SAT``: the bound holds from now on, in a new model; ``UNSAT``: no model meets it;
+            ``UNKNOWN``: the check was cut off (the result is then not proven optimal) or the
+            time limit has expired.
+        """
         if self.timed_out:
-            return False
+            return SmtStatus.UNKNOWN
         guard = self._guarded(bound)
         answer = self._check([guard], proof=True)
         if answer == z3.sat:
             self._take_model()
             self._guards.append(guard)
-            return True
+            return SmtStatus.SAT
         if answer == z3.unknown:
             self.optimal = False
-        return False
+            return SmtStatus.UNKNOWN
+        return SmtStatus.UNSAT
 
-    def add(self, expr: str) -> None:
+    def add(self, term: BoolTerm) -> None:
         """Add a hard constraint for good (a lazily found conflict)."""
-        self.solver.from_string(f"(assert {expr})")
+        self._open()
+        self.solver.from_string(f"(assert {self._text(term)})")
 
-    def result(self, decode: Iterable[str] | None = None) -> SmtResult:
-        """The current model, decoded (once per model)."""
+    def result(self, decode: Iterable[Var] | None = None) -> SmtResult:
+        """The current model, decoded (once per model when every variable is asked for)."""
         if self._decoded is not None and self._decoded[0] is self._model and decode is None:
             res = self._decoded[1]
             res.optimal = self.optimal and not self.timed_out
             return res
-        res = SmtResult(
-            status="sat" if self._model is not None else "unknown", build_seconds=self.build_seconds
-        )
+        status = SmtStatus.SAT if self._model is not None else SmtStatus.UNKNOWN
+        res = SmtResult(status=status, build_seconds=self.build_seconds)
         if self._model is None:
             return res
         res.has_model = True
         res.optimal = self.optimal and not self.timed_out
-        _decode(
-            z3.Z3_model_to_string(self._ref, self._model),
-            res,
-            self.problem._ints,
-            self.problem._bools,
-            decode,
-        )
+        res.values = self._reader.read(self._model, self.problem.names(decode))
         if decode is None:
             self._decoded = (self._model, res)
         return res
 
 
-def _pb_le(terms: Sequence[tuple[int, str]], bound: int) -> str:
+def _pb_text(terms: Sequence[tuple[int, str]], bound: int) -> str:
+    """The pseudo-Boolean bound on the session's soft-term literals (named here, not
+    variables of the problem)."""
     weights = " ".join(str(w) for w, _ in terms)
     names = " ".join(n for _, n in terms)
     return f"((_ pble {bound} {weights}) {names})"
-
-
-_DEFINE = re.compile(r"\(define-fun (\S+) \(\) (Int|Bool)\s+(\(- \d+\)|\d+|true|false)\)")
-
-
-def _decode(
-    model: str,
-    result: SmtResult,
-    ints: Sequence[str],
-    bools: Sequence[str],
-    only: Iterable[str] | None,
-) -> None:
-    """Read integer and Boolean constants from a model (absent ones get 0 / False).
-
-    The model is read from its SMT-LIB text in one call: going through Z3's Python objects
-    cost about 0.1 ms per constant, more than solving a small network.
-    """
-    values: dict[str, str] = {}
-    for name, _sort, value in _DEFINE.findall(model):
-        values[name] = value
-    wanted = set(only) if only is not None else None
-    for name in ints:
-        if wanted is not None and name not in wanted:
-            continue
-        v = values.get(name)
-        if v is None:
-            result.ints[name] = 0
-        elif v.startswith("(-"):
-            result.ints[name] = -int(v[3:-1])
-        else:
-            result.ints[name] = int(v)
-    for name in bools:
-        if wanted is not None and name not in wanted:
-            continue
-        result.bools[name] = values.get(name) == "true"

@@ -1,8 +1,11 @@
 """Encode an unrolled candidate graph as one SMT problem (difference logic plus Booleans).
 
-For every node ``n`` there are integer time points ``s<n>``/``e<n>`` (``0 <= s <= e <= H``) and,
-when it may be absent, a presence literal ``p<n>``; each resolver ``k`` of ``n`` has a choice
-literal ``r<n>_<k>``.  The encoding states:
+For every node ``n`` there are integer time points, its start and end (``0 <= s <= e <= H``)
+and, when it may be absent, a presence literal; each resolver ``k`` of ``n`` has a choice
+literal (:func:`start_var`, :func:`end_var`, :func:`presence_var`, :func:`choice_var`: the
+variables are keyed by node ids and resolver indices, so the pruned and the full encoding of a
+graph share them).  The problem is built from the typed terms of :mod:`smtplan.encode.terms`.
+The encoding states:
 
 * a present node that needs justification takes exactly one resolver; a resolver's new nodes are
   present exactly when it is chosen (goals of context nodes may stay unplanned);
@@ -12,10 +15,10 @@ literal ``r<n>_<k>``.  The encoding states:
   horizon (or its expected end) unless a planned activity on its timeline ends it;
 * a context hypothesis holds now or earlier, after the last inference on its variable;
 * one value at a time on every timeline (except shared ones), reusable resources within their
-  capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.solve`);
+  capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.search`);
 * hard norms forbid overlaps of new forbidden behaviours with the norm's context and scope;
   soft norms pay their weight for such an overlap;
-* an obligation is *due* (literal ``od<i>``) exactly when its context and scope triggers are
+* an obligation is *due* (a literal of its own) exactly when its context and scope triggers are
   present, overlap, and their common period is still to come (it ends after ``now``, and
   starts before the end of the norm's enabled period); an alternative is planned only while it
   is due, under the norm's constraints; a due obligation without an alternative costs a goal
@@ -29,6 +32,10 @@ activities, then the makespan.
 In *explain* mode nothing is optimised: every meaningful assertion is tracked by its
 :class:`~smtplan.planning.problem.Why`, chosen decisions can be fixed as tracked facts, and an
 unsat core names the domain lines, readings and norms in conflict.
+
+A solver's answer is read back through the encoding: :meth:`Encoding.model` gives a
+:class:`Model`, which says which nodes are present, which resolver each chose and when it
+starts and ends.
 """
 
 from __future__ import annotations
@@ -41,13 +48,34 @@ from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec, Pattern, SocialNorm
-from smtplan.encode.smt import SmtProblem, and_, at_most_one, implies, not_, num, or_
+from smtplan.encode.smt import SmtProblem, SmtResult
+from smtplan.encode.terms import (
+    FALSE,
+    TRUE,
+    BoolTerm,
+    BoolVar,
+    Iff,
+    IntTerm,
+    IntVar,
+    Sub,
+    and_,
+    at_most_one,
+    difference,
+    eq,
+    ge,
+    implies,
+    le,
+    lt,
+    not_,
+    or_,
+)
 from smtplan.planning.problem import Problem, Status
 from smtplan.planning.unroll import (
     Graph,
     Node,
     NodeKind,
     Obligation,
+    ResolverKind,
     applies_while,
     goal_parent_constraints,
     obligation_constraints,
@@ -55,7 +83,19 @@ from smtplan.planning.unroll import (
 )
 from smtplan.temporal.stn import symbolic_differences
 
-__all__ = ["Encoding", "NormInstance", "ObligationInstance", "encode", "relation_atoms"]
+__all__ = [
+    "MAKESPAN",
+    "Encoding",
+    "Model",
+    "NormInstance",
+    "ObligationInstance",
+    "choice_var",
+    "encode",
+    "end_var",
+    "presence_var",
+    "relation_atoms",
+    "start_var",
+]
 
 GROUPS = ("keep", "infer", "goals", "cost", "new")
 #: groups whose terms cannot all hold in any useful plan (every new activity breaks one)
@@ -63,6 +103,44 @@ DENSE = ("new",)
 
 #: above this many conflicting pairs of users, a resource's pairs are added lazily
 EAGER_RESOURCE_PAIRS = 200
+
+
+# -- the variables -----------------------------------------------------------------------------
+
+
+def start_var(nid: int) -> IntVar:
+    """The start of node ``nid`` (unless it is an alias of another node's points)."""
+    return IntVar("s", (nid,))
+
+
+def end_var(nid: int) -> IntVar:
+    return IntVar("e", (nid,))
+
+
+def presence_var(nid: int) -> BoolVar:
+    """Whether node ``nid`` is in the plan (for a node that may be absent)."""
+    return BoolVar("p", (nid,))
+
+
+def choice_var(nid: int, k: int) -> BoolVar:
+    """Whether node ``nid`` is justified by its resolver ``k`` (when it has a choice)."""
+    return BoolVar("r", (nid, k))
+
+
+def _blocked_var(nid: int, j: int) -> BoolVar:
+    return BoolVar("b", (nid, j))
+
+
+def _violation_var(i: int) -> BoolVar:
+    return BoolVar("v", (i,))
+
+
+def _due_var(i: int) -> BoolVar:
+    return BoolVar("od", (i,))
+
+
+#: the latest end of the new activities
+MAKESPAN = IntVar("makespan")
 
 
 @dataclass(frozen=True)
@@ -75,7 +153,7 @@ class NormInstance:
     scope: int | None
     window: tuple[int, int | None]
     weight: int | None
-    violation: str | None  # the literal that is true when the overlap happens (soft norms)
+    violation: BoolVar | None  # true when the overlap happens (soft norms)
 
 
 @dataclass(frozen=True)
@@ -85,26 +163,33 @@ class ObligationInstance:
 
     obligation: Obligation
     weight: int | None
-    due: str
+    due: BoolVar
+
+
+#: a user of a resource: the node holding it, the amount, the literal of its resolver
+ResourceUser = tuple[int, int, BoolVar]
 
 
 @dataclass
 class Encoding:
-    """An encoded graph: the SMT problem and the names needed to decode its model."""
+    """An encoded graph: the SMT problem and the literals that stand for its decisions."""
 
     graph: Graph
     smt: SmtProblem
-    presence: dict[int, str] = field(default_factory=dict)
-    choice: dict[tuple[int, int], str] = field(default_factory=dict)
-    new_lit: dict[int, str] = field(default_factory=dict)
+    presence: dict[int, BoolVar] = field(default_factory=dict)
+    choice: dict[tuple[int, int], BoolVar] = field(default_factory=dict)
+    new_lit: dict[int, BoolTerm] = field(default_factory=dict)
     norm_instances: list[NormInstance] = field(default_factory=list)
     obligations: list[ObligationInstance] = field(default_factory=list)
     exclusive_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
-    resource_users: dict[str, list[tuple[int, int, str]]] = field(default_factory=dict)
+    resource_users: dict[str, list[ResourceUser]] = field(default_factory=dict)
     lazy_resources: set[str] = field(default_factory=set)
     #: nodes that share another node's time points (a forced unification)
     alias: dict[int, int] = field(default_factory=dict)
+    #: the makespan variable (None: no new activity can be planned)
+    makespan: IntVar | None = None
+    _points: dict[int, tuple[IntVar, IntVar]] = field(default_factory=dict, repr=False)
 
     def root(self, nid: int) -> int:
         """The node whose time points ``nid`` uses."""
@@ -112,57 +197,79 @@ class Encoding:
             nid = self.alias[nid]
         return nid
 
-    def p(self, nid: int) -> str:
-        """The presence literal of a node (``true`` for nodes that are always there,
-        ``false`` for nodes pruned as impossible)."""
+    def points(self, nid: int) -> tuple[IntVar, IntVar]:
+        """The start and end of a node (its root's, for an alias)."""
+        pts = self._points.get(nid)
+        if pts is None:
+            r = self.root(nid)
+            pts = self._points[nid] = (start_var(r), end_var(r))
+        return pts
+
+    def start(self, nid: int) -> IntVar:
+        return self.points(nid)[0]
+
+    def end(self, nid: int) -> IntVar:
+        return self.points(nid)[1]
+
+    def p(self, nid: int) -> BoolTerm:
+        """The presence literal of a node (``TRUE`` for nodes that are always there,
+        ``FALSE`` for nodes pruned as impossible)."""
         lit = self.presence.get(nid)
         if lit is not None:
             return lit
-        return "true" if self.graph.is_alive(nid) else "false"
+        return TRUE if self.graph.is_alive(nid) else FALSE
+
+    def apart(self, members: Sequence[tuple[int, BoolVar]]) -> BoolTerm:
+        """Not all of these resource users (holder, literal) may overlap: some pair is apart."""
+        seps: list[BoolTerm] = []
+        for i, (a, _) in enumerate(members):
+            for b, _ in members[i + 1 :]:
+                seps.append(le(self.end(a), self.start(b)))
+                seps.append(le(self.end(b), self.start(a)))
+        return implies(and_(*(lit for _, lit in members)), or_(*seps))
+
+    def model(self, res: SmtResult) -> Model:
+        """The decisions of a solver's answer."""
+        return Model(self, res)
 
 
-def _diff(x: str, y: str, lo: int | None, hi: int | None) -> list[str]:
-    """Atoms for ``y - x in [lo, hi]``; ``x``/``y`` are names or integer literals."""
-    out: list[str] = []
-    xc = _const(x)
-    yc = _const(y)
-    if xc is not None and yc is not None:
-        ok = (lo is None or yc - xc >= lo) and (hi is None or yc - xc <= hi)
-        return [] if ok else ["false"]
-    if xc is not None:
-        if lo is not None:
-            out.append(f"(>= {y} {num(lo + xc)})")
-        if hi is not None:
-            out.append(f"(<= {y} {num(hi + xc)})")
-        return out
-    if yc is not None:
-        # yc - x in [lo, hi]  <=>  x in [yc - hi, yc - lo]
-        if hi is not None:
-            out.append(f"(>= {x} {num(yc - hi)})")
-        if lo is not None:
-            out.append(f"(<= {x} {num(yc - lo)})")
-        return out
-    if lo is not None and hi is not None and lo == hi:
-        if lo == 0:
-            return [f"(= {y} {x})"]
-        out.append(f"(= (- {y} {x}) {num(lo)})")
-        return out
-    if lo is not None:
-        out.append(f"(>= (- {y} {x}) {num(lo)})")
-    if hi is not None:
-        out.append(f"(<= (- {y} {x}) {num(hi)})")
-    return out
+@dataclass(frozen=True)
+class Model:
+    """The decisions of one answer of the solver, read through the encoding."""
 
+    enc: Encoding
+    res: SmtResult
 
-def _const(x: str) -> int | None:
-    if x.lstrip("-").isdigit():
-        return int(x)
-    return None
+    def present(self, nid: int) -> bool:
+        lit = self.enc.presence.get(nid)
+        if lit is None:
+            g = self.enc.graph
+            return g.is_alive(nid) or nid in g.passive
+        return self.res[lit]
+
+    def chosen(self, nid: int) -> int | None:
+        """The resolver that justifies a node (None: none is chosen)."""
+        node = self.enc.graph.node(nid)
+        choice = self.enc.choice
+        for k in range(len(node.resolvers)):
+            lit = choice.get((nid, k))
+            if lit is not None and self.res[lit]:
+                return k
+        return None
+
+    def s(self, nid: int) -> int:
+        return self.res[self.enc.start(nid)]
+
+    def e(self, nid: int) -> int:
+        return self.res[self.enc.end(nid)]
+
+    def true(self, lit: BoolVar | None) -> bool:
+        return lit is not None and self.res[lit]
 
 
 def _conflicting_pairs(
-    users: Sequence[tuple[int, int, str]], capacity: int, limit: int | None
-) -> list[tuple[tuple[int, int, str], tuple[int, int, str]]] | None:
+    users: Sequence[ResourceUser], capacity: int, limit: int | None
+) -> list[tuple[ResourceUser, ResourceUser]] | None:
     """Pairs of users that together exceed the capacity; None as soon as there are more than
     ``limit`` (then they are added lazily, and counting them all would cost quadratic time)."""
     out = []
@@ -176,32 +283,33 @@ def _conflicting_pairs(
 
 
 def relation_atoms(
-    spec: ConstraintSpec, a: tuple[str, str], b: tuple[str, str] | None, horizon: int
-) -> list[str]:
-    """The difference atoms of one constraint between intervals named ``a`` and ``b``.
+    spec: ConstraintSpec,
+    a: tuple[IntVar, IntVar],
+    b: tuple[IntVar, IntVar] | None,
+    horizon: int,
+) -> list[BoolTerm]:
+    """The difference atoms of one constraint between the intervals ``a`` and ``b``.
 
-    ``a`` and ``b`` are (start, end) symbol pairs; unary relations ignore ``b``.
+    ``a`` and ``b`` are (start, end) variable pairs; unary relations ignore ``b``.
     """
-    pts = {"AS": a[0], "AE": a[1], "O": "0"}
+    pts: dict[str, IntTerm] = {"AS": a[0], "AE": a[1], "O": 0}
     if b is not None:
         pts["BS"], pts["BE"] = b
-    atoms: list[str] = []
+    atoms: list[BoolTerm] = []
     for x, y, lo, hi in symbolic_differences(RELATIONS[spec.type], spec.bounds, horizon):
-        atoms.extend(_diff(pts[x], pts[y], lo, hi))
+        atoms.extend(difference(pts[x], pts[y], lo, hi))
     return atoms
 
 
 class _Encoder:
-    def __init__(self, graph: Graph, *, explain: bool, fixed: dict[str, bool] | None) -> None:
+    def __init__(self, graph: Graph, *, explain: bool) -> None:
         self.g = graph
         self.p: Problem = graph.problem
         self.explain = explain
-        self.fixed = fixed or {}
         self.smt = SmtProblem()
         self.enc = Encoding(graph, self.smt)
         self.H = self.p.horizon
         self.now = self.p.now
-        self.structure = Why("structure", "structure")
         # the live nodes in id order, and indexed by value and by timeline: the scans by
         # value below (norms, persistence) were quadratic (a third of encoding 3,800 nodes)
         self.nodes: list[Node] = list(graph)
@@ -214,11 +322,11 @@ class _Encoder:
 
     # -- helpers ---------------------------------------------------------------------------
 
-    def s(self, nid: int) -> str:
-        return f"s{self.enc.root(nid)}"
+    def s(self, nid: int) -> IntVar:
+        return self.enc.points(nid)[0]
 
-    def e(self, nid: int) -> str:
-        return f"e{self.enc.root(nid)}"
+    def e(self, nid: int) -> IntVar:
+        return self.enc.points(nid)[1]
 
     def _aliases(self) -> None:
         """Nodes whose only possible resolver is a unification share their target's time
@@ -229,21 +337,21 @@ class _Encoder:
             if not node.needs_justification or node.blocked:
                 continue
             live = [k for k in range(len(node.resolvers)) if not self.g.is_dead(node.nid, k)]
-            if len(live) == 1 and node.resolvers[live[0]].kind == "unify":
+            if len(live) == 1 and node.resolvers[live[0]].kind is ResolverKind.UNIFY:
                 target = node.resolvers[live[0]].target
                 assert target is not None
                 self.enc.alias[node.nid] = target
 
-    def hard(self, expr: str, why: Why | None) -> None:
+    def hard(self, expr: BoolTerm, why: Why | None) -> None:
         """Assert, tracking ``why`` in explain mode (structure is never tracked)."""
         if self.explain and why is not None and why.kind != "structure":
             self.smt.track(expr, why)
         else:
             self.smt.add(expr)
 
-    def atoms(self, spec: ConstraintSpec, a: int, b: int | None) -> list[str]:
+    def atoms(self, spec: ConstraintSpec, a: int, b: int | None) -> list[BoolTerm]:
         return relation_atoms(
-            spec, (self.s(a), self.e(a)), (self.s(b), self.e(b)) if b is not None else None, self.H
+            spec, self.enc.points(a), self.enc.points(b) if b is not None else None, self.H
         )
 
     # -- main ------------------------------------------------------------------------------
@@ -262,7 +370,7 @@ class _Encoder:
                 self._justify(node)
             if node.kind is NodeKind.HEAD and node.role is Role.ACTUATOR:
                 self.hard(
-                    implies(self.enc.p(node.nid), f"(>= {self.s(node.nid)} {self.now})"),
+                    implies(self.enc.p(node.nid), ge(self.s(node.nid), self.now)),
                     Why("now", f"robot behaviours cannot start before now ({self.now})"),
                 )
         for nid in g.hypotheses:
@@ -279,38 +387,42 @@ class _Encoder:
         if not self.explain:
             self._objectives()
             self.smt.order_groups(GROUPS)
-        for lit, value in self.fixed.items():
-            self.hard(lit if value else not_(lit), Why("decision", f"decision {lit}"))
         return self.enc
 
     def _declare(self, node: Node) -> None:
         nid = node.nid
         if nid in self.enc.alias:
             if node.optional:
-                self.enc.presence[nid] = self.smt.bool(f"p{nid}")
+                self._presence(nid)
             return
-        s, e = self.smt.int(self.s(nid)), self.smt.int(self.e(nid))
-        self.smt.add(f"(<= 0 {s})")
-        self.smt.add(f"(<= {s} {e})")
-        self.hard(f"(<= {e} {self.H})", Why("horizon", f"the horizon ({self.H} ms)"))
+        s, e = self.enc.points(nid)
+        self.smt.declare(s, e)
+        self.smt.add(le(0, s))
+        self.smt.add(le(s, e))
+        self.hard(le(e, self.H), Why("horizon", f"the horizon ({self.H} ms)"))
         if node.optional:
-            self.enc.presence[nid] = self.smt.bool(f"p{nid}")
+            self._presence(nid)
+
+    def _presence(self, nid: int) -> None:
+        lit = self.enc.presence[nid] = presence_var(nid)
+        self.smt.declare(lit)
 
     def _existing(self, node: Node) -> None:
         ex = node.existing
         assert ex is not None
         why = ex.why or Why("commitment", f"{ex.ref}")
         p = self.enc.p(node.nid)
-        parts: list[str] = []
+        parts: list[BoolTerm] = []
         (slo, shi), (elo, ehi) = ex.start, ex.end
+        s, e = self.enc.points(node.nid)
         if slo is not None:
-            parts.append(f"(>= {self.s(node.nid)} {num(slo)})")
+            parts.append(ge(s, slo))
         if shi is not None:
-            parts.append(f"(<= {self.s(node.nid)} {num(shi)})")
+            parts.append(le(s, shi))
         if elo is not None:
-            parts.append(f"(>= {self.e(node.nid)} {num(elo)})")
+            parts.append(ge(e, elo))
         if ehi is not None:
-            parts.append(f"(<= {self.e(node.nid)} {num(ehi)})")
+            parts.append(le(e, ehi))
         if parts:
             self.hard(implies(p, and_(*parts)), why)
 
@@ -321,7 +433,7 @@ class _Encoder:
             b = idx.get(c.to) if c.to is not None else None
             if a is None or (c.to is not None and b is None):
                 continue
-            guard = and_(self.enc.p(a), self.enc.p(b) if b is not None else "true")
+            guard = and_(self.enc.p(a), self.enc.p(b) if b is not None else TRUE)
             self.hard(implies(guard, and_(*self.atoms(c.spec, a, b))), c.why)
 
     def _persistence(self) -> None:
@@ -350,18 +462,19 @@ class _Encoder:
                 for n in self.by_var[ex.ref.variable]
                 if n.existing is None and n.ref.value != ex.ref.value
             ]
-            options = [f"(>= {self.e(node.nid)} {end})"]
+            e = self.e(node.nid)
+            options: list[BoolTerm] = [ge(e, end)]
             for c in cutters:
-                options.append(and_(self.enc.p(c), f"(= {self.e(node.nid)} {self.s(c)})"))
+                options.append(and_(self.enc.p(c), eq(e, self.s(c))))
             self.hard(implies(self.enc.p(node.nid), or_(*options)), why)
-            self.hard(implies(self.enc.p(node.nid), f"(>= {self.e(node.nid)} {self.now})"), why)
+            self.hard(implies(self.enc.p(node.nid), ge(e, self.now)), why)
 
     # -- justification ---------------------------------------------------------------------
 
     def _justify(self, node: Node) -> None:
         nid = node.nid
         p = self.enc.p(nid)
-        lits: list[str] = []
+        lits: list[BoolVar] = []
         live = []
         alive = [k for k in range(len(node.resolvers)) if not self.g.is_dead(nid, k)]
         single = len(alive) == 1 and not node.blocked and not self.explain
@@ -369,7 +482,12 @@ class _Encoder:
             res = node.resolvers[k]
             live.append(res)
             # a node with one way to be justified is justified that way exactly when present
-            lit = p if single else self.smt.bool(f"r{nid}_{k}")
+            if single:
+                assert isinstance(p, BoolVar)  # a node that needs justification may be absent
+                lit = p
+            else:
+                lit = choice_var(nid, k)
+                self.smt.declare(lit)
             self.enc.choice[(nid, k)] = lit
             lits.append(lit)
             if not single:
@@ -377,19 +495,20 @@ class _Encoder:
             self._resolver(node, k, lit)
         blocked_lits = []
         for j, why in enumerate(node.blocked):
-            lit = self.smt.bool(f"b{nid}_{j}")
-            blocked_lits.append(lit)
-            self.hard(not_(lit), why)
+            blocked = _blocked_var(nid, j)
+            self.smt.declare(blocked)
+            blocked_lits.append(blocked)
+            self.hard(not_(blocked), why)
         if not single:
             self.smt.add(implies(p, or_(*lits, *blocked_lits)))
             self.smt.add(at_most_one(lits))
         new = [lit for lit, res in zip(lits, live, strict=True) if res.new]
         self.enc.new_lit[nid] = or_(*new)
 
-    def _resolver(self, node: Node, k: int, lit: str) -> None:
+    def _resolver(self, node: Node, k: int, lit: BoolVar) -> None:
         nid = node.nid
         res = node.resolvers[k]
-        if res.kind == "unify":
+        if res.kind is ResolverKind.UNIFY:
             t = res.target
             assert t is not None
             if self.enc.alias.get(nid) == t:
@@ -400,20 +519,20 @@ class _Encoder:
                     lit,
                     and_(
                         self.enc.p(t),
-                        f"(= {self.s(nid)} {self.s(t)})",
-                        f"(= {self.e(nid)} {self.e(t)})",
+                        eq(self.s(nid), self.s(t)),
+                        eq(self.e(nid), self.e(t)),
                     ),
                 )
             )
             return
-        if node.role is Role.ACTUATOR and res.kind in ("expand", "primitive"):
+        if node.role is Role.ACTUATOR and res.kind in (ResolverKind.EXPAND, ResolverKind.PRIMITIVE):
             self.hard(
-                implies(lit, f"(>= {self.s(nid)} {self.now})"),
+                implies(lit, ge(self.s(nid), self.now)),
                 Why("now", f"robot behaviours cannot start before now ({self.now})"),
             )
-        if res.kind == "primitive":
+        if res.kind is ResolverKind.PRIMITIVE:
             return
-        if res.kind == "achieve":
+        if res.kind is ResolverKind.ACHIEVE:
             assert res.head is not None
             self.smt.add(implies(lit, self.enc.p(res.head)))
             self.smt.add(implies(self.enc.p(res.head), lit))
@@ -432,14 +551,14 @@ class _Encoder:
     def _hypothesis(self, node: Node) -> None:
         p = self.enc.p(node.nid)
         self.hard(
-            implies(p, f"(<= {self.s(node.nid)} {self.now})"),
+            implies(p, le(self.s(node.nid), self.now)),
             Why("inference", f"an inference holds now or in the past ({node.ref})"),
         )
         last = dict(self.p.last_inference).get(node.ref.variable)
         if last is not None and last in self.g.by_existing:
             ln = self.g.by_existing[last]
             self.hard(
-                implies(and_(p, self.enc.p(ln)), f"(>= (- {self.s(node.nid)} {self.e(ln)}) 1)"),
+                implies(and_(p, self.enc.p(ln)), ge(Sub(self.s(node.nid), self.e(ln)), 1)),
                 Why("inference", f"a new {node.ref.variable} inference starts after the last one"),
             )
         # its goals are only live while it holds
@@ -448,7 +567,7 @@ class _Encoder:
                 cnode = self.g.node(child)
                 if cnode.optional_goal:
                     self.hard(
-                        implies(self.enc.p(child), f"(>= {self.e(node.nid)} {self.now})"),
+                        implies(self.enc.p(child), ge(self.e(node.nid), self.now)),
                         Why("moot", f"{cnode.ref} is only wanted while {node.ref} holds"),
                     )
 
@@ -467,7 +586,7 @@ class _Encoder:
             assert pex is not None
             self.hard(implies(p, self.enc.p(parent)), Why("structure", "goal of a context"))
             self.hard(
-                implies(p, f"(>= {self.e(parent)} {self.now})"),
+                implies(p, ge(self.e(parent), self.now)),
                 Why("moot", f"{goal.ref} is only wanted while {pex.ref} holds"),
             )
             for spec, a, b, why in goal_parent_constraints(self.g, node):
@@ -518,10 +637,7 @@ class _Encoder:
                         continue
                     self.enc.exclusive_pairs.append((a.nid, b.nid, why))
                     guard = and_(self.enc.p(a.nid), self.enc.p(b.nid))
-                    sep = or_(
-                        f"(<= {self.e(a.nid)} {self.s(b.nid)})",
-                        f"(<= {self.e(b.nid)} {self.s(a.nid)})",
-                    )
+                    sep = or_(le(self.e(a.nid), self.s(b.nid)), le(self.e(b.nid), self.s(a.nid)))
                     self.hard(implies(guard, sep), why)
 
     def _resources(self) -> None:
@@ -532,14 +648,14 @@ class _Encoder:
         peaks of three or more users.
         """
         dom = self.p.domain
-        users: dict[str, list[tuple[int, int, str]]] = {}
+        users: dict[str, list[ResourceUser]] = {}
         for node in self.nodes:
             for k, res in enumerate(node.resolvers):
-                if res.kind not in ("expand", "achieve") or res.op is None:
+                if res.kind not in (ResolverKind.EXPAND, ResolverKind.ACHIEVE) or res.op is None:
                     continue
                 if (node.nid, k) not in self.enc.choice:
                     continue  # pruned
-                holder = res.head if res.kind == "achieve" else node.nid
+                holder = res.head if res.kind is ResolverKind.ACHIEVE else node.nid
                 assert holder is not None
                 lit = self.enc.choice[(node.nid, k)]
                 for use in res.op.resources:
@@ -573,7 +689,7 @@ class _Encoder:
                 continue
             for (ha, _, la), (hb, _, lb) in pairs:
                 self.enc.resource_pairs.append((ha, hb, why))
-                sep = or_(f"(<= {self.e(ha)} {self.s(hb)})", f"(<= {self.e(hb)} {self.s(ha)})")
+                sep = or_(le(self.e(ha), self.s(hb)), le(self.e(hb), self.s(ha)))
                 self.hard(implies(and_(la, lb), sep), why)
 
     # -- norms -------------------------------------------------------------------------------
@@ -628,7 +744,7 @@ class _Encoder:
                                 continue
                             self._norm_instance(norm, f, c, sc, window, weight)
 
-    def _real(self, node: Node) -> str:
+    def _real(self, node: Node) -> BoolTerm:
         """True when the node is an activity of its own (present and not unified away).
 
         A unified node is a copy of its target, so counting it too would count one overlap
@@ -649,18 +765,15 @@ class _Encoder:
     ) -> None:
         fid = f.nid
         guard = [self._real(f), self._real(c)]
-        overlap = [f"(< {self.s(fid)} {self.e(c.nid)})", f"(< {self.s(c.nid)} {self.e(fid)})"]
+        overlap: list[BoolTerm] = [lt(self.s(fid), self.e(c.nid)), lt(self.s(c.nid), self.e(fid))]
         if sc is not None:
             guard.append(self._real(sc))
-            overlap += [
-                f"(< {self.s(fid)} {self.e(sc.nid)})",
-                f"(< {self.s(sc.nid)} {self.e(fid)})",
-            ]
+            overlap += [lt(self.s(fid), self.e(sc.nid)), lt(self.s(sc.nid), self.e(fid))]
         w0, w1 = window
         if w0 > 0:
-            overlap.append(f"(< {w0} {self.e(fid)})")
+            overlap.append(lt(w0, self.e(fid)))
         if w1 is not None:
-            overlap.append(f"(< {self.s(fid)} {w1})")
+            overlap.append(lt(self.s(fid), w1))
         where = f" and {sc.ref} hold" if sc is not None else " holds"
         text = f"norm {norm.name} forbids {f.ref} while {c.ref}{where}"
         why = Why("norm", text, norm.pos)
@@ -668,7 +781,8 @@ class _Encoder:
             self.hard(implies(and_(*guard), not_(and_(*overlap))), why)
             lit = None
         else:
-            lit = self.smt.bool(f"v{len(self.enc.norm_instances)}")
+            lit = _violation_var(len(self.enc.norm_instances))
+            self.smt.declare(lit)
             self.smt.add(implies(and_(*guard, *overlap), lit))
             if not self.explain:
                 self.smt.soft(not_(lit), weight, "cost")
@@ -682,12 +796,14 @@ class _Encoder:
             triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
             # the period in which the norm applies: both triggers hold and it is enabled; it is
             # due if that period is not empty and ends after now
-            period = [f"(< {self.s(x)} {self.e(y)})" for x in triggers for y in triggers]
-            period += [f"(< {self.now} {self.e(y)})" for y in triggers]
-            if ob.window[1] is not None:
-                period += [f"(< {self.s(x)} {ob.window[1]})" for x in triggers]
-            due = self.smt.bool(f"od{len(self.enc.obligations)}")
-            self.smt.add(f"(= {due} {and_(*(self.enc.p(x) for x in triggers), *period)})")
+            period: list[BoolTerm] = [lt(self.s(x), self.e(y)) for x in triggers for y in triggers]
+            period += [lt(self.now, self.e(y)) for y in triggers]
+            end = ob.window[1]
+            if end is not None:
+                period += [lt(self.s(x), end) for x in triggers]
+            due = _due_var(len(self.enc.obligations))
+            self.smt.declare(due)
+            self.smt.add(Iff(due, and_(*(self.enc.p(x) for x in triggers), *period)))
             why = Why(
                 "moot",
                 f"norm {name} only obliges while {applies_while(ob.norm)} (and it is enabled), "
@@ -716,8 +832,8 @@ class _Encoder:
         for node in g.nodes:  # dead goals too: choosing their parent's resolver costs a goal
             if node.optional_goal and node.parent is not None and g.is_alive(node.parent):
                 parent = g.node(node.parent)
-                lit = enc.choice.get((node.parent, node.parent_resolver or 0), "false")
-                live = f"(>= {self.e(parent.nid)} {self.now})"
+                lit = enc.choice.get((node.parent, node.parent_resolver or 0), FALSE)
+                live = ge(self.e(parent.nid), self.now)
                 smt.soft(implies(and_(lit, live), enc.p(node.nid)), 1, "goals")
         for inst in enc.obligations:
             met = implies(inst.due, or_(*(enc.p(a) for a in inst.obligation.alternatives)))
@@ -740,23 +856,22 @@ class _Encoder:
                 smt.soft(not_(enc.p(node.nid)), 1, "new")
                 continue
             # one term per node: at most one resolver is chosen, so this counts new activities
-            new = enc.new_lit.get(node.nid, "false")
-            if new != "false":
+            new = enc.new_lit.get(node.nid, FALSE)
+            if new is not FALSE:
                 smt.soft(not_(new), 1, "new")
         # makespan: the latest end of a new activity that the plan adds (not of contexts and
         # readings, which last as long as their evidence, nor of unified copies)
         ends = [n for n in g if n.existing is None and n.role not in (Role.CONTEXT, Role.SENSOR)]
         if ends:
-            m = smt.int("makespan")
-            smt.add(f"(>= {m} {self.now})")
+            m = enc.makespan = MAKESPAN
+            smt.declare(m)
+            smt.add(ge(m, self.now))
             for n in ends:
-                new = enc.p(n.nid) if not n.needs_justification else enc.new_lit.get(n.nid, "false")
-                smt.add(implies(new, f"(>= (- {m} {self.e(n.nid)}) 0)"))
+                new = enc.p(n.nid) if not n.needs_justification else enc.new_lit.get(n.nid, FALSE)
+                smt.add(implies(new, ge(Sub(m, self.e(n.nid)), 0)))
             smt.minimize(m)
 
 
-def encode(
-    graph: Graph, *, explain: bool = False, fixed: dict[str, bool] | None = None
-) -> Encoding:
+def encode(graph: Graph, *, explain: bool = False) -> Encoding:
     """Encode ``graph``; in explain mode track every meaningful assertion by its Why."""
-    return _Encoder(graph, explain=explain, fixed=fixed).run()
+    return _Encoder(graph, explain=explain).run()

@@ -3,7 +3,8 @@
 A :class:`Plan` holds every activity of the chosen network (existing ones, new inferences, planned
 behaviours) with the bounds ``[est, lst]`` of its start and ``[eet, let]`` of its end in the
 minimal network, the constraints that justify them, the norms it breaks (soft norms) with their
-price, the goals it could not plan with the reason, and whether optimality was proven.
+price, the goals it could not plan with the reason, and how the search ended (its
+:class:`Outcome`: whether optimality was proven).
 ``to_json`` gives the ``plan --json`` object of ``docs/plan-json.md`` (a
 constraint's ``bounds`` are those in force: the written ones, else the relation's defaults);
 ``to_text`` a table grouped by timeline.
@@ -21,8 +22,9 @@ from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
 from smtplan.planning.problem import Origin
+from smtplan.planning.violations import Violation
 
-__all__ = ["Plan", "PlanActivity", "PlanConstraint", "PlanStatus", "Unplanned", "Violation"]
+__all__ = ["Outcome", "Plan", "PlanActivity", "PlanConstraint", "PlanStatus", "Unplanned"]
 
 Bounds = tuple[int | None, int | None]
 
@@ -69,22 +71,6 @@ class PlanConstraint:
 
 
 @dataclass(frozen=True)
-class Violation:
-    """A soft norm the plan breaks: its weight, the activities, how long (earliest schedule).
-
-    For a forbidden behaviour: the behaviour, the context and the scope, and how long the
-    behaviour overlaps the period in which the norm applies.  For an obligation left unmet: the
-    context and the scope, and the length of that period from ``now`` on (the time in which
-    the obliged behaviour was due and did not happen).
-    """
-
-    norm: str
-    weight: int
-    activities: tuple[int, ...]
-    duration_ms: int
-
-
-@dataclass(frozen=True)
 class Unplanned:
     """A goal with no plan now, and why (the blocking norms, requirements, constraints)."""
 
@@ -102,6 +88,21 @@ class PlanStatus(StrEnum):
     NO_PLAN = "no-plan"  # the observations and commitments are inconsistent
 
 
+class Outcome(StrEnum):
+    """How the search for a plan ended (in the manner of unified-planning's
+    ``PlanGenerationResultStatus``)."""
+
+    OPTIMAL = "optimal"  # a plan, proven lexicographically optimal
+    FEASIBLE = "feasible"  # a plan whose optimality was not proven (time or effort limit)
+    TIMEOUT = "timeout"  # the time limit expired before any plan was found
+    INCONSISTENT = "inconsistent"  # proven: the observations and commitments admit no plan
+
+    @property
+    def proven(self) -> bool:
+        """Whether the answer is proven: an optimal plan, or that there is none."""
+        return self is Outcome.OPTIMAL or self is Outcome.INCONSISTENT
+
+
 @dataclass(frozen=True)
 class Plan:
     """See the module docstring.
@@ -109,7 +110,9 @@ class Plan:
     ``status`` is :attr:`PlanStatus.PLAN` (every goal planned), :attr:`PlanStatus.PARTIAL`
     (the goals in ``unplanned`` have no plan now, the rest is planned) or
     :attr:`PlanStatus.NO_PLAN` (observations and commitments are inconsistent;
-    ``explanation`` says which).
+    ``explanation`` says which).  ``outcome`` says how the search ended, and ``optimal``
+    whether that answer is proven.  ``violations`` are the soft norms the plan breaks, measured
+    on its earliest schedule.
     """
 
     status: PlanStatus
@@ -123,7 +126,7 @@ class Plan:
     cost_behaviours: int = 0
     unplanned: tuple[Unplanned, ...] = ()
     explanation: tuple[str, ...] = ()
-    optimal: bool = True
+    outcome: Outcome = Outcome.OPTIMAL
     retracted: tuple[int, ...] = ()
     moot: tuple[str, ...] = ()
     solve_seconds: float = 0.0
@@ -134,6 +137,11 @@ class Plan:
     intervals: dict[int, Any] = field(default_factory=dict, compare=False, repr=False)
 
     # -- queries -----------------------------------------------------------------------------
+
+    @property
+    def optimal(self) -> bool:
+        """Whether the answer is proven (see :attr:`Outcome.proven`)."""
+        return self.outcome.proven
 
     def activity(self, aid: int) -> PlanActivity:
         for a in self.activities:
@@ -189,15 +197,7 @@ class Plan:
                 }
                 for c in self.constraints
             ],
-            "violations": [
-                {
-                    "norm": v.norm,
-                    "weight": v.weight,
-                    "activities": list(v.activities),
-                    "duration_ms": v.duration_ms,
-                }
-                for v in self.violations
-            ],
+            "violations": [v.to_json() for v in self.violations],
             "cost": {"violations": self.cost_violations, "behaviours": self.cost_behaviours},
             "unplanned": [{"goal": u.goal, "reason": u.reason} for u in self.unplanned],
             "explanation": list(self.explanation),

@@ -34,7 +34,8 @@ on its path of ancestors (such a requirement can only be met by unification: "to
 first achieve X" is circular), and paths are bounded by ``Settings.max_depth`` (reaching it is
 a :class:`~smtplan.core.errors.PlanningError` naming the chain of operators).  Unification only
 targets existing activities and nodes created earlier, so chosen resolvers never form a cycle
-of unifications.  The Z3 encoding (:mod:`smtplan.planning.encoder`) chooses all resolvers at
+of unifications.  :func:`~smtplan.planning.prune.prune` then drops the candidates that can never
+be present, and the Z3 encoding (:mod:`smtplan.planning.encoder`) chooses all resolvers at
 once.
 """
 
@@ -59,11 +60,11 @@ __all__ = [
     "NodeKind",
     "Obligation",
     "Resolver",
+    "ResolverKind",
     "applies_while",
     "goal_parent_constraints",
     "obligation_constraints",
     "obligation_why",
-    "prune",
     "resolver_constraints",
     "unroll",
 ]
@@ -84,18 +85,27 @@ class NodeKind(StrEnum):
     OBLIGATION = "obligation"  # one alternative of a norm's obligation
 
 
+class ResolverKind(StrEnum):
+    """How a resolver justifies its node (see :class:`Resolver`)."""
+
+    UNIFY = "unify"
+    EXPAND = "expand"
+    ACHIEVE = "achieve"
+    PRIMITIVE = "primitive"
+
+
 @dataclass
 class Resolver:
     """One way to justify a node.
 
-    ``kind`` is ``unify`` (``target``: the node it is merged with), ``expand`` (head
-    expansion by ``op``; ``children`` maps the op's keys to new nodes), ``achieve`` (effect
+    ``kind`` is ``UNIFY`` (``target``: the node it is merged with), ``EXPAND`` (head
+    expansion by ``op``; ``children`` maps the op's keys to new nodes), ``ACHIEVE`` (effect
     expansion: the node takes effect ``effect_key`` of ``op``, ``head`` is the new head node,
-    ``children`` the op's other keys) or ``primitive`` (an actuator value no operator has as
+    ``children`` the op's other keys) or ``PRIMITIVE`` (an actuator value no operator has as
     head, accepted as it is).
     """
 
-    kind: str
+    kind: ResolverKind
     target: int | None = None
     op: Operator | None = None
     effect_key: str | None = None
@@ -105,7 +115,7 @@ class Resolver:
     @property
     def new(self) -> bool:
         """Whether choosing it adds a new activity (every resolver except unification)."""
-        return self.kind != "unify"
+        return self.kind is not ResolverKind.UNIFY
 
 
 @dataclass
@@ -191,7 +201,8 @@ class Graph:
     obligations: list[Obligation] = field(default_factory=list)
     #: goal key -> the goal nodes that are alternatives of one goal (at most one is planned)
     goal_groups: dict[str, list[int]] = field(default_factory=dict)
-    #: after :func:`prune`: the nodes that can be present (None: all) and the unpruned graph
+    #: after pruning (:mod:`smtplan.planning.prune`): the nodes that can be present (None: all)
+    #: and the unpruned graph
     alive: set[int] | None = None
     full: Graph | None = None
     dead: set[tuple[int, int]] = field(default_factory=set)
@@ -386,7 +397,7 @@ class _Unroller:
             )
         if node.kind is not NodeKind.HYPOTHESIS:
             for target in self._unify_targets(node):
-                node.resolvers.append(Resolver("unify", target=target))
+                node.resolvers.append(Resolver(ResolverKind.UNIFY, target=target))
         blocked_new = self._blocked_new(node)
         if blocked_new is not None:
             node.blocked.append(blocked_new)
@@ -400,7 +411,7 @@ class _Unroller:
             for op in heads:
                 node.resolvers.append(self._expand(node, op))
         if role is Role.ACTUATOR and not self.d.operators_with_head(node.ref):
-            node.resolvers.append(Resolver("primitive"))
+            node.resolvers.append(Resolver(ResolverKind.PRIMITIVE))
         if node.kind is not NodeKind.HYPOTHESIS:
             for op, eff in self.d.achievers(node.ref):
                 if op.head in node.path:
@@ -531,7 +542,7 @@ class _Unroller:
         return why
 
     def _expand(self, node: Node, op: Operator) -> Resolver:
-        res = Resolver("expand", op=op)
+        res = Resolver(ResolverKind.EXPAND, op=op)
         index = len(node.resolvers)
         for req in op.requirements:
             kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
@@ -541,7 +552,7 @@ class _Unroller:
 
     def _achieve(self, node: Node, op: Operator, effect_key: str) -> Resolver:
         index = len(node.resolvers)
-        res = Resolver("achieve", op=op, effect_key=effect_key)
+        res = Resolver(ResolverKind.ACHIEVE, op=op, effect_key=effect_key)
         why = Why("domain", f"operator {op.head} achieving {node.ref}", op.pos)
         res.head = self._child(node, index, op.head, NodeKind.HEAD, "Head", why)
         head = self.g.nodes[res.head]
@@ -570,7 +581,7 @@ def resolver_constraints(node: Node, res: Resolver) -> list[Placed]:
     op = res.op
     if op is None:
         return []
-    head = res.head if res.kind == "achieve" else node.nid
+    head = res.head if res.kind is ResolverKind.ACHIEVE else node.nid
     assert head is not None
     keymap: dict[str, int] = dict(res.children)
     if res.effect_key is not None:
@@ -635,125 +646,6 @@ def obligation_constraints(ob: Obligation, alternative: int) -> list[Placed]:
         ids = [nodes[a] for a in spec.args]
         out.append(_placed(spec, ids, Why("norm", f"{spec} of norm {ob.norm.name}", spec.pos)))
     return out
-
-
-def prune(graph: Graph) -> Graph:
-    """Drop the candidates that can never be present, before encoding.
-
-    A node that needs justification is possible if one of its resolvers is; a unification is
-    possible if its target is, an expansion if all the new activities it requires are (goals
-    of context nodes may stay unplanned, so they do not count) and it uses no resource beyond
-    its capacity.  This is the greatest fixpoint:
-    start from "everything possible" and remove what has no possible resolver until nothing
-    changes.  Hypotheses whose evidence was never observed, and whole subtrees below them,
-    disappear, which makes the SMT problem of a typical tick several times smaller.  The
-    unpruned graph stays in ``full`` for explanations (which must name what is missing).
-    """
-    nodes = graph.nodes
-    possible = [True] * len(nodes)
-    dom = graph.problem.domain
-
-    def over_capacity(res: Resolver) -> bool:
-        for use in res.op.resources if res.op is not None else ():
-            r = dom.resource(use.resource)
-            if r is not None and use.amount > r.capacity:
-                return True
-        return False
-
-    def res_ok(node: Node, res: Resolver) -> bool:
-        if res.kind == "unify":
-            return res.target is not None and possible[res.target]
-        if over_capacity(res):
-            return False
-        if res.head is not None and not possible[res.head]:
-            return False
-        return all(possible[c] or nodes[c].optional_goal for c in res.children.values())
-
-    changed = True
-    while changed:
-        changed = False
-        for node in nodes:
-            if not possible[node.nid]:
-                continue
-            if node.parent is not None and not possible[node.parent]:
-                possible[node.nid] = False
-                changed = True
-                continue
-            if node.needs_justification and not any(res_ok(node, r) for r in node.resolvers):
-                possible[node.nid] = False
-                changed = True
-    out = Graph(
-        graph.problem,
-        by_existing=graph.by_existing,
-        hypotheses=[],
-        goals=list(graph.goals),
-        obligations=graph.obligations,
-        goal_groups=graph.goal_groups,
-        full=graph,
-    )
-    # the nodes are shared with the full graph; impossible resolvers are only listed (they
-    # keep their index: children refer to their parent's resolver by it)
-    out.nodes = nodes
-    out.dead = {
-        (node.nid, k)
-        for node in nodes
-        for k, r in enumerate(node.resolvers)
-        if not possible[node.nid] or not res_ok(node, r)
-    }
-    out.passive = _passive(graph, possible, out.dead)
-    out.alive = {n.nid for n in nodes if possible[n.nid] and n.nid not in out.passive}
-    out.hypotheses = [h for h in graph.hypotheses if possible[h]]
-    return out
-
-
-def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> set[int]:
-    """Existing activities no candidate can interact with: they stay out of the encoding.
-
-    An existing activity matters to the choices if a candidate may unify with it, lives on a
-    timeline that has candidates (one value at a time), is a norm's context or scope, may be
-    retracted, is the parent of a goal or the last inference of its variable, or is tied by
-    constraints to one that matters.  The others (past readings, behaviours done for other
-    goals...) are facts whose bounds the temporal network alone computes, so a long run or a
-    large hospital does not grow the SMT problem.
-    """
-    nodes, p = graph.nodes, graph.problem
-    candidates = [n for n in nodes if n.existing is None and possible[n.nid]]
-    variables = {n.ref.variable for n in candidates}
-    norm_refs = {r for norm in p.domain.norms for r in (norm.context, norm.scope) if r}
-    relevant: set[int] = set()
-    for n in candidates:
-        for k, r in enumerate(n.resolvers):
-            if r.kind == "unify" and r.target is not None and (n.nid, k) not in dead:
-                relevant.add(r.target)
-    parents = {g.parent for g in p.goals if g.parent is not None}
-    last = {i for _, i in p.last_inference}
-    for n in nodes:
-        ex = n.existing
-        if ex is None:
-            continue
-        if (
-            ex.retractable
-            or ex.ref.variable in variables
-            or ex.ref in norm_refs
-            or ex.id in parents
-            or ex.id in last
-        ):
-            relevant.add(n.nid)
-    # closure over the constraints among existing activities
-    neighbours: dict[int, set[int]] = {}
-    for c in p.constraints:
-        a = graph.by_existing.get(c.frm)
-        b = graph.by_existing.get(c.to) if c.to is not None else None
-        if a is not None and b is not None:
-            neighbours.setdefault(a, set()).add(b)
-            neighbours.setdefault(b, set()).add(a)
-    stack = list(relevant)
-    while stack:
-        for other in neighbours.get(stack.pop(), ()):
-            if other not in relevant:
-                relevant.add(other)
-                stack.append(other)
-    return {n.nid for n in nodes if n.existing is not None and n.nid not in relevant}
 
 
 def _holds_from(ex: Existing, now: int) -> bool:

@@ -48,6 +48,7 @@ import math
 import operator
 from collections.abc import Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
+from enum import StrEnum
 from heapq import heapify, heappop, heappush
 from typing import ClassVar, NamedTuple
 
@@ -58,6 +59,7 @@ __all__ = [
     "STN",
     "Constraint",
     "CycleEdge",
+    "EdgeKind",
     "Interval",
     "NegativeCycleError",
     "add_interval",
@@ -88,19 +90,27 @@ class Constraint(NamedTuple):
     label: Hashable
 
 
+class EdgeKind(StrEnum):
+    """Where an edge of the distance graph comes from."""
+
+    CONSTRAINT = "constraint"  # posted by a constraint
+    ORIGIN = "origin"  # the implicit bound ``t >= 0``
+    HORIZON = "horizon"  # the implicit bound ``t <= horizon``
+
+
 @dataclass(frozen=True)
 class CycleEdge:
     """One edge of a negative cycle of the distance graph: ``head - tail <= weight``.
 
-    ``kind`` is ``"constraint"`` for an edge posted by a constraint (its ``label`` and ``cid``
+    ``kind`` is ``CONSTRAINT`` for an edge posted by a constraint (its ``label`` and ``cid``
     are set; ``cid`` is None for the rejected constraint of a batch that was rolled back),
-    ``"origin"`` for the implicit bound ``tail >= 0`` and ``"horizon"`` for ``head <= horizon``.
+    ``ORIGIN`` for the implicit bound ``tail >= 0`` and ``HORIZON`` for ``head <= horizon``.
     """
 
     tail: int
     head: int
     weight: int
-    kind: str
+    kind: EdgeKind
     label: Hashable = None
     cid: int | None = None
 
@@ -122,16 +132,16 @@ class NegativeCycleError(InfeasibleError):
         self.cycle = tuple(cycle)
         labels: list[Hashable] = []
         for e in self.cycle:
-            if e.kind == "constraint" and e.label not in labels:
+            if e.kind is EdgeKind.CONSTRAINT and e.label not in labels:
                 labels.append(e.label)
         self.labels: tuple[Hashable, ...] = tuple(labels)
-        self.uses_origin = any(e.kind == "origin" for e in self.cycle)
-        self.uses_horizon = any(e.kind == "horizon" for e in self.cycle)
+        self.uses_origin = any(e.kind is EdgeKind.ORIGIN for e in self.cycle)
+        self.uses_horizon = any(e.kind is EdgeKind.HORIZON for e in self.cycle)
         explanation = [str(lab) for lab in labels]
         for e in self.cycle:
-            if e.kind == "origin":
+            if e.kind is EdgeKind.ORIGIN:
                 explanation.append(f"{names[e.tail]} >= 0 (no time point before the origin)")
-            elif e.kind == "horizon":
+            elif e.kind is EdgeKind.HORIZON:
                 explanation.append(f"{names[e.head]} <= {e.weight} (the horizon)")
         length = sum(e.weight for e in self.cycle)
         super().__init__(f"{message} (a negative cycle of length {length})", tuple(explanation))
@@ -613,25 +623,25 @@ class STN:
         seeds = []
         parent: dict[int, int] = {}
         for x, y, _ in new_edges:
-            c = self._out[x][y] + db[y]
-            if c < db[x]:
-                if x == 0 or (h is not None and c < -h):
+            dist = self._out[x][y] + db[y]
+            if dist < db[x]:
+                if x == 0 or (h is not None and dist < -h):
                     raise _WaveFailed
                 self._logb.append((x, db[x]))
-                db[x] = c
+                db[x] = dist
                 seeds.append(x)
                 parent[x] = y
         if seeds:
             self._wave_back(seeds, log=True, parent=parent)
-        heap = []
+        heap: list[tuple[float, int]] = []
         for x, y, _ in new_edges:
             dx = df[x]
             if dx != _INF:
-                c = dx + self._out[x][y]
-                if c < df[y]:
+                reach = dx + self._out[x][y]
+                if reach < df[y]:
                     self._logf.append((y, df[y]))
-                    df[y] = c
-                    heap.append((c + db[y], y))
+                    df[y] = reach
+                    heap.append((reach + db[y], y))
         if heap:
             heapify(heap)
             self._dijkstra_fwd(heap, log=True)
@@ -777,13 +787,13 @@ class STN:
         """
         x, y, w, cid = rej.tail, rej.head, rej.weight, rej.cid
         con = self._cons[cid]
-        first = CycleEdge(x, y, w, "constraint", con.label, None)
+        first = CycleEdge(x, y, w, EdgeKind.CONSTRAINT, con.label, None)
         if x == y:
             return [first]
         if con.lo is not None and con.hi is not None and con.lo > con.hi:
             return [
-                CycleEdge(con.u, con.v, con.hi, "constraint", con.label, None),
-                CycleEdge(con.v, con.u, -con.lo, "constraint", con.label, None),
+                CycleEdge(con.u, con.v, con.hi, EdgeKind.CONSTRAINT, con.label, None),
+                CycleEdge(con.v, con.u, -con.lo, EdgeKind.CONSTRAINT, con.label, None),
             ]
         self._remove_edge(x, y, cid)
         try:
@@ -793,10 +803,10 @@ class STN:
         assert path is not None
         cycle = [first]
         for a, b, kind in path:
-            if kind == "constraint":
+            if kind is EdgeKind.CONSTRAINT:
                 wid = self._witness(a, b)
                 cycle.append(CycleEdge(a, b, self._out[a][b], kind, self._cons[wid].label, wid))
-            elif kind == "origin":
+            elif kind is EdgeKind.ORIGIN:
                 cycle.append(CycleEdge(a, b, 0, kind))
             else:
                 cycle.append(CycleEdge(a, b, int(self._h or 0), kind))
@@ -822,7 +832,7 @@ class STN:
 
     def _shortest_path(
         self, s: int, t: int, *, want_path: bool
-    ) -> tuple[float, list[tuple[int, int, str]] | None]:
+    ) -> tuple[float, list[tuple[int, int, EdgeKind]] | None]:
         """Dijkstra from ``s`` to ``t`` over all edges, implicit bounds included.
 
         The potential is the earliest-time schedule (feasible for every edge, and for the
@@ -831,7 +841,7 @@ class STN:
         db, out = self._db, self._out
         h = self._h
         dist: dict[int, float] = {s: 0}
-        prev: dict[int, tuple[int, str]] = {}
+        prev: dict[int, tuple[int, EdgeKind]] = {}
         done: set[int] = set()
         heap: list[tuple[float, int]] = [(db[s], s)]
         while heap:
@@ -842,16 +852,16 @@ class STN:
             dz = dist[z]
             if z == t:
                 break
-            succ: Iterable[tuple[int, int, str]]
+            succ: Iterable[tuple[int, int, EdgeKind]]
             if z == 0:
-                succ = [(q, wq, "constraint") for q, wq in out[z].items()]
+                succ = [(q, wq, EdgeKind.CONSTRAINT) for q, wq in out[z].items()]
                 if h is not None:
-                    succ += [(q, h, "horizon") for q in range(1, len(db)) if q not in out[z]]
-                    succ += [(q, h, "horizon") for q, wq in out[z].items() if h < wq]
+                    succ += [(q, h, EdgeKind.HORIZON) for q in range(1, len(db)) if q not in out[z]]
+                    succ += [(q, h, EdgeKind.HORIZON) for q, wq in out[z].items() if h < wq]
             else:
-                succ = [(q, wq, "constraint") for q, wq in out[z].items()]
+                succ = [(q, wq, EdgeKind.CONSTRAINT) for q, wq in out[z].items()]
                 if out[z].get(0, 1) > 0:  # the implicit z >= 0 is tighter than any edge
-                    succ.append((0, 0, "origin"))
+                    succ.append((0, 0, EdgeKind.ORIGIN))
             for q, wq, kind in succ:
                 cq = dz + wq
                 if cq < dist.get(q, _INF):

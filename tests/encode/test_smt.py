@@ -18,7 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from smtplan.encode import smt as smt_module
-from smtplan.encode.smt import SmtProblem, at_most_one, diff_le, not_, or_
+from smtplan.encode.smt import SmtProblem, SmtStatus
+from smtplan.encode.terms import BoolTerm, BoolVar, IntVar, Sub, at_most_one, le, not_, or_
 
 GROUPS = ("a", "b", "c")
 
@@ -39,18 +40,21 @@ def weighted_problems(draw: Any) -> Problem:
     return n, clauses, softs
 
 
-def _text(v: int, pos: bool) -> str:
-    return f"x{v}" if pos else not_(f"x{v}")
+def x(*ids: int) -> BoolVar:
+    return BoolVar("x", ids)
+
+
+def _lit(v: int, pos: bool) -> BoolTerm:
+    return x(v) if pos else not_(x(v))
 
 
 def _build(n: int, clauses: list[list[Lit]], softs: list[Soft]) -> SmtProblem:
     p = SmtProblem()
-    for i in range(n):
-        p.bool(f"x{i}")
+    p.declare(*(x(i) for i in range(n)))
     for clause in clauses:
-        p.add(or_(*(_text(v, s) for v, s in clause)))
+        p.add(or_(*(_lit(v, s) for v, s in clause)))
     for (v, s), w, g in softs:
-        p.soft(_text(v, s), w, g)
+        p.soft(_lit(v, s), w, g)
     p.order_groups(GROUPS)
     return p
 
@@ -80,26 +84,27 @@ def test_session_and_optimize_reach_the_brute_force_optimum(
     proven = sess.minimize_groups(GROUPS, dense=dense)
     if oracle is None:
         assert not sess.has_model and not proven
-        assert smt.solve().status == "unsat"
+        assert smt.solve().status is SmtStatus.UNSAT
         return
     assert proven
     res = sess.result()
-    assign = [res.bools[f"x{i}"] for i in range(n)]
+    assign = [res[x(i)] for i in range(n)]
     assert _costs(assign, softs) == oracle
     opt = smt.solve()
-    assert opt.status == "sat" and opt.optimal
-    assert _costs([opt.bools[f"x{i}"] for i in range(n)], softs) == oracle
+    assert opt.status is SmtStatus.SAT and opt.optimal
+    assert _costs([opt[x(i)] for i in range(n)], softs) == oracle
 
 
 def test_an_unsat_core_names_the_tracked_labels() -> None:
     p = SmtProblem()
-    x, y, z = p.int("x"), p.int("y"), p.int("z")
-    p.track(diff_le(x, y, -5), "y at least 5 before x")  # y - x <= -5
-    p.track(diff_le(y, x, 3), "x at most 3 after y")  # x - y <= 3
-    p.track(diff_le(x, z, 100), "z soon after x")  # unrelated
+    a, b, c = IntVar("a"), IntVar("b"), IntVar("c")
+    p.declare(a, b, c)
+    p.track(le(Sub(b, a), -5), "b at least 5 before a")
+    p.track(le(Sub(a, b), 3), "a at most 3 after b")
+    p.track(le(Sub(c, a), 100), "c soon after a")  # unrelated
     res = p.solve(minimize_core=True)
-    assert res.status == "unsat"
-    assert set(res.core) == {"y at least 5 before x", "x at most 3 after y"}
+    assert res.status is SmtStatus.UNSAT
+    assert set(res.core) == {"b at least 5 before a", "a at most 3 after b"}
 
 
 def _pigeons(pigeons: int, holes: int) -> SmtProblem:
@@ -109,13 +114,14 @@ def _pigeons(pigeons: int, holes: int) -> SmtProblem:
     principle, hard for the clause learning of an SMT solver.
     """
     p = SmtProblem()
-    x = [[p.bool(f"x{i}_{j}") for j in range(holes)] for i in range(pigeons)]
+    xs = [[x(i, j) for j in range(holes)] for i in range(pigeons)]
+    p.declare(*(v for row in xs for v in row))
     for j in range(holes):
-        p.add(at_most_one([x[i][j] for i in range(pigeons)]))
+        p.add(at_most_one([xs[i][j] for i in range(pigeons)]))
     for i in range(pigeons):
         for j, k in itertools.combinations(range(holes), 2):
-            p.add(or_(not_(x[i][j]), not_(x[i][k])))
-        p.soft(or_(*x[i]), 1, "new")
+            p.add(or_(not_(xs[i][j]), not_(xs[i][k])))
+        p.soft(or_(*xs[i]), 1, "new")
     return p
 
 
@@ -127,11 +133,11 @@ def test_a_proof_cut_off_by_the_conflict_bound_keeps_its_model_and_is_not_optima
     assert not res.optimal
     # the model is a real one: at most one pigeon per hole
     for j in range(9):
-        assert sum(res.bools[f"x{i}_{j}"] for i in range(10)) <= 1
+        assert sum(res[x(i, j)] for i in range(10)) <= 1
     # unbounded, the small case is proven (one pigeon left out)
     small = _pigeons(5, 4).session()
     assert small.minimize_groups(["new"], dense=["new"])
-    placed = sum(any(small.result().bools[f"x{i}_{j}"] for j in range(4)) for i in range(5))
+    placed = sum(any(small.result()[x(i, j)] for j in range(4)) for i in range(5))
     assert placed == 4
 
 
@@ -143,16 +149,16 @@ def test_the_bound_applies_only_to_proofs() -> None:
     assert sess.minimize_groups(["new"])
     res = sess.result()
     assert res.optimal
-    assert all(any(res.bools[f"x{i}_{j}"] for j in range(9)) for i in range(9))
+    assert all(any(res[x(i, j)] for j in range(9)) for i in range(9))
 
 
 def _answer(seed: int) -> str:
     p = _pigeons(7, 7)
-    p.soft("x0_0", seed % 3 + 1, "tie")
+    p.soft(x(0, 0), seed % 3 + 1, "tie")
     sess = p.session()
     sess.minimize_groups(["new", "tie"])
     res = sess.result()
-    return "".join("1" if res.bools[k] else "0" for k in sorted(res.bools))
+    return "".join("1" if res[v] else "0" for v in sorted(p.variables))
 
 
 def test_the_same_problem_gets_the_same_model_after_other_solves() -> None:
@@ -240,3 +246,77 @@ def test_ctrl_c_during_a_check_is_a_keyboard_interrupt(tmp_path) -> None:
     ).stdout.split()
     assert out[0] == "interrupted", out
     assert float(out[1]) < 60.0  # raised when the running check returns
+
+
+def test_the_text_declares_in_order_and_writes_soft_terms_by_group() -> None:
+    p = SmtProblem()
+    a, b, m = BoolVar("a"), BoolVar("b"), IntVar("m")
+    p.declare(b)
+    p.add(or_(a, b))
+    p.soft(a, 2, "late")
+    p.soft(not_(b), 1, "early")
+    p.minimize(m)
+    p.order_groups(["early", "late"])
+    assert p.text().splitlines() == [
+        "(declare-const b Bool)",
+        "(declare-const a Bool)",
+        "(declare-const m Int)",
+        "(assert (or a b))",
+        "(assert-soft (not b) :weight 1 :id early)",
+        "(assert-soft a :weight 2 :id late)",
+        "(minimize m)",
+    ]
+    assert p.text(with_objectives=False).splitlines()[-1] == "(assert (or a b))"
+    assert p.size == (1, 2, 1) and p.has(m) and not p.has(IntVar("n"))
+    assert p.groups == ("early", "late")
+
+
+def test_models_are_decoded_by_variable_through_the_api() -> None:
+    p = SmtProblem()
+    t, u, free = IntVar("t", (0,)), IntVar("t", (1,)), IntVar("t", (2,))
+    on, off, idle = BoolVar("q", (0,)), BoolVar("q", (1,)), BoolVar("q", (2,))
+    p.declare(t, u, free, on, off, idle)
+    p.add(le(t, -70000))  # negative values too
+    p.add(le(Sub(t, u), -5))
+    p.add(le(Sub(u, t), 5))
+    p.add(on)
+    p.add(not_(off))
+    sess = p.session()
+    assert sess.minimize_groups()
+    for res in (p.solve(), sess.result()):
+        assert res.status is SmtStatus.SAT
+        assert res[t] <= -70000 and res[u] - res[t] == 5
+        assert res[on] is True and res[off] is False
+        assert isinstance(res[free], int) and isinstance(res[idle], bool)
+    part = sess.result(decode=[u, on])
+    assert set(part.values) == {u, on}
+    assert part[t] == 0  # not decoded: the default
+    sess.close()
+
+
+def test_a_session_refuses_terms_over_variables_it_has_not_parsed() -> None:
+    p = SmtProblem()
+    a = BoolVar("a")
+    p.declare(a)
+    sess = p.session()
+    with pytest.raises(ValueError, match="undeclared variables: zz"):
+        sess.add(or_(a, BoolVar("zz")))
+    sess.close()
+
+
+def test_the_smt_layers_own_variable_kinds_are_reserved() -> None:
+    with pytest.raises(ValueError, match="reserved"):
+        SmtProblem().declare(BoolVar("trk", (0,)))
+
+
+def test_improve_says_whether_a_bound_holds() -> None:
+    p = SmtProblem()
+    m = IntVar("m")
+    p.declare(m)
+    p.add(le(10, m))
+    sess = p.session()
+    assert sess.minimize_groups()
+    assert sess.improve(le(m, 12)) is SmtStatus.SAT and sess.result()[m] <= 12
+    assert sess.improve(le(m, 9)) is SmtStatus.UNSAT
+    assert sess.result()[m] <= 12  # the last model is kept
+    sess.close()

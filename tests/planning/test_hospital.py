@@ -3,6 +3,7 @@ modes, soft norms, the broken screen, scoped and scheduled norms, and inference 
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -129,13 +130,27 @@ def test_soft_norm_lighter_than_the_cost_difference_speaks_and_pays(tmp_path: Pa
     assert v.norm == "QuietNearSleepers" and v.weight == 2
     assert follow in v.activities and v.duration_ms >= 2000
     assert p.cost_violations == 2 and p.cost_behaviours == 0
-    j = p.to_json()["violations"][0]
-    assert j == {
-        "norm": "QuietNearSleepers",
-        "weight": 2,
-        "activities": list(v.activities),
-        "duration_ms": v.duration_ms,
-    }
+    # the record: the behaviour, the context and the scope; the overlap in the earliest
+    # schedule (FollowMe's earliest start to its earliest end)
+    (silent,), (bedroom,) = ids(p, "SocialContext::Silent"), ids(p, "ChildLocation::Bedroom")
+    start, end = p.activity(follow).start[0], p.activity(follow).end[0]
+    assert p.to_json()["violations"] == [
+        {
+            "norm": "QuietNearSleepers",
+            "kind": "forbidden",
+            "mode": "soft",
+            "weight": 2,
+            "start": start,
+            "end": end,
+            "duration_ms": end - start,
+            "activities": [follow, silent, bedroom],
+            "labels": [
+                "RobotInteraction::FollowMe",
+                "SocialContext::Silent",
+                "ChildLocation::Bedroom",
+            ],
+        }
+    ]
 
 
 BROKEN = """domain = "{domain}"
@@ -169,9 +184,17 @@ def test_screen_broken_with_a_predicted_wake_waits_then_speaks(tmp_path: Path) -
         tmp_path, BROKEN.format(domain=DOMAINS / "hospital-norms.ddl", wake=", 60000"), 2000
     )
     assert p.status == "plan"
-    (follow,) = ids(p, "RobotInteraction::FollowMe")
-    assert p.activity(follow).start[0] >= 60000
+    (follow,), (sleeping,) = ids(p, "RobotInteraction::FollowMe"), ids(p, "OtherChild::Sleeping")
+    # John sleeps until he is predicted to wake, and FollowMe follows at once
+    assert p.activity(sleeping).end == (60000, 60000)
+    assert p.activity(follow).start[0] == 60000
     assert p.violations == ()
+    # proven optimal, so within the 10 s limit: the first model ends near the horizon, and the
+    # makespan comes down from there in a number of checks logarithmic in the drop (one
+    # millisecond per check took the whole limit and was not proven)
+    assert p.optimal
+    drop = 600000 - 60000
+    assert p.stats["makespan_checks"] <= 2 * math.ceil(math.log2(drop)) + 1
 
 
 def test_screen_broken_soft_norms_speak_now_and_report_the_price(tmp_path: Path) -> None:

@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.core.norms import NormMode
 from smtplan.ddl import load_domain
-from smtplan.planning.plan import Violation
+from smtplan.planning.violations import Violation, ViolationKind
 from tests.planning.helpers import DOMAINS, TRIALS, constraint, ids, plan_file, plan_text
 
 DOMAIN = """(Domain Duty)
@@ -143,6 +144,20 @@ def test_a_satisfied_obligation_costs_nothing(tmp_path: Path, norms: str) -> Non
     assert p.to_json()["violations"] == []
 
 
+def _broken(start: int, end: int) -> Violation:
+    """The violation of GreetInLight over ``[start, end)``: the hall and the light."""
+    return Violation(
+        "GreetInLight",
+        NormMode.SOFT,
+        7,
+        start,
+        end,
+        (HALL, LIGHT),
+        ("Place::Hall", "Light::On"),
+        ViolationKind.OBLIGATION,
+    )
+
+
 @pytest.mark.parametrize(("at", "duration"), [(0, 2000), (4000, 1000)])
 def test_a_broken_soft_obligation_is_reported_with_its_weight_and_duration(
     tmp_path: Path, at: int, duration: int
@@ -152,10 +167,20 @@ def test_a_broken_soft_obligation_is_reported_with_its_weight_and_duration(
     p = plan_text(tmp_path, text, at, norms="soft")
     assert p.status == "plan" and p.unplanned == ()
     assert ids(p, "Robot::Greet") == []
-    assert p.violations == (Violation("GreetInLight", 7, (HALL, LIGHT), duration),)
+    assert p.violations == (_broken(5000 - duration, 5000),)
     assert p.cost_violations == 7
     assert p.to_json()["violations"] == [
-        {"norm": "GreetInLight", "weight": 7, "activities": [HALL, LIGHT], "duration_ms": duration}
+        {
+            "norm": "GreetInLight",
+            "kind": "obligation",
+            "mode": "soft",
+            "weight": 7,
+            "start": 5000 - duration,
+            "end": 5000,
+            "duration_ms": duration,
+            "activities": [HALL, LIGHT],
+            "labels": ["Place::Hall", "Light::On"],
+        }
     ]
     assert "GreetInLight (weight 7) activities #0, #1" in p.to_text()
 
@@ -167,7 +192,7 @@ def test_a_soft_obligation_that_the_constraints_make_impossible_is_a_violation(
     text = _scenario(tmp_path, weight=7, light=(3000, 3050))
     p = plan_text(tmp_path, text, norms="soft")
     assert p.status == "plan" and ids(p, "Robot::Greet") == []
-    assert p.violations == (Violation("GreetInLight", 7, (HALL, LIGHT), 50),)
+    assert p.violations == (_broken(3000, 3050),)
 
 
 @pytest.mark.parametrize("weight", [None, 7])  # --norms hard ignores weights

@@ -12,6 +12,7 @@ import smtplan.temporal.stn as stn_module
 from smtplan.core.errors import InfeasibleError
 from smtplan.temporal.stn import (
     STN,
+    EdgeKind,
     NegativeCycleError,
     add_interval,
     add_relation,
@@ -43,10 +44,10 @@ def assert_is_negative_cycle(err: NegativeCycleError, labels_of: dict) -> None:
     for e, f in zip(cyc, cyc[1:] + cyc[:1], strict=True):
         assert e.head == f.tail
     for e in cyc:
-        if e.kind == "constraint":
+        if e.kind is EdgeKind.CONSTRAINT:
             assert e.label in labels_of
             assert e.weight in labels_of[e.label]
-    assert set(err.labels) == {e.label for e in cyc if e.kind == "constraint"}
+    assert set(err.labels) == {e.label for e in cyc if e.kind is EdgeKind.CONSTRAINT}
 
 
 def weights_by_label(items) -> dict:

@@ -67,7 +67,7 @@ class PhaseTimer:
     """Time the planner's phases by wrapping its functions (what exists is wrapped).
 
     The phases are smtplan's ``unroll``/``prune`` (candidate activities), ``encode`` (the Z3
-    problem as text), Z3's ``from_string``/``check``/``model`` and the plan's ``_build`` (the
+    problem as text), Z3's ``from_string``/``check``/``model`` and the plan's ``build`` (the
     chosen network and its bounds).  Whatever the planner no longer has is skipped.
     """
 
@@ -95,12 +95,12 @@ class PhaseTimer:
         """Wrap the phases."""
         import z3
 
-        from smtplan.planning import solve
+        from smtplan.planning import build, solve
 
         self._wrap(solve, "unroll", "unroll")
         self._wrap(solve, "prune", "prune")
         self._wrap(solve, "encode", "encode")
-        self._wrap(solve, "_build", "build")
+        self._wrap(build, "build", "build")
         self._wrap(z3.Solver, "from_string", "z3_parse")
         # the planner checks and reads models through Z3's C API (smtplan.encode.smt calls
         # these module functions), the Python methods are left for other callers
@@ -108,6 +108,7 @@ class PhaseTimer:
         self._wrap(z3.Solver, "check", "z3_check")
         self._wrap(z3, "Z3_solver_get_model", "z3_model")
         self._wrap(z3, "Z3_model_to_string", "z3_model")
+        self._wrap(z3, "Z3_model_eval", "z3_model")
         self._wrap(z3.Solver, "model", "z3_model")
 
     def uninstall(self) -> None:

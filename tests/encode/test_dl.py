@@ -8,10 +8,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from smtplan.encode.dl import check_with_z3, difference, encode_stn, point_name
+from smtplan.encode.dl import check_with_z3, encode_stn, point
+from smtplan.encode.smt import SmtStatus
+from smtplan.encode.terms import IntVar
 from smtplan.temporal.stn import STN, NegativeCycleError, add_interval, add_relation
-
-from ._support import floyd_warshall, planted_cycle_network
+from tests.temporal._support import floyd_warshall, planted_cycle_network
 
 
 def satisfies(values: dict[int, int], edges, horizon: int | None) -> bool:
@@ -95,12 +96,12 @@ def test_an_stn_is_encoded_with_deterministic_names_and_its_labels() -> None:
     add_relation(stn, "Before", [(5, 10)], a, b, label="domain.ddl:3")
     add_relation(stn, "Duration", [(20, 30)], b)
     prob, names = encode_stn(stn)
-    assert names == {p: point_name(p) for p in range(5)} == {p: f"t{p}" for p in range(5)}
+    assert names == {p: point(p) for p in range(5)} == {p: IntVar("t", (p,)) for p in range(5)}
     labels = {c.label for _, c in stn.constraints()}
     assert "domain.ddl:3" in labels
     assert prob.size[:2] == (5, len(labels))  # five points, one tracking literal per label
     verdict = check_with_z3(stn)
-    assert verdict.consistent and verdict.status == "sat"
+    assert verdict.consistent and verdict.status is SmtStatus.SAT
     edges = [(c.u, c.v, c.lo, c.hi, c.label) for _, c in stn.constraints()]
     assert satisfies(verdict.values, edges, 100)
     assert verdict.values[STN.ORIGIN] == 0
@@ -108,9 +109,11 @@ def test_an_stn_is_encoded_with_deterministic_names_and_its_labels() -> None:
     assert untracked.consistent and satisfies(untracked.values, edges, 100)
 
 
-def test_difference_atoms() -> None:
-    assert difference("x", "y", None, None) == "true"
-    assert difference("x", "y", 3, 3) == "(= (- y x) 3)"
-    assert difference("x", "y", -2, 5) == "(and (<= (- y x) 5) (<= (- x y) 2))"
-    assert difference("x", "x", 1, None) == "false"
-    assert difference("x", "x", -1, 1) == "true"
+def test_an_stn_is_written_with_the_one_difference_function() -> None:
+    stn = STN(50)
+    a = add_interval(stn, "A")
+    add_relation(stn, "Duration", [(20, 30)], a)
+    prob, _ = encode_stn(stn, track=False)
+    text = prob.text()
+    assert "(assert (and (>= (- t1 t0) 0) (<= (- t1 t0) 50)))" in text  # 0 <= t1 <= horizon
+    assert "(assert (and (>= (- t2 t1) 20) (<= (- t2 t1) 30)))" in text

@@ -1,0 +1,388 @@
+"""Typed terms of the planner's SMT problems, and their one printer.
+
+Planning builds its problems from these terms; only :mod:`smtplan.encode` turns them into
+SMT-LIB text and reads models back, so names such as ``s7`` or ``makespan`` never cross a
+module boundary.  The vocabulary is what difference logic with Booleans needs:
+
+* variables named by structured keys: :class:`IntVar` and :class:`BoolVar` (a ``kind`` of
+  lowercase letters and non-negative integer ``ids``);
+* integer constants (plain ``int``), :data:`TRUE` and :data:`FALSE`;
+* comparisons (:class:`Cmp`) of a variable, a constant or a difference (:class:`Sub`) with a
+  variable or a constant: the difference atoms ``x - y <= c`` and the bounds ``x <= c``;
+* :class:`Not`, :class:`And`, :class:`Or`, :class:`Implies`, :class:`Iff`;
+* :class:`AtMost` (Z3's cardinality constraint) and :class:`PbLe` (a pseudo-Boolean sum).
+
+Terms are immutable named tuples (cheap to make: a planning step builds thousands) and compare
+by type and value.  The constructors :func:`and_`, :func:`or_`, :func:`not_`, :func:`implies`
+and :func:`at_most_one` simplify constants away, and :func:`difference` writes ``y - x in
+[lo, hi]`` as atoms; the encoders use those.  :class:`Printer` writes SMT-LIB: a variable's
+name is its kind followed by its indices joined by ``_`` (``IntVar("s", (7,))`` is ``s7``,
+``BoolVar("r", (7, 2))`` is ``r7_2``), which is injective because kinds are letters only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from enum import StrEnum
+from typing import Any, NamedTuple, TypeAlias, TypeVar
+
+__all__ = [
+    "FALSE",
+    "TRUE",
+    "And",
+    "AtMost",
+    "BoolConst",
+    "BoolTerm",
+    "BoolVar",
+    "Cmp",
+    "Iff",
+    "Implies",
+    "IntTerm",
+    "IntVar",
+    "Not",
+    "Or",
+    "PbLe",
+    "Printer",
+    "Rel",
+    "Sub",
+    "Var",
+    "and_",
+    "at_most_one",
+    "difference",
+    "eq",
+    "ge",
+    "implies",
+    "le",
+    "lt",
+    "not_",
+    "num",
+    "or_",
+    "pb_le",
+]
+
+
+def _eq(a: tuple[Any, ...], b: object) -> bool:
+    """Terms compare by type and value: as plain tuples ``And((x, y))`` would equal
+    ``Or((x, y))``, and an integer variable the Boolean one of the same key."""
+    return type(a) is type(b) and tuple.__eq__(a, b)
+
+
+def _ne(a: tuple[Any, ...], b: object) -> bool:
+    return not _eq(a, b)
+
+
+_T = TypeVar("_T", bound=type)
+
+
+def _by_type(cls: _T) -> _T:
+    """Make a named tuple compare by type and value (its hash stays the tuple's)."""
+    # setattr: assigning to the methods of a class is what mypy refuses to check
+    setattr(cls, "__eq__", _eq)  # noqa: B010
+    setattr(cls, "__ne__", _ne)  # noqa: B010
+    setattr(cls, "__hash__", tuple.__hash__)  # noqa: B010
+    return cls
+
+
+@_by_type
+class IntVar(NamedTuple):
+    """An integer variable: ``kind`` (lowercase letters) and its indices."""
+
+    kind: str
+    ids: tuple[int, ...] = ()
+
+
+@_by_type
+class BoolVar(NamedTuple):
+    """A Boolean variable: ``kind`` (lowercase letters) and its indices."""
+
+    kind: str
+    ids: tuple[int, ...] = ()
+
+
+@_by_type
+class BoolConst(NamedTuple):
+    """``true`` or ``false`` (use :data:`TRUE` and :data:`FALSE`, compared by identity)."""
+
+    value: bool
+
+
+TRUE = BoolConst(True)
+FALSE = BoolConst(False)
+
+Var: TypeAlias = IntVar | BoolVar
+
+
+@_by_type
+class Sub(NamedTuple):
+    """The difference ``left - right`` of two integer terms."""
+
+    left: IntTerm
+    right: IntTerm
+
+
+#: an integer term: a variable or a constant
+IntTerm: TypeAlias = IntVar | int
+
+
+class Rel(StrEnum):
+    """A comparison, written as SMT-LIB writes it."""
+
+    LE = "<="
+    LT = "<"
+    GE = ">="
+    EQ = "="
+
+
+@_by_type
+class Cmp(NamedTuple):
+    """``left rel right``: a bound on a variable or a difference atom."""
+
+    rel: Rel
+    left: IntTerm | Sub
+    right: IntTerm
+
+
+@_by_type
+class Not(NamedTuple):
+    arg: BoolTerm
+
+
+@_by_type
+class And(NamedTuple):
+    args: tuple[BoolTerm, ...]
+
+
+@_by_type
+class Or(NamedTuple):
+    args: tuple[BoolTerm, ...]
+
+
+@_by_type
+class Implies(NamedTuple):
+    premise: BoolTerm
+    conclusion: BoolTerm
+
+
+@_by_type
+class Iff(NamedTuple):
+    """Both sides have the same truth value."""
+
+    left: BoolTerm
+    right: BoolTerm
+
+
+@_by_type
+class AtMost(NamedTuple):
+    """At most ``k`` of ``args`` hold."""
+
+    k: int
+    args: tuple[BoolTerm, ...]
+
+
+@_by_type
+class PbLe(NamedTuple):
+    """The weights of the ``args`` that hold sum to at most ``bound``."""
+
+    bound: int
+    weights: tuple[int, ...]
+    args: tuple[BoolTerm, ...]
+
+
+BoolTerm: TypeAlias = BoolVar | BoolConst | Cmp | Not | And | Or | Implies | Iff | AtMost | PbLe
+
+
+# -- constructors ----------------------------------------------------------------------------
+
+
+def le(left: IntTerm | Sub, right: IntTerm) -> Cmp:
+    return Cmp(Rel.LE, left, right)
+
+
+def lt(left: IntTerm | Sub, right: IntTerm) -> Cmp:
+    return Cmp(Rel.LT, left, right)
+
+
+def ge(left: IntTerm | Sub, right: IntTerm) -> Cmp:
+    return Cmp(Rel.GE, left, right)
+
+
+def eq(left: IntTerm | Sub, right: IntTerm) -> Cmp:
+    return Cmp(Rel.EQ, left, right)
+
+
+def and_(*parts: BoolTerm) -> BoolTerm:
+    """The conjunction, without ``true`` parts (``false`` if any part is)."""
+    kept = tuple(p for p in parts if p is not TRUE)
+    if any(p is FALSE for p in kept):
+        return FALSE
+    if not kept:
+        return TRUE
+    return kept[0] if len(kept) == 1 else And(kept)
+
+
+def or_(*parts: BoolTerm) -> BoolTerm:
+    """The disjunction, without ``false`` parts (``true`` if any part is)."""
+    kept = tuple(p for p in parts if p is not FALSE)
+    if any(p is TRUE for p in kept):
+        return TRUE
+    if not kept:
+        return FALSE
+    return kept[0] if len(kept) == 1 else Or(kept)
+
+
+def not_(p: BoolTerm) -> BoolTerm:
+    if p is TRUE:
+        return FALSE
+    if p is FALSE:
+        return TRUE
+    return Not(p)
+
+
+def implies(a: BoolTerm, b: BoolTerm) -> BoolTerm:
+    if a is TRUE:
+        return b
+    if a is FALSE or b is TRUE:
+        return TRUE
+    return Implies(a, b)
+
+
+def at_most_one(lits: Iterable[BoolTerm]) -> BoolTerm:
+    """At most one of the literals holds (Z3's cardinality constraint, linear in size)."""
+    kept = [x for x in lits if x is not FALSE]
+    if len(kept) <= 1:
+        return TRUE
+    if len(kept) == 2:
+        return or_(not_(kept[0]), not_(kept[1]))
+    return AtMost(1, tuple(kept))
+
+
+def pb_le(terms: Sequence[tuple[int, BoolTerm]], bound: int) -> PbLe:
+    """The weighted literals ``(weight, literal)`` sum to at most ``bound``."""
+    return PbLe(bound, tuple(w for w, _ in terms), tuple(x for _, x in terms))
+
+
+def difference(x: IntTerm, y: IntTerm, lo: int | None, hi: int | None) -> list[BoolTerm]:
+    """The atoms of ``y - x in [lo, hi]`` (None: unbounded); ``x`` and ``y`` are variables or
+    constants.
+
+    The one difference-constraint function: the planner's relations and the STN's encoding
+    both write their constraints with it.  Constants fold into bounds on the other side, two
+    constants (or twice the same variable) into nothing or :data:`FALSE`.
+    """
+    xc = x if type(x) is int else None
+    yc = y if type(y) is int else None
+    if x == y and xc is None:
+        xc = yc = 0
+    if xc is not None and yc is not None:
+        ok = (lo is None or yc - xc >= lo) and (hi is None or yc - xc <= hi)
+        return [] if ok else [FALSE]
+    out: list[BoolTerm] = []
+    if xc is not None:
+        assert not isinstance(y, int)
+        if lo is not None:
+            out.append(Cmp(Rel.GE, y, lo + xc))
+        if hi is not None:
+            out.append(Cmp(Rel.LE, y, hi + xc))
+        return out
+    if yc is not None:
+        assert not isinstance(x, int)
+        # yc - x in [lo, hi]  <=>  x in [yc - hi, yc - lo]
+        if hi is not None:
+            out.append(Cmp(Rel.GE, x, yc - hi))
+        if lo is not None:
+            out.append(Cmp(Rel.LE, x, yc - lo))
+        return out
+    if lo is not None and hi is not None and lo == hi:
+        if lo == 0:
+            return [Cmp(Rel.EQ, y, x)]
+        return [Cmp(Rel.EQ, Sub(y, x), lo)]
+    if lo is not None:
+        out.append(Cmp(Rel.GE, Sub(y, x), lo))
+    if hi is not None:
+        out.append(Cmp(Rel.LE, Sub(y, x), hi))
+    return out
+
+
+# -- printing --------------------------------------------------------------------------------
+
+
+def num(c: int) -> str:
+    """An integer literal (SMT-LIB writes negatives as ``(- 5)``)."""
+    return str(c) if c >= 0 else f"(- {-c})"
+
+
+#: kinds the SMT layer uses for its own variables (tracking literals, soft terms, guards)
+RESERVED = frozenset({"trk", "sv", "gd"})
+
+_KEYWORDS = frozenset({"and", "or", "not", "true", "false", "let", "ite", "distinct", "xor"})
+
+
+def var_name(var: Var) -> str:
+    """The SMT-LIB name of a variable (see the module docstring).
+
+    Raises
+    ------
+    ValueError
+        If the kind is not lowercase letters, an index is negative, or the name would be a
+        keyword of SMT-LIB.
+    """
+    kind, ids = var
+    if not (kind.isascii() and kind.isalpha() and kind.islower()):
+        raise ValueError(f"a variable kind is lowercase letters, not {kind!r}")
+    if any(i < 0 for i in ids):
+        raise ValueError(f"variable indices are non-negative: {var!r}")
+    if not ids and kind in _KEYWORDS:
+        raise ValueError(f"{kind!r} is an SMT-LIB keyword")
+    return kind + "_".join(map(str, ids))
+
+
+class Printer:
+    """SMT-LIB text of terms, naming each variable once.
+
+    ``on_new`` is called with every variable the printer names for the first time (the problem
+    declares it then).  Names are kept, so naming a variable again is a dictionary look-up.
+    """
+
+    def __init__(self, on_new: Callable[[Var, str], None] | None = None) -> None:
+        self.names: dict[Var, str] = {}
+        self._on_new = on_new
+
+    def var(self, v: Var) -> str:
+        """The name of a variable."""
+        name = self.names.get(v)
+        if name is None:
+            name = self.names[v] = var_name(v)
+            if self._on_new is not None:
+                self._on_new(v, name)
+        return name
+
+    def int_text(self, t: IntTerm | Sub) -> str:
+        """The text of an integer term."""
+        if isinstance(t, IntVar):
+            return self.var(t)
+        if isinstance(t, Sub):
+            return f"(- {self.int_text(t.left)} {self.int_text(t.right)})"
+        return num(t)
+
+    def text(self, t: BoolTerm) -> str:
+        """The text of a Boolean term."""
+        if isinstance(t, BoolVar):
+            return self.var(t)
+        if isinstance(t, Cmp):
+            return f"({t.rel} {self.int_text(t.left)} {self.int_text(t.right)})"
+        if isinstance(t, Implies):
+            return f"(=> {self.text(t.premise)} {self.text(t.conclusion)})"
+        if isinstance(t, And):
+            return f"(and {' '.join(map(self.text, t.args))})"
+        if isinstance(t, Or):
+            return f"(or {' '.join(map(self.text, t.args))})"
+        if isinstance(t, Not):
+            return f"(not {self.text(t.arg)})"
+        if isinstance(t, BoolConst):
+            return "true" if t.value else "false"
+        if isinstance(t, Iff):
+            return f"(= {self.text(t.left)} {self.text(t.right)})"
+        if isinstance(t, AtMost):
+            return f"((_ at-most {t.k}) {' '.join(map(self.text, t.args))})"
+        ws = " ".join(map(str, t.weights))
+        return f"((_ pble {t.bound} {ws}) {' '.join(map(self.text, t.args))})"

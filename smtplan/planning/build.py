@@ -1,0 +1,590 @@
+"""Build the chosen network of a model: the plan's activities, constraints and exact bounds.
+
+From the solver's decisions (:class:`~smtplan.planning.encoder.Model`) :func:`build` makes the
+plan's network:
+
+* the present activities (unified requirements merged into the activity they unify with), each
+  with an id (existing activities keep theirs, new ones are numbered after them);
+* the existing activities' bounds and constraints, the persistence of ongoing readings, the
+  operators' constraints of the chosen resolvers, the goals' and obligations' constraints;
+* the choices the model made for every disjunction (the order of two values on one timeline,
+  of two users of a resource, the side of a norm's context a behaviour keeps to) posted as
+  ``BeforeOrMeets`` constraints, so that *every* schedule of the flexible plan is free of
+  conflicts, not only the earliest one;
+* the exact bounds of that network (shortest paths in the temporal core), and the violations
+  of soft norms the plan breaks, measured on its earliest schedule: a forbidden behaviour
+  overlapping the norm's period, or an obligation due and unmet (see
+  :func:`_broken_obligations` for its period).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Hashable
+from dataclasses import dataclass
+
+from smtplan.core.refs import Role
+from smtplan.core.why import Why
+from smtplan.ddl.model import ConstraintSpec
+from smtplan.planning.encoder import Model
+from smtplan.planning.plan import PlanActivity, PlanConstraint
+from smtplan.planning.problem import Origin
+from smtplan.planning.unroll import (
+    Graph,
+    Node,
+    NodeKind,
+    Obligation,
+    ResolverKind,
+    goal_parent_constraints,
+    obligation_constraints,
+    resolver_constraints,
+)
+from smtplan.planning.violations import Violation, ViolationKind
+from smtplan.temporal.stn import STN, Interval, add_interval, relation_constraints
+
+__all__ = ["Builder", "Built", "build", "makespan", "obligation_key"]
+
+_BEFORE = "BeforeOrMeets"
+
+Bounds = tuple[int | None, int | None]
+
+
+@dataclass
+class Built:
+    """The network built from one model.
+
+    ``ids`` maps each present representative node to its activity id, ``bounds`` each
+    activity id to the exact bounds of its start and end; ``network`` is the STN of the
+    chosen network and ``intervals`` each activity's interval in it.
+    """
+
+    activities: tuple[PlanActivity, ...]
+    constraints: tuple[PlanConstraint, ...]
+    violations: tuple[Violation, ...]
+    behaviour_cost: int
+    retracted: tuple[int, ...]
+    moot: tuple[str, ...]
+    ids: dict[int, int]
+    bounds: dict[int, tuple[Bounds, Bounds]]
+    network: STN
+    intervals: dict[int, Interval]
+
+
+def _spec(type_: str, *bounds: tuple[int | None, int | None]) -> ConstraintSpec:
+    return ConstraintSpec(type_, tuple(bounds), ())
+
+
+class _Network:
+    """The chosen network under construction: representatives, activity ids, constraints."""
+
+    def __init__(self, graph: Graph, m: Model) -> None:
+        self.g = graph
+        self.m = m
+        self.p = graph.problem
+        self.rep: dict[int, int] = {}
+        self.ids: dict[int, int] = {}
+        self.constraints: list[PlanConstraint] = []
+        self._seen: set[tuple[str, tuple[Bounds, ...], int, int | None]] = set()
+
+    def representative(self, nid: int) -> int:
+        if nid in self.rep:
+            return self.rep[nid]
+        node = self.g.node(nid)
+        k = self.m.chosen(nid) if node.needs_justification else None
+        if k is not None and node.resolvers[k].kind is ResolverKind.UNIFY:
+            target = node.resolvers[k].target
+            assert target is not None
+            r = self.representative(target)
+        else:
+            r = nid
+        self.rep[nid] = r
+        return r
+
+    def post(self, spec: ConstraintSpec, a: int, b: int | None, why: Why) -> None:
+        """Add a constraint between nodes (mapped to their representatives' activity ids)."""
+        ra = self.ids.get(self.representative(a))
+        rb = self.ids.get(self.representative(b)) if b is not None else None
+        if ra is None or (b is not None and rb is None):
+            return
+        if b is not None and ra == rb:
+            return
+        key = (spec.type, spec.bounds, ra, rb)
+        if key in self._seen:
+            return
+        self._seen.add(key)
+        self.constraints.append(
+            PlanConstraint(ConstraintSpec(spec.type, spec.bounds, spec.args, spec.pos), ra, rb, why)
+        )
+
+    def order(self, a: int, b: int, why: Why) -> None:
+        """Post the model's order of two activities that must not overlap."""
+        if self.m.e(a) <= self.m.s(b):
+            self.post(_spec(_BEFORE, (0, None)), a, b, why)
+        else:
+            self.post(_spec(_BEFORE, (0, None)), b, a, why)
+
+
+def build(graph: Graph, m: Model) -> Built:
+    """The plan's network of the model ``m`` (see the module docstring).
+
+    Raises
+    ------
+    NegativeCycleError
+        If the network is inconsistent: facts that no choice touches (kept out of the
+        encoding) contradict each other.
+    """
+    p = graph.problem
+    b = _Network(graph, m)
+    present = [n for n in graph if m.present(n.nid)] + [
+        graph.node(i) for i in sorted(graph.passive)
+    ]
+    next_id = (
+        p.first_new_id
+        if p.first_new_id is not None
+        else max((e.id for e in p.existing), default=-1) + 1
+    )
+    for node in present:
+        if b.representative(node.nid) != node.nid:
+            continue
+        if node.existing is not None:
+            b.ids[node.nid] = node.existing.id
+        else:
+            b.ids[node.nid] = next_id
+            next_id += 1
+    now_why = Why("now", f"robot behaviours cannot start before now ({p.now})")
+    # existing activities: bounds, persistence and their constraints
+    for node in present:
+        ex = node.existing
+        if ex is None:
+            continue
+        why = ex.why or Why("commitment", str(ex.ref))
+        if ex.start != (None, None):
+            b.post(_spec("Release", ex.start), node.nid, None, why)
+        if ex.end != (None, None):
+            b.post(_spec("Deadline", ex.end), node.nid, None, why)
+        if ex.ongoing:
+            if node.nid in graph.passive:  # not in the model: its assumed end, as encoded
+                exp = ex.expected_end
+                end = exp if exp is not None and exp > p.now else p.horizon
+            else:
+                end = m.e(node.nid)
+            cut = [
+                c
+                for c in present
+                if c.existing is None
+                and c.ref.variable == ex.ref.variable
+                and c.ref.value != ex.ref.value
+                and m.s(c.nid) == end
+            ]
+            if cut and end < p.horizon:
+                b.post(_spec("Meets"), node.nid, cut[0].nid, why)
+            else:
+                b.post(
+                    _spec("Deadline", (end, end)),
+                    node.nid,
+                    None,
+                    Why("reading", f"{ex.ref} is ongoing and assumed to last", why.pos),
+                )
+    for ec in p.constraints:
+        a = graph.by_existing.get(ec.frm)
+        z = graph.by_existing.get(ec.to) if ec.to is not None else None
+        if a is None or not m.present(a) or (ec.to is not None and (z is None or not m.present(z))):
+            continue
+        b.post(ec.spec, a, z, ec.why)
+    # new activities and the resolvers chosen for them
+    for node in present:
+        if node.kind is NodeKind.HYPOTHESIS:
+            b.post(
+                _spec("Release", (0, p.now)),
+                node.nid,
+                None,
+                Why("inference", "an inference holds now or in the past"),
+            )
+            last = dict(p.last_inference).get(node.ref.variable)
+            if (
+                last is not None
+                and last in graph.by_existing
+                and m.present(graph.by_existing[last])
+            ):
+                b.post(
+                    _spec("Before", (1, None)),
+                    graph.by_existing[last],
+                    node.nid,
+                    Why("inference", f"a new {node.ref.variable} inference follows the last"),
+                )
+        if node.goal is not None:
+            for spec in node.goal.constraints:
+                b.post(spec, node.nid, None, Why("goal", f"goal constraint {spec}", spec.pos))
+            _goal_parent_constraints(b, node)
+        if node.kind is NodeKind.HEAD and node.role is Role.ACTUATOR:
+            b.post(_spec("Release", (p.now, None)), node.nid, None, now_why)
+        if not node.needs_justification:
+            continue
+        k = m.chosen(node.nid)
+        if k is None:
+            continue
+        res = node.resolvers[k]
+        if res.kind is ResolverKind.UNIFY:
+            continue
+        if node.role is Role.ACTUATOR:
+            b.post(_spec("Release", (p.now, None)), node.nid, None, now_why)
+        for spec, x, y, why in resolver_constraints(node, res):
+            if m.present(x) and (y is None or m.present(y)):
+                b.post(spec, x, y, why)
+    # obligations: the norm's constraints on the chosen alternative
+    for ob in graph.obligations:
+        for a in ob.alternatives:
+            if m.present(a):
+                for spec, x, y, why in obligation_constraints(ob, a):
+                    b.post(spec, x, y, why)
+    # the model's choices for every disjunction
+    for x, y, why in m.enc.exclusive_pairs:
+        if m.present(x) and m.present(y) and b.representative(x) != b.representative(y):
+            b.order(x, y, why)
+    _resource_orders(b, m)
+    for inst in m.enc.norm_instances:
+        f, c, sc = inst.forbidden, inst.context, inst.scope
+        if not (m.present(f) and m.present(c) and (sc is None or m.present(sc))):
+            continue
+        if b.representative(f) != f:
+            continue
+        if inst.violation is not None and m.true(inst.violation):
+            continue  # a soft norm the plan breaks: reported below
+        why = Why(
+            "norm",
+            f"norm {inst.norm.name} keeps {graph.node(f).ref} apart from {graph.node(c).ref}",
+            inst.norm.pos,
+        )
+        sides: list[tuple[int, int]] = [(f, c), (c, f)]
+        if sc is not None:
+            sides += [(f, sc), (sc, f)]
+        w0, w1 = inst.window
+        placed = False
+        for u, v in sides:
+            if m.e(u) <= m.s(v):
+                b.post(_spec(_BEFORE, (0, None)), u, v, why)
+                placed = True
+                break
+        if not placed and w0 > 0 and m.e(f) <= w0:
+            b.post(_spec("Deadline", (0, w0)), f, None, why)
+        elif not placed and w1 is not None and m.s(f) >= w1:
+            b.post(_spec("Release", (w1, None)), f, None, why)
+    # bounds of the chosen network
+    stn, intervals, bounds, est = _bounds(b, p.horizon)
+    violations = _broken_prohibitions(b, m, est) + _broken_obligations(b, m, est)
+    activities, cost, moot = _activities(graph, m, b, bounds)
+    retracted = tuple(
+        n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
+    )
+    return Built(
+        activities,
+        tuple(b.constraints),
+        tuple(violations),
+        cost,
+        retracted,
+        moot,
+        b.ids,
+        bounds,
+        stn,
+        intervals,
+    )
+
+
+def _violation(
+    b: _Network,
+    norm: str,
+    weight: int | None,
+    kind: ViolationKind,
+    reps: list[int],
+    lo: int,
+    hi: int,
+) -> Violation:
+    """The record of a broken soft norm over ``[lo, hi)`` (an empty period reads as one
+    that lasts 0 ms from ``lo``), with the activities of the representatives ``reps``."""
+    return Violation(
+        norm=norm,
+        mode=b.p.norms,
+        weight=weight,
+        start=lo,
+        end=max(lo, hi),
+        activities=tuple(b.ids[r] for r in reps),
+        labels=tuple(str(b.g.node(r).ref) for r in reps),
+        kind=kind,
+    )
+
+
+def _broken_prohibitions(b: _Network, m: Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
+    """The soft norms whose forbidden behaviour the plan schedules while they apply.
+
+    A violation names the behaviour, the context and the scope, and lasts while the
+    behaviour overlaps the period in which the norm applies (in the earliest schedule).
+    """
+    out: list[Violation] = []
+    for inst in m.enc.norm_instances:
+        if inst.violation is None or not m.true(inst.violation):
+            continue
+        members = [inst.forbidden, inst.context] + ([inst.scope] if inst.scope is not None else [])
+        reps = [b.representative(x) for x in members]
+        if any(r not in b.ids for r in reps):
+            continue
+        lo = max([est[b.ids[r]][0] for r in reps] + [inst.window[0]])
+        hi = min(
+            [est[b.ids[r]][1] for r in reps]
+            + ([inst.window[1]] if inst.window[1] is not None else [])
+        )
+        out.append(
+            _violation(b, inst.norm.name, inst.weight, ViolationKind.FORBIDDEN, reps, lo, hi)
+        )
+    return out
+
+
+def _broken_obligations(b: _Network, m: Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
+    """The soft obligations the plan leaves unmet while they are due.
+
+    A broken obligation is reported with its context and scope activities; its violated
+    duration is the length of the part of the period in which the norm applies (context and
+    scope both hold, the norm is enabled) from ``now`` on, in the earliest schedule of the plan:
+    the time in which the obliged behaviour was due and did not happen.
+    """
+    out: list[Violation] = []
+    now = b.p.now
+    for inst in m.enc.obligations:
+        ob = inst.obligation
+        if inst.weight is None or not m.true(inst.due):
+            continue
+        if any(m.present(a) for a in ob.alternatives):
+            continue
+        triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
+        reps = [b.representative(x) for x in triggers]
+        if any(r not in b.ids for r in reps):
+            continue
+        aids = [b.ids[r] for r in reps]
+        lo = max([est[a][0] for a in aids] + [now, ob.window[0]])
+        hi = min([est[a][1] for a in aids] + ([ob.window[1]] if ob.window[1] is not None else []))
+        out.append(_violation(b, ob.norm.name, inst.weight, ViolationKind.OBLIGATION, reps, lo, hi))
+    return out
+
+
+def _resource_orders(b: _Network, m: Model) -> None:
+    """Separate, as the model does, one pair of every minimal set of present users of a resource
+    that together exceed its capacity, so that no schedule of the plan overloads it.
+
+    In the model every such set has two users apart (intervals that pairwise overlap share a
+    point, which would be a peak above the capacity), and that pair's order is posted.
+    """
+    dom = b.p.domain
+    for name, users in m.enc.resource_users.items():
+        r = dom.resource(name)
+        if r is None:
+            continue
+        why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
+        present = sorted({(h, a) for h, a, lit in users if m.true(lit) and a <= r.capacity})
+        for size in range(2, min(len(present), 5) + 1):
+            for group in itertools.combinations(present, size):
+                if sum(a for _, a in group) <= r.capacity:
+                    continue
+                if any(
+                    sum(a for _, a in sub) > r.capacity
+                    for sub in itertools.combinations(group, size - 1)
+                ):
+                    continue  # not minimal: a smaller set already covers it
+                for (x, _), (y, _) in itertools.combinations(group, 2):
+                    if m.e(x) <= m.s(y) or m.e(y) <= m.s(x):
+                        b.order(x, y, why)
+                        break
+
+
+def _goal_parent_constraints(b: _Network, node: Node) -> None:
+    for spec, x, y, why in goal_parent_constraints(b.g, node):
+        b.post(spec, x, y, why)
+
+
+def _bounds(
+    b: _Network, horizon: int
+) -> tuple[STN, dict[int, Interval], dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
+    """Exact bounds of every activity in the chosen network (shortest paths), and its
+    earliest schedule (start and end of each activity)."""
+    stn = STN(horizon)
+    intervals: dict[int, Interval] = {}
+    edges: list[tuple[int, int, int | None, int | None, Hashable]] = []
+    for aid in sorted(b.ids.values()):
+        intervals[aid] = add_interval(stn, f"a{aid}", batch=edges)
+    for c in b.constraints:
+        a = intervals[c.frm]
+        z = intervals[c.to] if c.to is not None else None
+        for u, v, lo, hi in relation_constraints(c.spec.type, c.spec.bounds, a, z, horizon=horizon):
+            edges.append((u, v, lo, hi, c.why))
+    stn.add_constraints(edges)
+    bounds: dict[int, tuple[Bounds, Bounds]] = {}
+    est: dict[int, tuple[int, int]] = {}
+    for aid, iv in intervals.items():
+        sb = stn.bounds(iv.start)
+        eb = stn.bounds(iv.end)
+        bounds[aid] = (sb, eb)
+        est[aid] = (sb[0], eb[0])
+    return stn, intervals, bounds, est
+
+
+def _activities(
+    graph: Graph, m: Model, b: _Network, bounds: dict[int, tuple[Bounds, Bounds]]
+) -> tuple[tuple[PlanActivity, ...], int, tuple[str, ...]]:
+    p = graph.problem
+    dom = p.domain
+    out: list[PlanActivity] = []
+    cost = 0
+    moot: list[str] = []
+    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    obligations = {ob.key: ob for ob in graph.obligations}
+
+    def key_of(node: Node) -> str | None:
+        k = node.goal_key
+        if k is None:
+            return None
+        if k in obligations:  # an obligation's alternative, or what it requires
+            return obligation_key(obligations[k], b.ids)
+        # keys of goals posted by hypotheses name the hypothesis node: use its new id
+        if k.startswith("h") and "/" in k:
+            hid, rest = k[1:].split("/", 1)
+            if hid.isdigit() and int(hid) in b.ids:
+                return f"{b.ids[int(hid)]}/{rest}"
+        if k.startswith("n") and "/" in k:
+            hid, rest = k[1:].split("/", 1)
+            if hid.isdigit() and b.representative(int(hid)) in b.ids:
+                return f"{b.ids[b.representative(int(hid))]}/{rest}"
+        return k
+
+    served: dict[int, list[str]] = {}
+    for node in graph:
+        if not m.present(node.nid):
+            continue
+        rep = b.representative(node.nid)
+        key = key_of(node)
+        if rep in b.ids and key is not None and key not in served.setdefault(rep, []):
+            served[rep].append(key)
+    for aid in sorted(nid_of):
+        nid = nid_of[aid]
+        node = graph.node(nid)
+        sb, eb = bounds[aid]
+        ex = node.existing
+        if ex is not None:
+            out.append(
+                PlanActivity(
+                    aid,
+                    node.ref,
+                    node.role,
+                    ex.origin,
+                    sb,
+                    eb,
+                    new=False,
+                    status=ex.status.value,
+                    goal=ex.goal_key,
+                    operator=ex.operator,
+                    links=ex.links,
+                    ongoing=ex.ongoing,
+                    why=ex.why,
+                )
+            )
+            continue
+        k = m.chosen(nid) if node.needs_justification else None
+        op_index = None
+        links: list[tuple[str, int]] = []
+        res = node.resolvers[k] if k is not None else None
+        if res is not None and res.op is not None and res.kind is ResolverKind.EXPAND:
+            op_index = dom.operators.index(res.op)
+            for key, child in res.children.items():
+                if m.present(child):
+                    links.append((key, b.ids[b.representative(child)]))
+        if node.kind is NodeKind.HEAD and node.parent is not None:
+            pk = m.chosen(node.parent)
+            pres = graph.node(node.parent).resolvers[pk] if pk is not None else None
+            if pres is not None and pres.op is not None:
+                op_index = dom.operators.index(pres.op)
+                for key, child in pres.children.items():
+                    if m.present(child):
+                        links.append((key, b.ids[b.representative(child)]))
+                if pres.effect_key is not None:
+                    links.append((pres.effect_key, b.ids[b.representative(node.parent)]))
+        if node.kind is NodeKind.HYPOTHESIS or node.role is Role.CONTEXT:
+            origin = Origin.INFERRED
+        elif node.kind is NodeKind.GOAL:
+            origin = Origin.GOAL
+        else:
+            origin = Origin.PLANNED
+        cost += dom.cost(node.ref)
+        keys = served.get(nid, [])
+        primary = key_of(node)
+        if primary is not None and primary in keys:
+            keys = [primary] + [k for k in keys if k != primary]
+        out.append(
+            PlanActivity(
+                aid,
+                node.ref,
+                node.role,
+                origin,
+                sb,
+                eb,
+                new=True,
+                goals=tuple(keys),
+                status="inferred" if origin is Origin.INFERRED else "planned",
+                goal=key_of(node),
+                operator=op_index,
+                links=tuple(links),
+                why=node.why,
+            )
+        )
+    for key, group in graph.goal_groups.items():
+        node = graph.node(group[0])
+        if any(m.present(n) for n in group) or node.goal is None or node.goal.parent is None:
+            continue
+        parent = graph.by_existing.get(node.goal.parent)
+        if parent is None or not m.present(parent) or m.e(parent) < p.now:
+            moot.append(key)
+    return tuple(out), cost, tuple(moot)
+
+
+def obligation_key(ob: Obligation, ids: dict[int, int]) -> str:
+    """The goal key of an obligation, with hypotheses named by the ids they get in the plan
+    (``Norm@x<context id>`` or ``Norm@x<context id>&x<scope id>``)."""
+
+    def tag(nid: int, written: str) -> str:
+        return f"x{ids[nid]}" if written.startswith("h") and nid in ids else written
+
+    name, tags = ob.key.split("@", 1)
+    parts = tags.split("&")
+    nids = [ob.context] + ([ob.scope] if ob.scope is not None else [])
+    return f"{name}@" + "&".join(tag(n, t) for n, t in zip(nids, parts, strict=True))
+
+
+def makespan(built: Built) -> int | None:
+    """The earliest end of the last new behaviour of a built plan (None: it adds none)."""
+    ends = [
+        a.end[0]
+        for a in built.activities
+        if a.new and a.role not in (Role.CONTEXT, Role.SENSOR) and a.end[0] is not None
+    ]
+    return max(ends) if ends else None
+
+
+class Builder:
+    """Builds the networks of one graph's models, keeping the last.
+
+    The search measures every model it finds by the makespan of its plan, and the plan of the
+    last model it keeps is the answer: building it once serves both.
+    """
+
+    def __init__(self, graph: Graph) -> None:
+        self.graph = graph
+        self._last: tuple[Model, Built] | None = None
+
+    def build(self, m: Model) -> Built:
+        """The network of ``m`` (see :func:`build`)."""
+        last = self._last
+        if last is not None and last[0].res is m.res:
+            return last[1]
+        built = build(self.graph, m)
+        self._last = (m, built)
+        return built
+
+    def makespan(self, m: Model) -> int | None:
+        """The makespan of the plan of ``m`` (see :func:`makespan`)."""
+        return makespan(self.build(m))

@@ -1,0 +1,85 @@
+"""Explanations: the reasons of unplanned goals from unsat cores, and of no plan at all."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from smtplan.core.refs import ActivityRef
+from smtplan.core.settings import Settings
+from smtplan.planning import explain
+from smtplan.planning.build import Builder
+from smtplan.planning.encoder import encode, presence_var
+from smtplan.planning.plan import Unplanned
+from smtplan.planning.problem import Problem
+from smtplan.planning.prune import prune
+from smtplan.planning.search import search
+from smtplan.planning.unroll import unroll
+from tests.planning.tiny import NORM, goal, hall, problem
+
+
+def _unplanned(p: Problem) -> tuple[Unplanned, ...]:
+    graph = prune(unroll(p))
+    enc = encode(graph)
+    builder = Builder(graph)
+    found = search(enc, p.settings.timeout_ms, builder.makespan)
+    assert found.model is not None
+    return explain.unplanned(graph, found.model, builder.build(found.model))
+
+
+def test_a_goal_beyond_a_resources_capacity_says_so() -> None:
+    (u,) = _unplanned(problem(goal("Wave")))
+    assert (u.goal, u.key) == ("Robot::Wave", "g0")
+    assert u.reason == "Robot::Wave needs 2 of arm, more than its capacity 1 (tiny.ddl:5)"
+    assert [c.kind for c in u.causes] == ["resource"]
+
+
+def test_a_goal_blocked_by_a_hard_norm_names_the_norm_and_the_reading() -> None:
+    # the greeting is forbidden in the hall, which lasts through the horizon
+    (u,) = _unplanned(problem(goal(), norm=NORM))
+    assert u.reason == (
+        "norm NoGreetInHall forbids Robot::Greet while Place::Hall holds (tiny.ddl:11); "
+        "Place::Hall is ongoing and assumed to last through the horizon; "
+        "reading Place::Hall at 0 ms; "
+        "Duration[100,200](Head) in operator Robot::Greet (tiny.ddl:8); "
+        "the horizon (10000 ms)"
+    )
+    assert {"norm", "reading"} <= {c.kind for c in u.causes}
+
+
+def test_without_explanations_the_goal_is_listed_without_a_solve() -> None:
+    p = problem(goal("Wave"), settings=Settings(explain=False))
+    assert _unplanned(p) == (
+        Unplanned("Robot::Wave", "g0", "not explained (explanations are off)"),
+    )
+
+
+def test_a_forced_goal_is_explained_against_the_other_decisions() -> None:
+    p = problem(goal(), norm=NORM)
+    graph = prune(unroll(p))
+    enc = encode(graph)
+    found = search(enc, p.settings.timeout_ms, Builder(graph).makespan)
+    assert found.model is not None
+    whys = explain.explain_goal(graph, found.model, 2, {presence_var(2): True})
+    texts = {str(w) for w in whys}
+    assert "norm NoGreetInHall forbids Robot::Greet while Place::Hall holds (tiny.ddl:11)" in texts
+
+
+def test_an_inconsistent_problem_is_explained_by_its_core() -> None:
+    late = hall(start=(3000, 3000), end=(2000, 2000), ongoing=False)
+    p = problem(existing=(late,))
+    assert {str(w) for w in explain.inconsistency(prune(unroll(p)))} == {
+        "reading Place::Hall at 0 ms"
+    }
+    # a consistent problem has no core
+    assert explain.inconsistency(prune(unroll(replace(p, existing=(hall(),))))) == []
+
+
+def test_missing_goals_are_the_live_goals_without_a_plan() -> None:
+    p = problem(goal("Wave"), goal("Greet", key="g1"))
+    graph = prune(unroll(p))
+    builder = Builder(graph)
+    found = search(encode(graph), p.settings.timeout_ms, builder.makespan)
+    assert found.model is not None
+    missing = explain.missing_goals(graph, found.model, builder.build(found.model))
+    assert [(str(graph.node(n).ref), key) for n, key in missing] == [("Robot::Wave", "g0")]
+    assert ActivityRef("Robot", "Greet") in {a.ref for a in builder.build(found.model).activities}

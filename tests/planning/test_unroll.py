@@ -1,0 +1,87 @@
+"""Unrolling and pruning a small problem: the candidates, their resolvers, what is blocked and
+why, what pruning drops or sets aside."""
+
+from __future__ import annotations
+
+import pytest
+
+from smtplan.core.errors import PlanningError
+from smtplan.core.refs import ActivityRef
+from smtplan.core.settings import Settings
+from smtplan.planning.prune import prune
+from smtplan.planning.unroll import Graph, NodeKind, ResolverKind, unroll
+from tests.planning.tiny import goal, problem
+
+
+def _table(g: Graph) -> list[tuple[str, NodeKind, list[tuple[ResolverKind, int | None]]]]:
+    return [(str(n.ref), n.kind, [(r.kind, r.target) for r in n.resolvers]) for n in g.nodes]
+
+
+def test_the_candidates_of_a_small_problem() -> None:
+    g = unroll(problem(goal()))
+    assert _table(g) == [
+        ("Place::Hall", NodeKind.EXISTING, []),
+        ("Mood::Busy", NodeKind.HYPOTHESIS, [(ResolverKind.EXPAND, None)]),
+        ("Robot::Greet", NodeKind.GOAL, [(ResolverKind.EXPAND, None)]),
+        ("Place::Hall", NodeKind.REQUIREMENT, [(ResolverKind.UNIFY, 0)]),
+        ("Robot::Walk", NodeKind.REQUIREMENT, [(ResolverKind.EXPAND, None)]),
+    ]
+    assert g.hypotheses == [1] and g.goals == [2] and g.goal_groups == {"g0": [2]}
+    assert g.by_existing == {0: 0}
+    # the expansions name their requirements' nodes, which point back at them
+    assert g.node(1).resolvers[0].children == {"req1": 3}
+    assert g.node(2).resolvers[0].children == {"req1": 4}
+    assert (g.node(4).parent, g.node(4).key) == (2, "req1")
+    assert all(not n.blocked for n in g.nodes)
+
+
+def test_a_sensor_value_that_was_never_observed_blocks_with_its_reason() -> None:
+    g = unroll(problem(goal(), existing=()))
+    (hall,) = [n for n in g.nodes if n.ref == ActivityRef("Place", "Hall")]
+    assert hall.resolvers == []
+    assert [str(w) for w in hall.blocked] == [
+        "Place::Hall, required by Mood::Busy, has not been observed (a sensor value can only "
+        "be met by a reading) (tiny.ddl:6)"
+    ]
+
+
+def test_an_unavailable_value_is_blocked_instead_of_expanded() -> None:
+    walk = ActivityRef("Robot", "Walk")
+    g = unroll(problem(goal(), settings=Settings(unavailable=frozenset({walk}))))
+    (node,) = [n for n in g.nodes if n.ref == walk]
+    assert node.resolvers == []
+    assert [(w.kind, w.text) for w in node.blocked] == [
+        ("unavailable", "Robot::Walk is unavailable")
+    ]
+
+
+def test_the_expansion_bound_names_the_chain_of_operators() -> None:
+    with pytest.raises(PlanningError) as err:
+        unroll(problem(goal(), settings=Settings(max_depth=0, infer=False)))
+    assert str(err.value) == (
+        "expansion depth bound 0 reached along Robot::Greet -> Robot::Walk; "
+        "raise [planner] max_depth if the domain really needs deeper plans"
+    )
+
+
+def test_pruning_drops_what_rests_on_evidence_never_observed() -> None:
+    full = unroll(problem(goal(), existing=()))
+    g = prune(full)
+    # the hypothesis Mood::Busy needs Place::Hall, which was never observed
+    assert g.hypotheses == [] and g.dead == {(0, 0)}
+    assert g.alive == {1, 3}  # Robot::Greet and the Robot::Walk it needs
+    assert g.full is full and [n.nid for n in full] == [0, 1, 2, 3]
+
+
+def test_pruning_drops_an_expansion_beyond_a_resources_capacity() -> None:
+    g = prune(unroll(problem(goal("Wave"))))
+    (wave,) = [n.nid for n in g.nodes if n.ref == ActivityRef("Robot", "Wave")]
+    assert (wave, 0) in g.dead and not g.is_alive(wave)
+
+
+def test_existing_activities_nothing_can_touch_are_passive() -> None:
+    g = prune(unroll(problem(settings=Settings(infer=False))))
+    assert g.passive == {0} and g.alive == set()
+    # with a hypothesis that may unify with the reading, the reading matters
+    g = prune(unroll(problem()))
+    assert g.passive == set() and 0 in (g.alive or set())
