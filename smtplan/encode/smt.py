@@ -255,8 +255,8 @@ class _Reader:
 
     def __init__(self, ref: Any) -> None:
         self.ref = ref
-        self._int = z3.Z3_mk_int_sort(ref)
-        self._bool = z3.Z3_mk_bool_sort(ref)
+        self._sorts: dict[bool, Any] = {}  # made when first needed (after the problem is
+        # parsed: making the integer sort first cost a millisecond more per solve)
         self._asts: dict[str, Any] = {}
         self._out = (z3.Ast * 1)()
         self._value = ctypes.c_int64()
@@ -265,7 +265,10 @@ class _Reader:
         """The constant ``name`` (Boolean unless ``integer``)."""
         ast = self._asts.get(name)
         if ast is None:
-            sort = self._int if integer else self._bool
+            sort = self._sorts.get(integer)
+            if sort is None:
+                make = z3.Z3_mk_int_sort if integer else z3.Z3_mk_bool_sort
+                sort = self._sorts[integer] = make(self.ref)
             ast = z3.Z3_mk_const(self.ref, z3.Z3_mk_string_symbol(self.ref, name), sort)
             z3.Z3_inc_ref(self.ref, ast)
             self._asts[name] = ast

@@ -212,22 +212,24 @@ def eq(left: IntTerm | Sub, right: IntTerm) -> Cmp:
 
 def and_(*parts: BoolTerm) -> BoolTerm:
     """The conjunction, without ``true`` parts (``false`` if any part is)."""
-    kept = tuple(p for p in parts if p is not TRUE)
-    if any(p is FALSE for p in kept):
-        return FALSE
+    kept = [p for p in parts if p is not TRUE]
+    for p in kept:
+        if p is FALSE:
+            return FALSE
     if not kept:
         return TRUE
-    return kept[0] if len(kept) == 1 else And(kept)
+    return kept[0] if len(kept) == 1 else And(tuple(kept))
 
 
 def or_(*parts: BoolTerm) -> BoolTerm:
     """The disjunction, without ``false`` parts (``true`` if any part is)."""
-    kept = tuple(p for p in parts if p is not FALSE)
-    if any(p is TRUE for p in kept):
-        return TRUE
+    kept = [p for p in parts if p is not FALSE]
+    for p in kept:
+        if p is TRUE:
+            return TRUE
     if not kept:
         return FALSE
-    return kept[0] if len(kept) == 1 else Or(kept)
+    return kept[0] if len(kept) == 1 else Or(tuple(kept))
 
 
 def not_(p: BoolTerm) -> BoolTerm:
@@ -317,6 +319,9 @@ RESERVED = frozenset({"trk", "sv", "gd"})
 _KEYWORDS = frozenset({"and", "or", "not", "true", "false", "let", "ite", "distinct", "xor"})
 
 
+_NAMES: dict[Var, str] = {}
+
+
 def var_name(var: Var) -> str:
     """The SMT-LIB name of a variable (see the module docstring).
 
@@ -326,6 +331,13 @@ def var_name(var: Var) -> str:
         If the kind is not lowercase letters, an index is negative, or the name would be a
         keyword of SMT-LIB.
     """
+    name = _NAMES.get(var)
+    if name is None:
+        name = _NAMES[var] = _name(var)
+    return name
+
+
+def _name(var: Var) -> str:
     kind, ids = var
     if not (kind.isascii() and kind.isalpha() and kind.islower()):
         raise ValueError(f"a variable kind is lowercase letters, not {kind!r}")
@@ -341,6 +353,8 @@ class Printer:
 
     ``on_new`` is called with every variable the printer names for the first time (the problem
     declares it then).  Names are kept, so naming a variable again is a dictionary look-up.
+    Printing dispatches on the term's type through a table: a planning step prints thousands
+    of terms, and a chain of ``isinstance`` tests cost a third of it.
     """
 
     def __init__(self, on_new: Callable[[Var, str], None] | None = None) -> None:
@@ -358,31 +372,78 @@ class Printer:
 
     def int_text(self, t: IntTerm | Sub) -> str:
         """The text of an integer term."""
-        if isinstance(t, IntVar):
-            return self.var(t)
-        if isinstance(t, Sub):
-            return f"(- {self.int_text(t.left)} {self.int_text(t.right)})"
-        return num(t)
+        return _int(self, t)
 
     def text(self, t: BoolTerm) -> str:
         """The text of a Boolean term."""
-        if isinstance(t, BoolVar):
-            return self.var(t)
-        if isinstance(t, Cmp):
-            return f"({t.rel} {self.int_text(t.left)} {self.int_text(t.right)})"
-        if isinstance(t, Implies):
-            return f"(=> {self.text(t.premise)} {self.text(t.conclusion)})"
-        if isinstance(t, And):
-            return f"(and {' '.join(map(self.text, t.args))})"
-        if isinstance(t, Or):
-            return f"(or {' '.join(map(self.text, t.args))})"
-        if isinstance(t, Not):
-            return f"(not {self.text(t.arg)})"
-        if isinstance(t, BoolConst):
-            return "true" if t.value else "false"
-        if isinstance(t, Iff):
-            return f"(= {self.text(t.left)} {self.text(t.right)})"
-        if isinstance(t, AtMost):
-            return f"((_ at-most {t.k}) {' '.join(map(self.text, t.args))})"
-        ws = " ".join(map(str, t.weights))
-        return f"((_ pble {t.bound} {ws}) {' '.join(map(self.text, t.args))})"
+        return _TEXT[type(t)](self, t)
+
+
+def _int(p: Printer, t: IntTerm | Sub) -> str:
+    if type(t) is IntVar:
+        return p.names.get(t) or p.var(t)
+    if type(t) is Sub:
+        return f"(- {_int(p, t.left)} {_int(p, t.right)})"
+    assert isinstance(t, int)
+    return str(t) if t >= 0 else f"(- {-t})"
+
+
+def _all(p: Printer, args: tuple[BoolTerm, ...]) -> str:
+    return " ".join([_TEXT[type(a)](p, a) for a in args])
+
+
+def _bool_var(p: Printer, t: BoolVar) -> str:
+    return p.names.get(t) or p.var(t)
+
+
+def _cmp(p: Printer, t: Cmp) -> str:
+    rel, left, right = t
+    return f"({rel} {_int(p, left)} {_int(p, right)})"
+
+
+def _implies(p: Printer, t: Implies) -> str:
+    a, b = t
+    return f"(=> {_TEXT[type(a)](p, a)} {_TEXT[type(b)](p, b)})"
+
+
+def _and(p: Printer, t: And) -> str:
+    return f"(and {_all(p, t.args)})"
+
+
+def _or(p: Printer, t: Or) -> str:
+    return f"(or {_all(p, t.args)})"
+
+
+def _not(p: Printer, t: Not) -> str:
+    return f"(not {p.text(t.arg)})"
+
+
+def _const(p: Printer, t: BoolConst) -> str:
+    return "true" if t.value else "false"
+
+
+def _iff(p: Printer, t: Iff) -> str:
+    return f"(= {p.text(t.left)} {p.text(t.right)})"
+
+
+def _at_most(p: Printer, t: AtMost) -> str:
+    return f"((_ at-most {t.k}) {_all(p, t.args)})"
+
+
+def _pb_le(p: Printer, t: PbLe) -> str:
+    ws = " ".join(map(str, t.weights))
+    return f"((_ pble {t.bound} {ws}) {_all(p, t.args)})"
+
+
+_TEXT: dict[type, Callable[[Printer, Any], str]] = {
+    BoolVar: _bool_var,
+    Cmp: _cmp,
+    Implies: _implies,
+    And: _and,
+    Or: _or,
+    Not: _not,
+    BoolConst: _const,
+    Iff: _iff,
+    AtMost: _at_most,
+    PbLe: _pb_le,
+}

@@ -168,7 +168,7 @@ def test_the_same_problem_gets_the_same_model_after_other_solves() -> None:
         assert _answer(0) == first
 
 
-@pytest.mark.parametrize("start", ["fork", "spawn"])
+@pytest.mark.parametrize("start", ["fork", pytest.param("spawn", marks=pytest.mark.slow)])
 def test_worker_processes_get_the_same_model(start: str) -> None:
     mine = _answer(0)
     with multiprocessing.get_context(start).Pool(2) as pool:
@@ -225,6 +225,7 @@ except KeyboardInterrupt:
 """
 
 
+@pytest.mark.slow  # a whole process, interrupted after 0.3 s
 def test_ctrl_c_during_a_check_is_a_keyboard_interrupt(tmp_path) -> None:
     # Ctrl-C during a check must stop the program: Z3's own SIGINT handling (off now) answered
     # unknown, which the session took for a time-out, and could leave Z3's handler installed
