@@ -58,6 +58,7 @@ __all__ = [
     "num",
     "or_",
     "pb_le",
+    "sub",
 ]
 
 
@@ -194,20 +195,30 @@ BoolTerm: TypeAlias = BoolVar | BoolConst | Cmp | Not | And | Or | Implies | Iff
 # -- constructors ----------------------------------------------------------------------------
 
 
+# The constructors below make terms with ``tuple.__new__``: a named tuple's own ``__new__`` is
+# a Python function, and a planning step makes thousands of terms.
+_new = tuple.__new__
+
+
 def le(left: IntTerm | Sub, right: IntTerm) -> Cmp:
-    return Cmp(Rel.LE, left, right)
+    return _new(Cmp, (Rel.LE, left, right))
 
 
 def lt(left: IntTerm | Sub, right: IntTerm) -> Cmp:
-    return Cmp(Rel.LT, left, right)
+    return _new(Cmp, (Rel.LT, left, right))
 
 
 def ge(left: IntTerm | Sub, right: IntTerm) -> Cmp:
-    return Cmp(Rel.GE, left, right)
+    return _new(Cmp, (Rel.GE, left, right))
 
 
 def eq(left: IntTerm | Sub, right: IntTerm) -> Cmp:
-    return Cmp(Rel.EQ, left, right)
+    return _new(Cmp, (Rel.EQ, left, right))
+
+
+def sub(left: IntTerm, right: IntTerm) -> Sub:
+    """The difference ``left - right``."""
+    return _new(Sub, (left, right))
 
 
 def and_(*parts: BoolTerm) -> BoolTerm:
@@ -218,7 +229,7 @@ def and_(*parts: BoolTerm) -> BoolTerm:
             return FALSE
     if not kept:
         return TRUE
-    return kept[0] if len(kept) == 1 else And(tuple(kept))
+    return kept[0] if len(kept) == 1 else _new(And, (tuple(kept),))
 
 
 def or_(*parts: BoolTerm) -> BoolTerm:
@@ -229,7 +240,7 @@ def or_(*parts: BoolTerm) -> BoolTerm:
             return TRUE
     if not kept:
         return FALSE
-    return kept[0] if len(kept) == 1 else Or(tuple(kept))
+    return kept[0] if len(kept) == 1 else _new(Or, (tuple(kept),))
 
 
 def not_(p: BoolTerm) -> BoolTerm:
@@ -237,7 +248,7 @@ def not_(p: BoolTerm) -> BoolTerm:
         return FALSE
     if p is FALSE:
         return TRUE
-    return Not(p)
+    return _new(Not, (p,))
 
 
 def implies(a: BoolTerm, b: BoolTerm) -> BoolTerm:
@@ -245,7 +256,7 @@ def implies(a: BoolTerm, b: BoolTerm) -> BoolTerm:
         return b
     if a is FALSE or b is TRUE:
         return TRUE
-    return Implies(a, b)
+    return _new(Implies, (a, b))
 
 
 def at_most_one(lits: Iterable[BoolTerm]) -> BoolTerm:
@@ -282,26 +293,26 @@ def difference(x: IntTerm, y: IntTerm, lo: int | None, hi: int | None) -> list[B
     if xc is not None:
         assert not isinstance(y, int)
         if lo is not None:
-            out.append(Cmp(Rel.GE, y, lo + xc))
+            out.append(ge(y, lo + xc))
         if hi is not None:
-            out.append(Cmp(Rel.LE, y, hi + xc))
+            out.append(le(y, hi + xc))
         return out
     if yc is not None:
         assert not isinstance(x, int)
         # yc - x in [lo, hi]  <=>  x in [yc - hi, yc - lo]
         if hi is not None:
-            out.append(Cmp(Rel.GE, x, yc - hi))
+            out.append(ge(x, yc - hi))
         if lo is not None:
-            out.append(Cmp(Rel.LE, x, yc - lo))
+            out.append(le(x, yc - lo))
         return out
     if lo is not None and hi is not None and lo == hi:
         if lo == 0:
-            return [Cmp(Rel.EQ, y, x)]
-        return [Cmp(Rel.EQ, Sub(y, x), lo)]
+            return [eq(y, x)]
+        return [eq(sub(y, x), lo)]
     if lo is not None:
-        out.append(Cmp(Rel.GE, Sub(y, x), lo))
+        out.append(ge(sub(y, x), lo))
     if hi is not None:
-        out.append(Cmp(Rel.LE, Sub(y, x), hi))
+        out.append(le(sub(y, x), hi))
     return out
 
 

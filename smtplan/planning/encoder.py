@@ -57,7 +57,6 @@ from smtplan.encode.terms import (
     Iff,
     IntTerm,
     IntVar,
-    Sub,
     and_,
     at_most_one,
     difference,
@@ -68,6 +67,7 @@ from smtplan.encode.terms import (
     lt,
     not_,
     or_,
+    sub,
 )
 from smtplan.planning.problem import Problem, Status
 from smtplan.planning.unroll import (
@@ -558,7 +558,7 @@ class _Encoder:
         if last is not None and last in self.g.by_existing:
             ln = self.g.by_existing[last]
             self.hard(
-                implies(and_(p, self.enc.p(ln)), ge(Sub(self.s(node.nid), self.e(ln)), 1)),
+                implies(and_(p, self.enc.p(ln)), ge(sub(self.s(node.nid), self.e(ln)), 1)),
                 Why("inference", f"a new {node.ref.variable} inference starts after the last one"),
             )
         # its goals are only live while it holds
@@ -868,7 +868,7 @@ class _Encoder:
             smt.add(ge(m, self.now))
             for n in ends:
                 new = enc.p(n.nid) if not n.needs_justification else enc.new_lit.get(n.nid, FALSE)
-                smt.add(implies(new, ge(Sub(m, self.e(n.nid)), 0)))
+                smt.add(implies(new, ge(sub(m, self.e(n.nid)), 0)))
             smt.minimize(m)
 
 
