@@ -223,24 +223,24 @@ def sub(left: IntTerm, right: IntTerm) -> Sub:
 
 def and_(*parts: BoolTerm) -> BoolTerm:
     """The conjunction, without ``true`` parts (``false`` if any part is)."""
-    kept = [p for p in parts if p is not TRUE]
-    for p in kept:
-        if p is FALSE:
-            return FALSE
-    if not kept:
-        return TRUE
-    return kept[0] if len(kept) == 1 else _new(And, (tuple(kept),))
+    return _connect(parts, TRUE, FALSE, And)
 
 
 def or_(*parts: BoolTerm) -> BoolTerm:
     """The disjunction, without ``false`` parts (``true`` if any part is)."""
-    kept = [p for p in parts if p is not FALSE]
+    return _connect(parts, FALSE, TRUE, Or)
+
+
+def _connect(
+    parts: tuple[BoolTerm, ...], unit: BoolConst, zero: BoolConst, cls: type[And] | type[Or]
+) -> BoolTerm:
+    kept = [p for p in parts if p is not unit]
     for p in kept:
-        if p is TRUE:
-            return TRUE
+        if p is zero:
+            return zero
     if not kept:
-        return FALSE
-    return kept[0] if len(kept) == 1 else _new(Or, (tuple(kept),))
+        return unit
+    return kept[0] if len(kept) == 1 else _new(cls, (tuple(kept),))
 
 
 def not_(p: BoolTerm) -> BoolTerm:

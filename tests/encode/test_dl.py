@@ -72,7 +72,7 @@ def test_z3_core_of_a_planted_cycle_is_exactly_that_cycle(seed: int, n: int, k: 
     edges = background + cycle
     random.Random(seed).shuffle(edges)
     verdict = check_with_z3(edges, n, horizon=100_000)
-    assert verdict.status == "unsat"
+    assert verdict.status is SmtStatus.UNSAT
     assert set(verdict.core_labels) == labels
     stn = STN(100_000)
     for _ in range(n - 1):

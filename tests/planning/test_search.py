@@ -6,47 +6,29 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from smtplan.core.refs import ActivityRef
 from smtplan.core.settings import Settings
-from smtplan.core.why import Why
-from smtplan.ddl import parse_domain
-from smtplan.encode.smt import SmtStatus
+from smtplan.encode.smt import Session, SmtStatus
 from smtplan.planning.build import Builder
 from smtplan.planning.encoder import encode
 from smtplan.planning.plan import Outcome
-from smtplan.planning.problem import Existing, Goal, Origin, Problem, Status
+from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
-from smtplan.planning.search import descend, search
+from smtplan.planning.search import Found, descend, search
 from smtplan.planning.unroll import unroll
-
-DDL = """(Domain Quiet)
-(Sensor Place (Values Hall Room))
-(Actuator Robot (Values Greet))
-(Operator (Head Robot::Greet) (Constraint Duration[100,200](Head)))
-(SocialNorm NoGreetInHall (Context Place::Hall) (Forbidden Robot::Greet))
-"""
+from tests.planning.tiny import NORM, goal, hall, problem
 
 
-def _problem(**kw: object) -> Problem:
-    hall = Existing(
-        0,
-        ActivityRef("Place", "Hall"),
-        Status.OBSERVED,
-        Origin.OBSERVED,
-        start=(0, 0),
-        end=(1000, None),
-        ongoing=True,
-        expected_end=5000,
-    )
-    goal = Goal("g0", ActivityRef("Robot", "Greet"), Why("goal", "goal Robot::Greet"))
-    p = Problem(parse_domain(DDL, "quiet.ddl"), 1000, 100000, existing=(hall,), goals=(goal,))
-    return replace(p, **kw)  # type: ignore[arg-type]
+def _problem() -> Problem:
+    """Greet (after a walk) once the hall, where a hard norm forbids greeting, is empty: the
+    reading is predicted to end at 5000."""
+    return problem(goal(), existing=(hall(expected_end=5000),), norm=NORM)
 
 
-def _search(p: Problem):  # type: ignore[no-untyped-def]
+def _search(p: Problem) -> Found:
     enc = encode(prune(unroll(p)))
     return search(enc, p.settings.timeout_ms, Builder(enc.graph).makespan)
 
@@ -66,21 +48,20 @@ def test_contradicting_commitments_are_inconsistent() -> None:
     assert found.outcome is Outcome.INCONSISTENT and found.model is None
 
 
-def test_an_expired_time_limit_before_any_model_is_a_timeout(monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    from smtplan.encode import smt
-
-    monkeypatch.setattr(smt.Session, "_check", lambda self, *a, **k: _expire(self))
+def test_an_expired_time_limit_before_any_model_is_a_timeout(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(Session, "minimize_groups", _expire)
     found = _search(replace(_problem(), settings=Settings(timeout_ms=5)))
     assert found.outcome is Outcome.TIMEOUT and found.model is None
     assert not Outcome.TIMEOUT.proven and not Outcome.FEASIBLE.proven
     assert Outcome.OPTIMAL.proven and Outcome.INCONSISTENT.proven
 
 
-def _expire(sess):  # type: ignore[no-untyped-def]
-    import z3
-
+def _expire(sess: Session, *args: object, **kw: object) -> bool:
+    """The optimisation when the time limit expires before the first model."""
     sess.timed_out = True
-    return z3.unknown
+    return False
 
 
 @settings(max_examples=300, deadline=None)
