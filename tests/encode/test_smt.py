@@ -72,6 +72,7 @@ def _brute(n: int, clauses: list[list[Lit]], softs: list[Soft]) -> tuple[int, ..
     return best
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(weighted_problems(), st.sampled_from([(), ("c",), ("b", "c")]))
 def test_session_and_optimize_reach_the_brute_force_optimum(

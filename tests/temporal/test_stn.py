@@ -77,6 +77,7 @@ operation = st.one_of(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("wave_min_edges", [stn_module._WAVE_MIN_EDGES, 0])
 @settings(max_examples=120, deadline=None)
 @given(
@@ -97,6 +98,19 @@ def test_incremental_adds_and_removes_agree_with_recomputation(
         _run_operations(n, horizon, ops)
     finally:
         stn_module._WAVE_MIN_EDGES = saved
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    n=st.integers(1, 8),
+    horizon=st.one_of(st.none(), st.integers(0, 40)),
+    ops=st.lists(operation, min_size=1, max_size=12),
+)
+def test_incremental_adds_and_removes_agree_with_recomputation_quickly(
+    n: int, horizon: int | None, ops
+) -> None:
+    """The same property on fewer examples, in the fast suite (the slow one runs 2 x 120)."""
+    _run_operations(n, horizon, ops)
 
 
 def _run_operations(n: int, horizon: int | None, ops) -> None:
