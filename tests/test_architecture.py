@@ -26,6 +26,8 @@ LAYERS = (
     "smtplan.sim",
     "smtplan.viz",
     "smtplan.app",
+    "smtplan.ros",
+    "smtplan.api",
 )
 #: modules above every layer: the package itself (whose names are loaded lazily), the
 #: command line and its entry point
