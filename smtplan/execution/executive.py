@@ -91,7 +91,10 @@ class Executive:
         self.tick_seconds: list[float] = []
         self.solve_seconds: list[float] = []
         self._dirty = True
-        self._retry = 0
+        #: when to replan once more after a change (an inference may need time to pass)
+        self._retry_at: int | None = None
+        #: the time of the previous step (-1: none yet)
+        self._last_step = -1
         self._due_goals = sorted(config.goals, key=lambda g: g[0])
         self._timelines = shown_timelines(self.domain)
         for ex, cons in config.facts:
@@ -202,14 +205,17 @@ class Executive:
         self.intake.silence(now)
         if changed or self._dirty:
             self._dirty = False
-            self._retry = 1
+            # once more a tick later: a step sooner than that (a node that steps when a
+            # message arrives) would give an inference no more time
+            self._retry_at = now + self.cfg.tick
             self._replan()
-        elif self._retry > 0:
-            self._retry -= 1
+        elif self._retry_at is not None and now >= self._retry_at:
+            self._retry_at = None
             self._replan(quiet=True)
         if self.dispatcher.dispatch(now):
             self._dirty = True
         self.tick_seconds.append(time.perf_counter() - t0)
+        self._last_step = now
         if self.on_tick is not None:
             self.on_tick(self)
 
@@ -217,7 +223,8 @@ class Executive:
         """Log the norm switches and post the scenario goals that are due."""
         changed = False
         for at, name, enabled in self.cfg.norm_events:
-            if at == self.now or (self.now - self.cfg.tick < at <= self.now):
+            # since the previous step (steps need not be a tick apart)
+            if self._last_step < at <= self.now:
                 self.log.emit(self.now, "norm", norm=name, enabled=enabled, at=at)
                 changed = True
         while self._due_goals and self._due_goals[0][0] <= self.now:
