@@ -37,7 +37,14 @@ from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
 from smtplan.planning.solve import plan as solve_plan
 from smtplan.scenario.model import Scenario
 
-__all__ = ["RunResult", "run_scenario"]
+__all__ = [
+    "RunResult",
+    "WorldStream",
+    "build_world",
+    "run_scenario",
+    "run_summary",
+    "write_outputs",
+]
 
 
 @dataclass
@@ -75,7 +82,7 @@ class _Status:
             self.stream.flush()
 
 
-class _WorldStream:
+class WorldStream:
     """Streams the simulated world's events into the event log and its trajectory samples
     into ``trajectory.csv`` (the same bytes as ``SimWorld.write_trajectory_csv``)."""
 
@@ -156,26 +163,14 @@ def run_scenario(
         log.emit(0, "warning", text=str(diag))
     cfg = ExecutiveConfig.from_scenario(scenario, norms)
     world = None
-    stream: _WorldStream | None = None
+    stream: WorldStream | None = None
     executor: Any
     source: Any
     if sim:
-        from smtplan.scenario.simtable import SimTable, sim_table_from
-        from smtplan.sim.world import SimWorld
-
-        # the scenario's [sim] table, read and checked with the scenario, with its positions
-        table = scenario.sim or SimTable()
-        if sim_overrides:
-            table = table.merged(sim_table_from(sim_overrides, Path(scenario.path).parent))
-        world_seed = seed if seed is not None else table.seed
-        world = SimWorld.from_table(
-            table,
-            seed=world_seed if world_seed is not None else scenario.seed,
-            domain=scenario.domain,
-        )
+        world = build_world(scenario, seed, sim_overrides)
         executor = world.executor
         source = world.sensors
-        stream = _WorldStream(world, log, outdir / "trajectory.csv" if outdir else None)
+        stream = WorldStream(world, log, outdir / "trajectory.csv" if outdir else None)
     else:
         fl = list(faults or []) + [
             Fault(f.behaviour, FaultKind(f.kind), f.times) for f in scenario.faults
@@ -231,30 +226,59 @@ def run_scenario(
         if restore is not None:
             restore()
         status.done()
-        summary = ex.summary()
-        summary["interrupted"] = interrupted
-        if error is not None:
-            summary["error"] = error
-        summary["scenario"] = scenario.name
-        summary["norms"] = cfg.norms.value
-        summary["sim"] = sim
+        summary = run_summary(ex, scenario, interrupted=interrupted, error=error, sim=sim)
         if world is not None:
             summary["world"] = world.summary() if hasattr(world, "summary") else {}
         if stream is not None:
             stream.close()
         if outdir is not None:
-            (outdir / "summary.json").write_text(
-                json.dumps(summary, indent=2) + "\n", encoding="utf-8"
-            )
-            if timeline:
-                from smtplan.viz.timeline import plot_timeline, timeline_from_run
-
-                plot_timeline(
-                    timeline_from_run(ex.run_record(), title=scenario.name),
-                    path=outdir / "timeline.png",
-                )
+            write_outputs(outdir, ex, summary, scenario.name, timeline=timeline)
         log.close()
     return RunResult(ex, summary, outdir, world)
+
+
+def build_world(
+    scenario: Scenario, seed: int | None = None, sim_overrides: dict[str, Any] | None = None
+) -> Any:
+    """The simulated world of ``scenario``'s ``[sim]`` table (``seed``: instead of its seed)."""
+    from smtplan.scenario.simtable import SimTable, sim_table_from
+    from smtplan.sim.world import SimWorld
+
+    # the scenario's [sim] table, read and checked with the scenario, with its positions
+    table = scenario.sim or SimTable()
+    if sim_overrides:
+        table = table.merged(sim_table_from(sim_overrides, Path(scenario.path).parent))
+    world_seed = seed if seed is not None else table.seed
+    return SimWorld.from_table(
+        table,
+        seed=world_seed if world_seed is not None else scenario.seed,
+        domain=scenario.domain,
+    )
+
+
+def run_summary(
+    ex: Executive, scenario: Scenario, *, interrupted: bool, error: str | None, sim: bool
+) -> dict[str, Any]:
+    """The ``summary.json`` object of a run that ended: the executive's, and how it ran."""
+    summary = ex.summary()
+    summary["interrupted"] = interrupted
+    if error is not None:
+        summary["error"] = error
+    summary["scenario"] = scenario.name
+    summary["norms"] = ex.cfg.norms.value
+    summary["sim"] = sim
+    return summary
+
+
+def write_outputs(
+    outdir: Path, ex: Executive, summary: dict[str, Any], title: str, *, timeline: bool = True
+) -> None:
+    """Write ``summary.json`` and (``timeline``) ``timeline.png`` of a run into ``outdir``."""
+    (outdir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    if timeline:
+        from smtplan.viz.timeline import plot_timeline, timeline_from_run
+
+        plot_timeline(timeline_from_run(ex.run_record(), title=title), path=outdir / "timeline.png")
 
 
 def _cbreak(stream: Any) -> Any:

@@ -84,6 +84,7 @@ _TOP = (
     "planner",
     "executor",
     "sim",
+    "ros",
     "seed",
 )
 _PLANNER = ("timeout_ms", "max_depth", "unavailable", "shared_timelines", "explain", "infer")
@@ -180,6 +181,7 @@ class _Reader:
             memory_ms=memory,
             faults=faults,
             sim=sim,
+            ros=root.table("ros") if "ros" in root else None,
             seed=seed,
             name=root.string("name", Path(self.r.src.path).stem),
             description=root.string("description", ""),

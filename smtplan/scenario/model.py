@@ -8,6 +8,7 @@ from smtplan.core.errors import Diagnostic, SourcePos
 from smtplan.core.norms import NormMode, NormWindow, norm_windows
 from smtplan.core.refs import ActivityRef, Reading
 from smtplan.core.settings import Settings
+from smtplan.core.toml import TomlTable
 from smtplan.ddl.model import ConstraintSpec, Domain
 from smtplan.scenario.simtable import SimTable
 
@@ -87,6 +88,9 @@ class Scenario:
     faults: tuple[ExecutorFault, ...] = ()
     #: ``[sim]``: the simulated world (None: the scenario has no such table)
     sim: SimTable | None = field(default=None, compare=False)
+    #: ``[ros]``: topics and actions of the ROS nodes, read with its positions by the ROS
+    #: commands (:mod:`smtplan.ros.config`); None: the scenario has no such table
+    ros: TomlTable | None = field(default=None, compare=False)
     seed: int = 0
     name: str = ""
     description: str = ""

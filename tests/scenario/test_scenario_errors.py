@@ -23,7 +23,7 @@ CASES = [
         3,
         1,
         "unknown key 'colour' in the scenario (known: description, domain, end, executor, fact, "
-        "goal, horizon, name, norms, planner, seed, sensor, sim, tick)",
+        "goal, horizon, name, norms, planner, ros, seed, sensor, sim, tick)",
     ),
     (
         "tick not an int",
@@ -254,8 +254,8 @@ CASES = [
         3,
         1,
         "unknown key 'horizon2' in the scenario; did you mean 'horizon'? (known: description, "
-        "domain, end, executor, fact, goal, horizon, name, norms, planner, seed, sensor, sim, "
-        "tick)",
+        "domain, end, executor, fact, goal, horizon, name, norms, planner, ros, seed, sensor, "
+        "sim, tick)",
     ),
     (
         "tick = true",
