@@ -15,6 +15,7 @@ from pathlib import Path
 
 from smtplan import __version__
 from smtplan.core.errors import SmtPlanError
+from smtplan.ros.commands import add_commands as add_ros_commands
 
 __all__ = ["main"]
 
@@ -198,6 +199,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--up-python", metavar="PATH", help="an interpreter with unified-planning (for peers)"
     )
     bench.set_defaults(func=_cmd_bench)
+    add_ros_commands(sub)
     return parser
 
 

@@ -295,7 +295,7 @@ def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
             label = f"k = {r['k']} robots in <= {r['target_ms']} ms"
             ok = r["median_ms"] <= r["target_ms"]
             out.append(("planner", label, f"{r['median_ms']:.0f} ms", ok))
-    for name in ("scaling", "peers", "temporal"):
+    for name in ("scaling", "peers", "temporal", "ros"):
         for t in (_load(d, name) or {}).get("targets", []):
             label = t["target"]
             if name == "temporal":
@@ -411,6 +411,44 @@ def _targets(data: dict[str, Any]) -> list[str]:
     ]
 
 
+def _ros(data: dict[str, Any]) -> list[str]:
+    if "skipped" in data:
+        return [f"Not measured: {data['skipped']}."]
+    runs = data.get("runs", [])
+    trials = sorted({r["trial"] for r in runs})
+    out = [
+        f"The planner node's reactions through a real ROS master (`smtplan ros-trial`: the "
+        f"master, the world node at {data['rate']:g}x real time and the planner node, three "
+        f"processes), {len(runs)} run{'s' if len(runs) > 1 else ''} of "
+        f"trial{'s' if len(trials) > 1 else ''} "
+        f"{' and '.join(map(str, trials))} to {data['end_ms'] / 1000:g} s, wall time from "
+        "the message to the goal sent:",
+        "",
+        "| latency | samples | median | p95 | max | target |",
+        "|---|---|---|---|---|---|",
+    ]
+    names = {
+        "sensor_to_goal": "sensor message published → goal sent",
+        "result_to_dispatch": "result received → next goal sent",
+        "transport": "sensor message published → received (between the nodes)",
+    }
+    for key, label in names.items():
+        s = data[key]
+        target = "-" if key == "transport" else "median <= 20 ms, p95 <= 50 ms"
+        out.append(
+            f"| {label} | {s['n']} | {_ms(s['median_ms'])} ms | {_ms(s['p95_ms'])} ms | "
+            f"{_ms(s['max_ms'])} ms | {target} |"
+        )
+    solves = [r["solve_ms_median"] for r in runs]
+    if solves:
+        out += [
+            "",
+            f"Most of a reaction is the planning step it makes (a solve's median in these runs: "
+            f"{min(solves):.1f}-{max(solves):.1f} ms).",
+        ]
+    return out + _targets(data)
+
+
 #: (benchmark, heading, table) in the order of the section
 SECTIONS: tuple[tuple[str, str, Callable[[dict[str, Any]], list[str]]], ...] = (
     ("inference", "A planning step", _inference),
@@ -420,6 +458,7 @@ SECTIONS: tuple[tuple[str, str, Callable[[dict[str, Any]], list[str]]], ...] = (
     ("temporal", "The temporal core", _temporal),
     ("closed_loop", "Long runs", _closed_loop),
     ("sim", "The simulated world", _sim),
+    ("ros", "Through ROS", _ros),
 )
 
 

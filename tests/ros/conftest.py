@@ -1,0 +1,95 @@
+"""Fixtures of the ROS tests: whether ROS is here, a clean environment, no leftover processes.
+
+The tests start every ROS process they need (a master on a free loopback port, the nodes)
+as child processes and stop them; the pytest process itself never imports ROS, so the rest
+of the suite runs as it would without it.  Without ROS every test here that needs it is
+skipped with the command that installs it.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from smtplan.ros.env import apt_line
+
+ROOT = Path(__file__).resolve().parents[2]
+TRIALS = ROOT / "experiments" / "trials"
+
+
+def _ros_here() -> bool:
+    check = [sys.executable, "-m", "smtplan.ros.env", "--check"]
+    return subprocess.run(check, capture_output=True).returncode == 0
+
+
+ROS_HERE = _ros_here()
+requires_ros = pytest.mark.skipif(
+    not ROS_HERE, reason=f"ROS 1 is not installed here ({apt_line()})"
+)
+
+
+def ros_processes() -> dict[int, str]:
+    """The ROS processes running now (masters, rosout, roslaunch, smtplan's nodes), by pid."""
+    out = subprocess.run(["ps", "-eo", "pid=,args="], capture_output=True, text=True).stdout
+    found = {}
+    for line in out.splitlines():
+        pid, _, args = line.strip().partition(" ")
+        words = args.split()
+        ros = any(w.endswith(("roscore", "rosmaster", "rosout", "roslaunch")) for w in words[:2])
+        ours = "smtplan" in args and any(w in ("ros", "ros-world", "ros-trial") for w in words)
+        if (ros or ours) and int(pid) != os.getpid():
+            found[int(pid)] = args
+    return found
+
+
+@pytest.fixture
+def no_leftovers() -> Iterator[None]:
+    """Fail if a ROS process started during the test is still running after it."""
+    before = set(ros_processes())
+    yield
+    deadline = time.monotonic() + 10
+    while True:
+        left = {p: a for p, a in ros_processes().items() if p not in before}
+        if not left or time.monotonic() > deadline:
+            break
+        time.sleep(0.2)
+    assert not left, f"processes left running: {left}"
+
+
+@pytest.fixture
+def ros_home(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """ROS's logs under the test's directory; no master or hostname from the environment."""
+    home = tmp_path / "ros_home"
+    home.mkdir()
+    monkeypatch.setenv("ROS_HOME", str(home))
+    for var in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_IP", "ROS_PACKAGE_PATH"):
+        monkeypatch.delenv(var, raising=False)
+    monkeypatch.setenv("PYTHONUNBUFFERED", "1")
+    return home
+
+
+def smtplan_cmd(*args: object) -> list[str]:
+    """The command line of ``smtplan ARGS`` with this interpreter."""
+    return [sys.executable, "-m", "smtplan", *(str(a) for a in args)]
+
+
+def read_events(path: Path) -> list[dict[str, object]]:
+    """The events of an ``events.jsonl`` (every line must be a whole JSON object)."""
+    import json
+
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines()]
+
+
+def wait_for(predicate: object, timeout_s: float, what: str) -> None:
+    """Wait until ``predicate()`` holds (fail after ``timeout_s``)."""
+    deadline = time.monotonic() + timeout_s
+    while not predicate():  # type: ignore[operator]
+        if time.monotonic() > deadline:
+            pytest.fail(f"timed out waiting for {what}")
+        time.sleep(0.05)
