@@ -135,6 +135,16 @@ def _node(p: argparse.ArgumentParser, name: str) -> None:
     )
 
 
+def _rate(p: argparse.ArgumentParser, default: float) -> None:
+    p.add_argument(
+        "--rate",
+        type=_positive,
+        default=default,
+        metavar="X",
+        help=f"how many times faster than real time the world's /clock runs (default {default:g})",
+    )
+
+
 def add_commands(sub: Any) -> None:
     """Add ``ros``, ``ros-world`` and ``ros-trial`` to the command line's subparsers."""
     modes = [m.value for m in NormMode]
@@ -157,13 +167,7 @@ def add_commands(sub: Any) -> None:
 
     world = sub.add_parser("ros-world", help="the simulated hospital as a ROS node")
     _common(world)
-    world.add_argument(
-        "--rate",
-        type=_positive,
-        default=1.0,
-        metavar="X",
-        help="how many times faster than real time /clock runs (default 1)",
-    )
+    _rate(world, 1.0)
     world.add_argument("--seed", type=int, help="seed of the simulated world")
     world.add_argument("--end", type=int, metavar="MS", help="stop at this world time")
     world.add_argument(
@@ -186,12 +190,6 @@ def add_commands(sub: Any) -> None:
         "--out", metavar="DIR", help="write the planner's outputs here (the world's in DIR/world)"
     )
     trial.add_argument("--end", type=int, metavar="MS", help="stop at this run time")
-    trial.add_argument(
-        "--rate",
-        type=_positive,
-        default=10.0,
-        metavar="X",
-        help="how many times faster than real time the world runs (default 10)",
-    )
+    _rate(trial, 10.0)
     trial.add_argument("--record", metavar="FILE.bag", help="the world node records to this bag")
     trial.set_defaults(func=_cmd_trial)
