@@ -104,9 +104,11 @@ def _cmd_world(args: argparse.Namespace) -> int:
 
 
 def _cmd_trial(args: argparse.Namespace) -> int:
+    from smtplan.ros.config import read_ros_config
     from smtplan.ros.trial import TrialOptions, run_trial
 
-    _load(args)  # a mistake in the scenario is reported before anything starts
+    # a mistake in the scenario is reported before anything starts
+    read_ros_config(_load(args))
     options = TrialOptions(
         out=Path(args.out) if args.out else None,
         norms=NormMode(args.norms) if args.norms else None,

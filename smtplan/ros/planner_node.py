@@ -34,6 +34,7 @@ from typing import Any
 from smtplan.app.run import RunResult, build_world, run_summary, write_outputs
 from smtplan.core.errors import SmtPlanError
 from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef
 from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.events import EventLog
 from smtplan.execution.executive import Executive
@@ -42,13 +43,25 @@ from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan as solve_plan
 from smtplan.ros.bridge import Input, Latency, RosExecutor, RosSensors
 from smtplan.ros.clock import RunClock
-from smtplan.ros.config import check_sensor_types, dispatch_table, read_ros_config
+from smtplan.ros.config import (
+    Dispatch,
+    RosConfig,
+    check_sensor_types,
+    dispatch_table,
+    read_ros_config,
+)
 from smtplan.ros.env import load_ros
 from smtplan.ros.master import check_master
 from smtplan.ros.messages import behaviour_types, message_class
 from smtplan.scenario.model import Scenario
 
-__all__ = ["NodeFailed", "PlannerOptions", "run_planner_node", "timelines_json"]
+__all__ = [
+    "NodeFailed",
+    "PlannerOptions",
+    "dispatch_plan",
+    "run_planner_node",
+    "timelines_json",
+]
 
 #: how long (wall s) a simulated clock may stay silent before the run goes on without it
 STALL_S = 2.0
@@ -153,22 +166,19 @@ class _Node:
     """The node's state while it runs (see the module docstring)."""
 
     def __init__(
-        self, scenario: Scenario, options: PlannerOptions, rospy: Any, master: str
+        self,
+        scenario: Scenario,
+        options: PlannerOptions,
+        rospy: Any,
+        master: str,
+        plan: tuple[RosConfig, dict[ActivityRef, Dispatch]],
     ) -> None:
         from std_msgs.msg import String
 
         self.scenario = scenario
         self.options = options
         self.rospy = rospy
-        self.config = read_ros_config(scenario)
-        check_sensor_types(self.config, message_class)
-        world = build_world(scenario) if scenario.sim is not None else None
-        self.table = dispatch_table(
-            self.config,
-            scenario.domain,
-            world_action=(lambda ref: _world_action(world, ref)) if world is not None else None,
-            world_target=world.target if world is not None else None,
-        )
+        self.config, self.table = plan
         self.outdir = options.out
         if self.outdir is not None:
             self.outdir.mkdir(parents=True, exist_ok=True)
@@ -350,9 +360,30 @@ class _Node:
         self.log.close()
 
 
-def _world_action(world: Any, ref: Any) -> str | None:
-    spec = world.config.binding.action(ref)
-    return spec.action if spec is not None else None
+def dispatch_plan(scenario: Scenario) -> tuple[RosConfig, dict[ActivityRef, Dispatch]]:
+    """The ``[ros]`` table of ``scenario``, its sensors' types checked, and how each behaviour
+    is dispatched (targets from the scenario's world, when it has a ``[sim]`` table).
+
+    Raises
+    ------
+    SmtPlanError
+        A mistake in ``[ros]`` or in the world (placed in the scenario or the world file).
+    """
+    config = read_ros_config(scenario)
+    check_sensor_types(config, message_class)
+    world = build_world(scenario) if scenario.sim is not None else None
+
+    def action(ref: ActivityRef) -> str | None:
+        spec = world.config.binding.action(ref) if world is not None else None
+        return spec.action if spec is not None else None
+
+    table = dispatch_table(
+        config,
+        scenario.domain,
+        world_action=action if world is not None else None,
+        world_target=world.target if world is not None else None,
+    )
+    return config, table
 
 
 def run_planner_node(scenario: Scenario, options: PlannerOptions = PlannerOptions()) -> RunResult:
@@ -363,9 +394,11 @@ def run_planner_node(scenario: Scenario, options: PlannerOptions = PlannerOption
     SmtPlanError
         No ROS, no master, a mistake in ``[ros]``, no clock (one line each).
     """
+    load_ros()
+    plan = dispatch_plan(scenario)  # a mistake in [ros] is reported before ROS is reached
     rospy, master = init_node(options.name, options.ros_args)
     sigterm_as_interrupt()
-    node = _Node(scenario, options, rospy, master)
+    node = _Node(scenario, options, rospy, master, plan)
     end = options.end
     if end is None:
         end = scenario.end if scenario.end is not None else scenario.horizon

@@ -128,7 +128,9 @@ def _set_field(msg: Any, path: str, text: str) -> None:
 class _WorldNode:
     """The node's state while it runs (see the module docstring)."""
 
-    def __init__(self, scenario: Scenario, options: WorldOptions, rospy: Any) -> None:
+    def __init__(
+        self, scenario: Scenario, options: WorldOptions, rospy: Any, config: RosConfig, world: Any
+    ) -> None:
         import actionlib
         from move_base_msgs.msg import MoveBaseAction
         from nav_msgs.msg import Odometry
@@ -137,9 +139,8 @@ class _WorldNode:
 
         self.rospy = rospy
         self.options = options
-        self.config: RosConfig = read_ros_config(scenario)
-        check_sensor_types(self.config, message_class)
-        self.world = build_world(scenario, options.seed)
+        self.config = config
+        self.world = world
         self.types = behaviour_types()
         self.outdir = options.out
         if self.outdir is not None:
@@ -479,11 +480,15 @@ def run_world_node(scenario: Scenario, options: WorldOptions = WorldOptions()) -
     from smtplan.ros.master import check_master
 
     load_ros()
+    # mistakes in [ros] or the world are reported before ROS is reached
+    config = read_ros_config(scenario)
+    check_sensor_types(config, message_class)
+    world = build_world(scenario, options.seed)
     # the world's clock is the run's: nodes that start after it follow it
     set_param("/use_sim_time", True, check_master())
     rospy, _ = init_node(options.name, options.ros_args)
     sigterm_as_interrupt()
-    node = _WorldNode(scenario, options, rospy)
+    node = _WorldNode(scenario, options, rospy, config, world)
     reached = False
     try:
         reached = node.run()

@@ -132,3 +132,22 @@ def test_no_master_is_one_line(command: str, ros_home: Path, no_leftovers: None)
         "start roscore, or point ROS_MASTER_URI at a running master\n"
     )
     assert out.stdout == ""
+
+
+@pytest.mark.parametrize("command", ["ros", "ros-world", "ros-trial"])
+def test_a_mistake_in_the_ros_table_comes_before_any_master(
+    command: str, tmp_path: Path, ros_home: Path, no_leftovers: None
+) -> None:
+    bad = tmp_path / "bad.toml"
+    text = TRIAL2.read_text(encoding="utf-8").replace(
+        "../../domains", str(TRIALS.parents[1] / "domains")
+    )
+    bad.write_text(text + '\n[[ros.sensor]]\nname = "Tom"\n', encoding="utf-8")
+    line = len(bad.read_text().splitlines())
+    env = {**os.environ, "ROS_MASTER_URI": master_uri(free_port())}  # nothing answers there
+    out = subprocess.run(smtplan_cmd(command, bad), env=env, capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr == (
+        f"{bad}:{line}:1: Tom is not a sensor of domain Hospital (sensors: ChildLocation, "
+        "OtherChild)\n"
+    )
