@@ -295,7 +295,7 @@ def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
             label = f"k = {r['k']} robots in <= {r['target_ms']} ms"
             ok = r["median_ms"] <= r["target_ms"]
             out.append(("planner", label, f"{r['median_ms']:.0f} ms", ok))
-    for name in ("scaling", "peers", "temporal", "ros"):
+    for name in ("scaling", "peers", "temporal"):
         for t in (_load(d, name) or {}).get("targets", []):
             label = t["target"]
             if name == "temporal":
@@ -322,6 +322,8 @@ def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
     for name, v in ((_load(d, "sim") or {}).get("variants") or {}).items():
         rate = v["summary"]["min_sim_s_per_wall_s"]
         out.append(("sim", f"{name}: >= 50x real time (slowest trial)", f"{rate:.0f}x", rate >= 50))
+    for t in (_load(d, "ros") or {}).get("targets", []):
+        out.append(("ros", t["target"], str(t["value"]), bool(t["pass"])))
     return out
 
 

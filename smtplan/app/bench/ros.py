@@ -18,7 +18,7 @@ benchmark says so and measures nothing.
 
 Usage::
 
-    python -m smtplan.app.bench.ros            # trials 1 and 2, 3 seeds each (a few minutes)
+    python -m smtplan.app.bench.ros            # trials 1 and 2, 5 seeds each (a few minutes)
     python -m smtplan.app.bench.ros --quick    # trial 2 once (half a minute)
     python -m smtplan.app.bench.ros --json results/ros.json
 """
@@ -139,7 +139,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark (the command line of this module)."""
     parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n", 1)[0])
     parser.add_argument("--quick", action="store_true", help="trial 2 once")
-    parser.add_argument("--seeds", type=int, default=None, help="seeds per trial (default 3)")
+    parser.add_argument("--seeds", type=int, default=None, help="seeds per trial (default 5)")
     parser.add_argument("--rate", type=float, default=10.0, help="the world's rate (default 10)")
     parser.add_argument("--json", type=Path, default=None, help="write the results here")
     args = parser.parse_args(argv)
@@ -151,7 +151,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             write_json(args.json, {"skipped": why})
         return 0
     trials = (2,) if args.quick else (1, 2)
-    seeds = range(1, 1 + (args.seeds if args.seeds is not None else (1 if args.quick else 3)))
+    seeds = range(1, 1 + (args.seeds if args.seeds is not None else (1 if args.quick else 5)))
     runs: list[dict[str, Any]] = []
     pooled: dict[str, list[float]] = {
         "sensor_to_goal": [],
@@ -194,7 +194,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ):
         s = result[key]
         ok = s["n"] > 0 and s["median_ms"] <= TARGET_MEDIAN_MS and s["p95_ms"] <= TARGET_P95_MS
-        shown = f"{s['median_ms']} / {s['p95_ms']} ms" if s["n"] else "no samples"
+        shown = f"{s['median_ms']:.1f} / {s['p95_ms']:.1f} ms" if s["n"] else "no samples"
         result["targets"].append(
             {
                 "target": f"{label}: median <= {TARGET_MEDIAN_MS:g} ms, p95 <= "
