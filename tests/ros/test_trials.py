@@ -63,7 +63,9 @@ def test_a_trial_through_ros_dispatches_as_run_sim(
     assert summary["dispatched"] == expected.summary["dispatched"]
     assert summary["succeeded"] == summary["dispatched"] and summary["failed"] == []
     assert summary["violations"] == 0 and not summary["interrupted"]
+    # on the world's /clock, faster than real time
     assert summary["ros"]["use_sim_time"] and summary["ros"]["clock_stalled_at"] is None
+    assert summary["ros"]["clock_rate"] > 2
     assert all(s["connected"] for s in summary["ros"]["servers"].values())
     assert wall < 60, f"{trial} took {wall:.1f} s of wall time"
     assert planner.stdout.startswith(f"trial {trial[-1]}: dispatched RobotMoveTo::Bedroom, ")
