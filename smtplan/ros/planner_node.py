@@ -246,11 +246,12 @@ class _Node:
         next_tick = 0
         last = -1
         while not self.rospy.is_shutdown():
+            # cleared before looking: what arrives from now on ends the wait below at once
+            self.wake.clear()
             now = self.clock.now_ms()
             self._stall_warning(now)
             due = min(next_tick, self._next_due(ex, last), end)
             if now < due:
-                self.wake.clear()
                 self.wake.wait(self._sleep_s(due - now))
                 continue
             t = min(max(now, last + 1), end)
