@@ -50,6 +50,20 @@ def test_the_package_list_and_the_launch_package() -> None:
     assert os.access(Path(package_path()) / "nodes" / "smtplan_node", os.X_OK)
 
 
+def test_the_package_list_needs_only_the_standard_library() -> None:
+    # .ci/run reads it with the system's Python before the environment exists
+    out = subprocess.run(
+        [sys.executable, "-S", "-m", "smtplan.ros.env"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        cwd=ROOT,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == apt_line().split()[4:]
+    assert "smtplan.ros.env" in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+
+
 def test_smtplan_works_without_ros() -> None:
     if ros_without_help():
         pytest.skip("ROS is importable here without smtplan's help: cannot hide it")
