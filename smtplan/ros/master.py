@@ -62,6 +62,20 @@ def _uri(uri: str | None) -> str:
     return uri or os.environ.get("ROS_MASTER_URI") or "http://localhost:11311/"
 
 
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """XML-RPC over HTTP with a time limit on its own connection (never the process's default:
+    other threads, rospy's among them, open sockets meanwhile)."""
+
+    def __init__(self, timeout_s: float) -> None:
+        super().__init__()
+        self._timeout_s = timeout_s
+
+    def make_connection(self, host: Any) -> Any:
+        conn = super().make_connection(host)
+        conn.timeout = self._timeout_s
+        return conn
+
+
 def check_master(uri: str | None = None, timeout_s: float = 3.0) -> str:
     """Return the master's URI (``uri``, else ``ROS_MASTER_URI``) once it answers.
 
@@ -71,10 +85,9 @@ def check_master(uri: str | None = None, timeout_s: float = 3.0) -> str:
         Nothing answers there within ``timeout_s``.
     """
     uri = _uri(uri)
-    old = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(timeout_s)
     try:
-        answer: Any = xmlrpc.client.ServerProxy(uri).getPid("/smtplan")
+        proxy = xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout_s))
+        answer: Any = proxy.getPid("/smtplan")
         code = answer[0]
         if code != 1:
             raise OSError(f"getPid answered {code}")
@@ -84,8 +97,6 @@ def check_master(uri: str | None = None, timeout_s: float = 3.0) -> str:
             f"cannot reach the ROS master at {uri} ({reason}): start roscore, or point "
             "ROS_MASTER_URI at a running master"
         ) from None
-    finally:
-        socket.setdefaulttimeout(old)
     return uri
 
 

@@ -56,6 +56,7 @@ from smtplan.ros.messages import behaviour_types, message_class
 from smtplan.scenario.model import Scenario
 
 __all__ = [
+    "MasterWatch",
     "NodeFailed",
     "PlannerOptions",
     "dispatch_plan",
@@ -69,6 +70,8 @@ STALL_S = 2.0
 _IDLE_S = 0.05
 #: how often the loop looks at a simulated clock that advances without telling it (wall s)
 _SIM_POLL_S = 0.001
+#: how often (wall s) the node asks whether the master still answers
+MASTER_POLL_S = 1.0
 
 
 class NodeFailed(SmtPlanError):
@@ -208,6 +211,7 @@ class _Node:
         self._start_wall = 0.0
         self.master = master
         self.ex: Executive | None = None
+        self.watch = MasterWatch(master, self._stamp)
 
     def _stamp(self) -> int:
         """The run's time of now, from any thread (0 before the run starts)."""
@@ -243,6 +247,7 @@ class _Node:
         ex = self.ex = Executive(cfg, self.sensors, self.executor, self.log, planner=solve_plan)
         self.clock.start()
         self._start_wall = time.time()
+        self.watch.start()
         next_tick = 0
         last = -1
         while not self.rospy.is_shutdown():
@@ -250,6 +255,7 @@ class _Node:
             self.wake.clear()
             now = self.clock.now_ms()
             self._stall_warning(now)
+            self._master_warning(now)
             due = min(next_tick, self._next_due(ex, last), end)
             if now < due:
                 self.wake.wait(self._sleep_s(due - now))
@@ -312,6 +318,17 @@ class _Node:
         elif stalled is None:
             self._stall_logged = False
 
+    def _master_warning(self, now: int) -> None:
+        for at, lost in self.watch.take_changes():
+            if lost:
+                text = (
+                    f"the ROS master at {self.master} stopped answering at {at} ms: the run "
+                    "goes on over the connections made (no node can join it)"
+                )
+            else:
+                text = f"the ROS master at {self.master} answers again at {at} ms"
+            self.log.emit(now, "warning", text=text)
+
     def _publish(self, ex: Executive) -> None:
         from std_msgs.msg import String
 
@@ -341,6 +358,7 @@ class _Node:
             "use_sim_time": self.sim_time,
             "clock_rate": round(self.clock.rate, 3),
             "clock_stalled_at": self.clock.stalled,
+            "master_lost_at": self.watch.lost_at,
             "servers": {
                 r.value: {
                     "namespace": self.executor.server(r),
@@ -356,9 +374,64 @@ class _Node:
         }
 
     def close(self) -> None:
-        self.sensors.close()
-        self.executor.close()
+        self.watch.stop()
+        if not self.watch.lost:
+            # unregistering asks the master; without one it could only warn, once a topic
+            self.sensors.close()
+            self.executor.close()
         self.log.close()
+
+
+class MasterWatch:
+    """Whether the ROS master still answers, asked every :data:`MASTER_POLL_S` on a thread of
+    its own (the loop never waits for it).
+
+    A node keeps its connections to the other nodes when the master goes away, so the run goes
+    on; the node says when it went away and, if it does, when it came back.
+    """
+
+    def __init__(self, uri: str, stamp: Any, poll_s: float = MASTER_POLL_S) -> None:
+        self.uri = uri
+        self._stamp = stamp
+        self._poll_s = poll_s
+        self._lock = threading.Lock()
+        self._changes: list[tuple[int, bool]] = []
+        self._done = threading.Event()
+        self._thread: threading.Thread | None = None
+        #: whether the master did not answer the last time it was asked
+        self.lost = False
+        #: the run's time (ms) at which it first stopped answering (None: it never did)
+        self.lost_at: int | None = None
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._watch, name="master-watch", daemon=True)
+        self._thread.start()
+
+    def _watch(self) -> None:
+        while not self._done.wait(self._poll_s):
+            try:
+                check_master(self.uri, timeout_s=self._poll_s)
+                lost = False
+            except SmtPlanError:
+                lost = True
+            if lost != self.lost:
+                at = self._stamp()
+                with self._lock:
+                    self.lost = lost
+                    if lost and self.lost_at is None:
+                        self.lost_at = at
+                    self._changes.append((at, lost))
+
+    def take_changes(self) -> list[tuple[int, bool]]:
+        """The changes since the last call: the run's time (ms), and whether it was lost."""
+        with self._lock:
+            out, self._changes = self._changes, []
+        return out
+
+    def stop(self) -> None:
+        self._done.set()
+        if self._thread is not None:
+            self._thread.join(2 * self._poll_s)
 
 
 def dispatch_plan(scenario: Scenario) -> tuple[RosConfig, dict[ActivityRef, Dispatch]]:

@@ -34,28 +34,41 @@ requires_ros = pytest.mark.skipif(
 )
 
 
-def ros_processes() -> dict[int, str]:
-    """The ROS processes running now (masters, rosout, roslaunch, smtplan's nodes), by pid."""
+def _environ_has(pid: int, entry: bytes) -> bool:
+    """Whether process ``pid`` was started with ``entry`` (``NAME=value``) in its environment
+    (False for one that is gone or not ours to read)."""
+    try:
+        return entry in Path(f"/proc/{pid}/environ").read_bytes().split(b"\0")
+    except OSError:
+        return False
+
+
+def ros_processes(ros_home: Path | None = None) -> dict[int, str]:
+    """The ROS processes running now (masters, rosout, roslaunch, smtplan's nodes), by pid;
+    with ``ros_home``, only those started with it as ``ROS_HOME`` (a test's own, not those of
+    whatever else runs on the machine meanwhile)."""
     out = subprocess.run(["ps", "-eo", "pid=,args="], capture_output=True, text=True).stdout
     found = {}
+    mark = f"ROS_HOME={ros_home}".encode() if ros_home is not None else None
     for line in out.splitlines():
         pid, _, args = line.strip().partition(" ")
         words = args.split()
         ros = any(w.endswith(("roscore", "rosmaster", "rosout", "roslaunch")) for w in words[:2])
         ours = "smtplan" in args and any(w in ("ros", "ros-world", "ros-trial") for w in words)
-        if (ros or ours) and int(pid) != os.getpid():
+        mine = mark is None or _environ_has(int(pid), mark)
+        if (ros or ours) and int(pid) != os.getpid() and mine:
             found[int(pid)] = args
     return found
 
 
 @pytest.fixture
-def no_leftovers() -> Iterator[None]:
-    """Fail if a ROS process started during the test is still running after it."""
-    before = set(ros_processes())
+def no_leftovers(ros_home: Path) -> Iterator[None]:
+    """Fail if a ROS process the test started (with its ``ROS_HOME``) still runs after it."""
+    before = set(ros_processes(ros_home))
     yield
     deadline = time.monotonic() + 10
     while True:
-        left = {p: a for p, a in ros_processes().items() if p not in before}
+        left = {p: a for p, a in ros_processes(ros_home).items() if p not in before}
         if not left or time.monotonic() > deadline:
             break
         time.sleep(0.2)

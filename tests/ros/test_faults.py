@@ -151,3 +151,111 @@ def test_a_mistake_in_the_ros_table_comes_before_any_master(
         f"{bad}:{line}:1: Tom is not a sensor of domain Hospital (sensors: ChildLocation, "
         "OtherChild)\n"
     )
+
+
+def test_the_master_going_away_mid_run(tmp_path: Path, ros_home: Path, no_leftovers: None) -> None:
+    out = tmp_path / "out"
+    core = Roscore(log=tmp_path / "roscore.log").start()
+    try:
+        set_param("/use_sim_time", True, core.uri)
+        env = core.env()
+        world = spawn(smtplan_cmd("ros-world", TRIAL2, "--rate", 10, "--out", out / "world"), env)
+        planner = subprocess.Popen(
+            smtplan_cmd("ros", TRIAL2, "--out", out, "--end", 36000),
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        try:
+            events = out / "events.jsonl"
+            wait_for(
+                lambda: events.is_file() and '"dispatch"' in events.read_text(),
+                60,
+                "the first goal",
+            )
+            core.stop()  # the nodes keep the connections they made
+            stdout, stderr = planner.communicate(timeout=90)
+        finally:
+            stop(planner)
+            stop(world)
+    finally:
+        core.stop()
+    assert planner.returncode == 0, stderr
+    assert stderr == ""  # rospy's warnings about the master would only repeat the event
+    assert len(stdout.splitlines()) == 1 and stdout.startswith("trial 2: dispatched ")
+    evs = read_events(out / "events.jsonl")
+    lost = [e for e in evs if e["type"] == "warning" and "stopped answering" in e["text"]]
+    assert len(lost) == 1, lost
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ros"]["master_lost_at"] is not None and not summary["interrupted"]
+    # the story went on over the connections the nodes had made
+    assert "RobotInteraction::DisplayFollowMe" in summary["dispatched"]
+    assert summary["failed"] == [] and summary["sim_time_ms"] == 36000
+
+
+DROPPING_ROBOT = """
+import time
+from smtplan.ros.env import load_ros
+load_ros()
+import actionlib, rospy
+from move_base_msgs.msg import MoveBaseAction
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+rospy.init_node("dropping_robot", disable_signals=True)
+goals = []
+def on_goal(handle):
+    handle.set_accepted()
+    goals.append(handle)
+    if len(goals) > 1:  # the first goal is dropped: no result, its cancel ignored
+        handle.set_succeeded()
+server = actionlib.ActionServer("/move_base", MoveBaseAction, on_goal, lambda h: None,
+                                auto_start=False)
+server.start()
+clock = rospy.Publisher("/clock", Clock, queue_size=10)
+sensors = {n: rospy.Publisher("/smtplan/sensors/" + n, String, queue_size=10, latch=True)
+           for n in ("ChildLocation", "OtherChild")}
+sensors["ChildLocation"].publish("Bedroom")
+sensors["OtherChild"].publish("None")
+ms = 0
+while clock.get_num_connections() == 0:
+    time.sleep(0.01)
+while not rospy.is_shutdown():  # about 50 times real time, until stopped
+    clock.publish(Clock(rospy.Time(ms // 1000, (ms % 1000) * 1000000)))
+    ms += 20
+    time.sleep(0.0004)
+"""
+
+
+def test_a_dropped_goal_times_out_and_is_sent_again(
+    tmp_path: Path, ros_home: Path, no_leftovers: None
+) -> None:
+    out = tmp_path / "out"
+    with Roscore(log=tmp_path / "roscore.log") as core:
+        set_param("/use_sim_time", True, core.uri)
+        env = core.env()
+        robot = spawn([sys.executable, "-c", DROPPING_ROBOT], env)
+        try:
+            planner = subprocess.run(
+                smtplan_cmd("ros", TRIAL2, "--out", out, "--end", 125000, "--wait-s", 5),
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=90,
+            )
+        finally:
+            stop(robot)
+    assert planner.returncode == 0, planner.stderr
+    assert len(planner.stdout.splitlines()) == 1
+    evs = read_events(out / "events.jsonl")
+    timeouts = [e for e in evs if e["type"] == "timeout"]
+    assert [e["activity"] for e in timeouts] == ["RobotMoveTo::Bedroom"]
+    assert timeouts[0]["t"] >= 120000  # the upper bound of the navigation's duration
+    assert any(e["type"] == "replan" and e["activity"] == "RobotMoveTo::Bedroom" for e in evs)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["dispatched"][:2] == ["RobotMoveTo::Bedroom", "RobotMoveTo::Bedroom"]
+    assert summary["failed"] == ["RobotMoveTo::Bedroom"]
+    # the goal sent again reached the robot, which answered it
+    assert "RobotMoveTo::Bedroom" in summary["succeeded"], evs
+    assert not summary["interrupted"]
