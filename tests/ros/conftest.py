@@ -17,20 +17,27 @@ from pathlib import Path
 
 import pytest
 
-from smtplan.ros.env import apt_line
-
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "experiments" / "trials"
 
 
-def _ros_here() -> bool:
+def _ros_missing() -> str | None:
+    """Why ROS cannot be imported here (its one line), or None when it can.
+
+    Only that makes the tests skip: a check that fails otherwise (smtplan itself broken, say)
+    lets them run and fail with what went wrong."""
     check = [sys.executable, "-m", "smtplan.ros.env", "--check"]
-    return subprocess.run(check, capture_output=True).returncode == 0
+    out = subprocess.run(check, capture_output=True, text=True)
+    unavailable = "smtplan: ROS 1 is not available here"
+    if out.returncode == 1 and out.stderr.startswith(unavailable):
+        return out.stderr.strip().removeprefix("smtplan: ")
+    return None
 
 
-ROS_HERE = _ros_here()
+ROS_MISSING = _ros_missing()
+ROS_HERE = ROS_MISSING is None
 requires_ros = pytest.mark.skipif(
-    not ROS_HERE, reason=f"ROS 1 is not installed here ({apt_line()})"
+    not ROS_HERE, reason=f"{ROS_MISSING} (the ROS tests need it)"
 )
 
 
