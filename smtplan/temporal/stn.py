@@ -14,22 +14,28 @@ bounds are edges ``p -> O`` of weight 0 and ``O -> p`` of weight ``horizon`` tha
 
 Algorithms
 ----------
-* **Adding one edge** repairs the two trees incrementally, visiting only the points whose
-  distance improves (the insertion phase of Ramalingam & Reps, *An incremental algorithm for a
-  generalization of the shortest-path problem*, J. Algorithms 21, 1996; in temporal planning the
-  incremental STN propagation of Cesta & Oddi, TIME 1996).  Both repairs are Dijkstra searches on
-  *reduced costs*: the old distances (or any schedule of the network, here the earliest times)
-  are a feasible potential, so every reduced edge weight is non-negative even though the graph
-  has negative edges (Johnson's reweighting, JACM 24, 1977).  The new edge ``x -> y`` closes a
-  negative cycle exactly when the repair of the distances to the origin improves ``y`` (or the
-  origin itself, or pushes a point past the horizon); the cycle is then recovered as the shortest
-  path ``y ~> x`` of the old network plus the new edge.
+* **Adding one edge** repairs the distances to the origin (the earliest times)
+  incrementally, visiting only the points whose distance improves (the insertion phase of
+  Ramalingam & Reps, *An incremental algorithm for a generalization of the shortest-path
+  problem*, J. Algorithms 21, 1996; in temporal planning the incremental STN propagation of
+  Cesta & Oddi, TIME 1996).  The repair is a Dijkstra search on *reduced costs*: the old
+  distances are a feasible potential, so every reduced edge weight is non-negative even though
+  the graph has negative edges (Johnson's reweighting, JACM 24, 1977).  The new edge ``x -> y``
+  closes a negative cycle exactly when the repair improves ``y`` (or the origin itself, or
+  pushes a point past the horizon); the cycle is then recovered as the shortest path ``y ~> x``
+  of the old network plus the new edge.
+* **Latest times are settled lazily.**  The distances from the origin are needed only to answer
+  a bound, never to decide consistency, so an addition only records its new edges; the first
+  query afterwards settles all of them in one multi-source Dijkstra on reduced costs (the
+  earliest times are the potential).  A long run of additions between two queries therefore
+  costs what the affected points cost once, not once per addition: a chain built forward one
+  constraint at a time is linear instead of quadratic.
 * **A large batch** is propagated in one wave: a Bellman-Ford search in Goldberg & Radzik's
   topological-order passes for the earliest times, with negative cycles caught by the
   parent-graph cycle test (Cherkassky & Goldberg, *Negative-cycle detection algorithms*, Math.
-  Programming 85, 1999), then a multi-source Dijkstra on reduced costs for the latest times.
-  The same wave from the all-zero earliest times is the from-scratch computation
-  (:meth:`STN.recompute`).
+  Programming 85, 1999); its latest times are settled lazily like any addition's.  The same
+  wave from the all-zero earliest times, then one Dijkstra for the latest times, is the
+  from-scratch computation (:meth:`STN.recompute`).
 * **Removing a constraint** can only loosen bounds, and the old distances remain a feasible
   potential, so a direction whose tree used the removed edge is recomputed by one Dijkstra on
   reduced costs, ``O(m log n)``; a direction whose tree did not use it is left alone.
@@ -198,11 +204,15 @@ class STN:
         # _db[p] = d(p, O) <= 0 (earliest time -_db[p]); _df[p] = d(O, p) (latest time).
         self._db: list[int] = [0]
         self._df: list[float] = [0]
+        # Edges added since _df was last settled (their tails and heads), how many of them
+        # were committed, and whether _df must be recomputed from scratch instead.
+        self._pend: list[tuple[int, int]] = []
+        self._pend_mark = 0
+        self._df_lost = False
         self._cons: dict[int, Constraint] = {}
         self._next_cid = 0
         # Undo logs of the change in progress: (point, old distance) and added edges.
         self._logb: list[tuple[int, int]] = []
-        self._logf: list[tuple[int, float]] = []
         self._slog: list[tuple[int, int, int]] = []
 
     # -- points -------------------------------------------------------------------------------
@@ -248,6 +258,7 @@ class STN:
 
         The latest time is None when ``p`` is unbounded above (no horizon and no upper bound).
         """
+        self._settle()
         lst = self._df[p]
         return -self._db[p], None if lst == _INF else int(lst)
 
@@ -257,11 +268,13 @@ class STN:
 
     def latest(self, p: int) -> int | None:
         """Return the latest time of point ``p`` (None when unbounded)."""
+        self._settle()
         lst = self._df[p]
         return None if lst == _INF else int(lst)
 
     def all_bounds(self) -> list[tuple[int, int | None]]:
         """Return the bounds of every point, indexed by point id."""
+        self._settle()
         return [
             (-b, None if f == _INF else int(f)) for b, f in zip(self._db, self._df, strict=True)
         ]
@@ -359,7 +372,9 @@ class STN:
         KeyError
             If there is no constraint ``cid``.
         """
-        con = self._cons.pop(cid)
+        con = self._cons[cid]
+        self._settle()  # the test below reads the latest times
+        del self._cons[cid]
         if con.u == con.v:
             return  # a trivially true self-constraint posts no edge
         redo_b = redo_f = False
@@ -389,9 +404,12 @@ class STN:
         new._pair = {k: list(v) for k, v in self._pair.items()}
         new._db = list(self._db)
         new._df = list(self._df)
+        new._pend = list(self._pend)
+        new._pend_mark = self._pend_mark
+        new._df_lost = self._df_lost
         new._cons = dict(self._cons)
         new._next_cid = self._next_cid
-        new._logb, new._logf, new._slog = [], [], []
+        new._logb, new._slog = [], []
         return new
 
     def recompute(self) -> None:
@@ -407,6 +425,9 @@ class STN:
         except _WaveFailed:  # pragma: no cover - the network is consistent by construction
             raise AssertionError("inconsistent STN") from None
         self._recompute_fwd()
+        self._pend.clear()
+        self._pend_mark = 0
+        self._df_lost = False
 
     # -- internals: checking and bookkeeping ------------------------------------------------
 
@@ -425,17 +446,16 @@ class STN:
 
     def _commit(self, cids: list[int]) -> list[int]:
         self._logb.clear()
-        self._logf.clear()
         self._slog.clear()
+        self._pend_mark = len(self._pend)
         return cids
 
     def _rollback(self) -> None:
         """Undo every change logged since the last commit (distances, then edges)."""
-        db, df = self._db, self._df
+        db = self._db
         for p, old in reversed(self._logb):
             db[p] = old
-        for q, oldf in reversed(self._logf):
-            df[q] = oldf
+        del self._pend[self._pend_mark :]
         # Newest first, so that a pair's remaining constraints all still have their records.
         for x, y, cid in reversed(self._slog):
             if x < 0:
@@ -445,7 +465,6 @@ class STN:
         if self._slog:
             self._next_cid = min(cid for _, _, cid in self._slog)
         self._logb.clear()
-        self._logf.clear()
         self._slog.clear()
 
     def _new_constraint(self, c: Constraint) -> int:
@@ -521,7 +540,7 @@ class STN:
             for x, y, w in _edges(c):
                 if self._insert_edge(x, y, w, cid):
                     self._repair_back(x, y, w, cid)
-                    self._repair_fwd(x, y, w)
+                    self._pend.append((x, y))
         return cids
 
     def _repair_back(self, x: int, y: int, w: int, cid: int) -> None:
@@ -571,39 +590,8 @@ class STN:
             del log[start:]
             raise
 
-    def _repair_fwd(self, x: int, y: int, w: int) -> None:
-        """Repair the distances from the origin after adding ``x -> y`` (Dijkstra).
-
-        The potential is the earliest-time schedule (already repaired, so feasible for every
-        edge): the key of a point is its tentative latest time minus its earliest time.
-        """
-        df = self._df
-        dx = df[x]
-        if dx == _INF:
-            return
-        c = dx + w
-        if c >= df[y]:
-            return
-        db = self._db
-        out = self._out
-        log = self._logf
-        log.append((y, df[y]))
-        df[y] = c
-        heap = [(c + db[y], y)]
-        while heap:
-            k, z = heappop(heap)
-            dz = df[z]
-            if k != dz + db[z]:
-                continue
-            for q, wq in out[z].items():
-                cq = dz + wq
-                if cq < df[q]:
-                    log.append((q, df[q]))
-                    df[q] = cq
-                    heappush(heap, (cq + db[q], q))
-
     def _add_wave(self, checked: list[Constraint]) -> list[int]:
-        """Add a large batch: insert every edge, then propagate once in each direction."""
+        """Add a large batch: insert every edge, then propagate the earliest times once."""
         cids = []
         new_edges: list[tuple[int, int, int]] = []
         for c in checked:
@@ -618,7 +606,7 @@ class STN:
             for x, y, w in _edges(c):
                 if self._insert_edge(x, y, w, cid):
                     new_edges.append((x, y, w))
-        db, df = self._db, self._df
+        db = self._db
         h = self._h
         seeds = []
         parent: dict[int, int] = {}
@@ -633,18 +621,7 @@ class STN:
                 parent[x] = y
         if seeds:
             self._wave_back(seeds, log=True, parent=parent)
-        heap: list[tuple[float, int]] = []
-        for x, y, _ in new_edges:
-            dx = df[x]
-            if dx != _INF:
-                reach = dx + self._out[x][y]
-                if reach < df[y]:
-                    self._logf.append((y, df[y]))
-                    df[y] = reach
-                    heap.append((reach + db[y], y))
-        if heap:
-            heapify(heap)
-            self._dijkstra_fwd(heap, log=True)
+        self._pend.extend((x, y) for x, y, _ in new_edges)
         return cids
 
     def _wave_back(
@@ -717,10 +694,39 @@ class STN:
             if dirty and passes >= 4 and _has_cycle(parent):
                 raise _WaveFailed
 
-    def _dijkstra_fwd(self, heap: list[tuple[float, int]], *, log: bool) -> None:
+    def _settle(self) -> None:
+        """Bring the latest times up to date with the edges added since they were last exact.
+
+        One multi-source Dijkstra on reduced costs from the heads of the pending edges that
+        improve: the old distances are upper bounds, every improved point relaxes all its
+        edges, and an edge that improved nothing when seeded cannot later (its tail's
+        distance would have to improve, and then the tail relaxes it).
+        """
+        if self._df_lost:
+            self._recompute_fwd()
+        elif self._pend:
+            df, db, out = self._df, self._db, self._out
+            heap: list[tuple[float, int]] = []
+            for x, y in self._pend:
+                w = out[x].get(y)
+                dx = df[x]
+                if w is None or dx == _INF:
+                    continue
+                reach = dx + w
+                if reach < df[y]:
+                    df[y] = reach
+                    heap.append((reach + db[y], y))
+            if heap:
+                heapify(heap)
+                self._df_lost = True  # until the search has finished (it may be interrupted)
+                self._dijkstra_fwd(heap)
+        self._pend.clear()
+        self._pend_mark = 0
+        self._df_lost = False
+
+    def _dijkstra_fwd(self, heap: list[tuple[float, int]]) -> None:
         """Settle the distances from the origin from a heap of (reduced key, point) entries."""
         df, db, out = self._df, self._db, self._out
-        logf = self._logf
         while heap:
             k, z = heappop(heap)
             dz = df[z]
@@ -729,8 +735,6 @@ class STN:
             for q, wq in out[z].items():
                 cq = dz + wq
                 if cq < df[q]:
-                    if log:
-                        logf.append((q, df[q]))
                     df[q] = cq
                     heappush(heap, (cq + db[q], q))
 
@@ -774,7 +778,7 @@ class STN:
         self._df[0] = 0
         heap.append((0, 0))
         heapify(heap)
-        self._dijkstra_fwd(heap, log=False)
+        self._dijkstra_fwd(heap)
 
     # -- internals: explanations -------------------------------------------------------------
 

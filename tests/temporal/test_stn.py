@@ -113,6 +113,81 @@ def test_incremental_adds_and_removes_agree_with_recomputation_quickly(
     _run_operations(n, horizon, ops)
 
 
+lazy_operation = st.one_of(
+    operation,
+    st.tuples(st.just("look"), st.integers(0, 7)),
+    st.tuples(st.just("copy"), st.just(0)),
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    n=st.integers(1, 8),
+    horizon=st.one_of(st.none(), st.integers(0, 40)),
+    ops=st.lists(lazy_operation, min_size=1, max_size=16),
+)
+def test_bounds_asked_only_now_and_then_agree_with_recomputation(
+    n: int, horizon: int | None, ops
+) -> None:
+    """Latest times are settled when asked: runs of adds, rejected adds and removals between two
+    questions (and copies taken meanwhile) give Bellman-Ford's bounds from scratch."""
+    stn = make(n, horizon)
+    live: dict[int, tuple] = {}
+    copies: list[tuple[STN, list[tuple]]] = []
+    counter = 0
+    for kind, arg in ops:
+        if kind == "look":
+            expected = bellman_ford_bounds(n, [c[:4] for c in live.values()], horizon)
+            assert expected is not None
+            p = arg % n
+            assert stn.bounds(p) == expected[p]
+            assert stn.latest(p) == expected[p][1]
+            continue
+        if kind == "copy":
+            copies.append((stn.copy(), list(live.values())))
+            continue
+        if kind == "remove":
+            if live:
+                cid = sorted(live)[arg % len(live)]
+                stn.remove_constraint(cid)
+                del live[cid]
+            continue
+        batch = []
+        for u, v, lo, hi in arg:
+            counter += 1
+            batch.append((u % n, v % n, lo, hi, f"k{counter}"))
+        try:
+            cids = stn.add_constraints(batch)
+        except NegativeCycleError:
+            pass
+        else:
+            live.update(zip(cids, batch, strict=True))
+        # Earliest times are kept exact at every step: asking for them settles nothing.
+        expected = bellman_ford_bounds(n, [c[:4] for c in live.values()], horizon)
+        assert expected is not None
+        assert [stn.earliest(p) for p in range(n)] == [lo for lo, _ in expected]
+    expected = bellman_ford_bounds(n, [c[:4] for c in live.values()], horizon)
+    assert stn.all_bounds() == expected
+    for copy, kept in copies:
+        assert copy.all_bounds() == bellman_ford_bounds(n, [c[:4] for c in kept], horizon)
+
+
+def test_a_chain_built_forward_settles_its_latest_times_once() -> None:
+    """Adding to a forward chain does not touch the latest times until one is asked for."""
+    stn = STN(1000)
+    prev = None
+    for i in range(50):
+        s, e = stn.add_point(f"S{i}"), stn.add_point(f"E{i}")
+        stn.add_constraint(s, e, 10, 20)
+        if prev is not None:
+            stn.add_constraint(prev, s, 1, None)
+        prev = e
+    assert stn._df[1:] == [1000] * 100  # nothing settled yet
+    assert stn.bounds(1) == (0, 1000 - 49 * 11 - 10)
+    assert stn.bounds(prev) == (49 * 11 + 10, 1000)
+    assert not stn._pend
+
+
 def _run_operations(n: int, horizon: int | None, ops) -> None:
     stn = make(n, horizon)
     live: dict[int, tuple] = {}
