@@ -81,7 +81,7 @@ def test_the_report_shows_every_measured_number_and_names_what_is_missing(
     assert "| 32 | 4 | 150.2 ms | 180.0 ms | 135 | 10/12 | 234 | 97 MB |" in text
     assert "B=4: 0.79" in text
     assert "K=32 B=4 median <= 200 ms: 150.2 PASS" in text
-    for missing in ("planner", "peers", "temporal", "closed_loop", "sim"):
+    for missing in ("planner", "peers", "temporal", "chain", "closed_loop", "sim"):
         assert f"Not measured: no `{missing}.json`" in text
     assert "Command: `smtplan bench scaling`" in text
     # the targets summary: the inference row misses (median 12 ms with 128 extra), scaling meets
@@ -208,6 +208,7 @@ def test_every_section_is_titled_by_what_it_measures(tmp_path: Path) -> None:
         "scaling",
         "peers",
         "temporal",
+        "chain",
         "closed_loop",
         "sim",
     ]

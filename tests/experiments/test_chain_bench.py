@@ -28,7 +28,11 @@ def test_the_benchmark_prints_its_rows_and_writes_them(
     assert chain.main(["--sizes", "30", "--json", str(out)]) == 0
     text = capsys.readouterr().out
     assert "| forward | 30 |" in text and "| backward | 30 |" in text
-    assert "chain forward n=5000: not measured at these sizes" in text
+    assert "5,000 activities built forward, one constraint at a time, <= 5 s: not measured" in text
     data = json.loads(out.read_text())
     assert [r["mode"] for r in data["rows"]] == [m.value for m in chain.Mode]
-    assert data["target"] == {"mode": "forward", "activities": 5000, "limit_s": 5.0}
+    assert data["targets"] == []
+    assert chain.main(["--sizes", "5000", "--json", str(out)]) == 0
+    (target,) = json.loads(out.read_text())["targets"]
+    assert target["target"] == "5,000 activities built forward, one constraint at a time, <= 5 s"
+    assert isinstance(target["pass"], bool) and target["value"] > 0

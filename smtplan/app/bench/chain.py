@@ -116,20 +116,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     target_mode, size, limit = TARGET
     mode = Mode(target_mode)
     hit = [r for r in rows if r.mode is mode and r.activities == size]
+    label = f"{size:,} activities built {mode}, one constraint at a time, <= {limit:g} s"
+    targets = []
     print("\ntargets (2-core machine):")
     if hit:
-        verdict = "PASS" if hit[0].seconds <= limit else "MISS"
-        print(f"  {verdict} chain {mode} n={size}: {hit[0].seconds:.2f} s (target <= {limit} s)")
+        ok = hit[0].seconds <= limit
+        targets.append({"target": label, "value": round(hit[0].seconds, 3), "pass": ok})
+        print(f"  {'PASS' if ok else 'MISS'} {label}: {hit[0].seconds:.2f} s")
     else:
-        print(f"  chain {mode} n={size}: not measured at these sizes")
+        print(f"  {label}: not measured at these sizes")
     if args.json:
-        write_json(
-            args.json,
-            {
-                "rows": [asdict(r) for r in rows],
-                "target": {"mode": mode, "activities": size, "limit_s": limit},
-            },
-        )
+        write_json(args.json, {"rows": [asdict(r) for r in rows], "targets": targets})
     return 0 if all(r.agree for r in rows) else 1
 
 

@@ -75,6 +75,7 @@ class Benchmark:
 #: The benchmarks, in the order they run.
 BENCHMARKS: tuple[Benchmark, ...] = (
     Benchmark("temporal", "smtplan.app.bench.temporal", "the temporal core against Bellman-Ford"),
+    Benchmark("chain", "smtplan.app.bench.chain", "a network built one constraint at a time"),
     Benchmark("planner", "smtplan.app.bench.planner", "the planner on k robots"),
     Benchmark("inference", "smtplan.app.bench.inference", "one planning step", True),
     Benchmark("closed_loop", "smtplan.app.bench.closed_loop", "long closed-loop runs", True),

@@ -295,7 +295,7 @@ def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
             label = f"k = {r['k']} robots in <= {r['target_ms']} ms"
             ok = r["median_ms"] <= r["target_ms"]
             out.append(("planner", label, f"{r['median_ms']:.0f} ms", ok))
-    for name in ("scaling", "peers", "temporal"):
+    for name in ("scaling", "peers", "temporal", "chain"):
         for t in (_load(d, name) or {}).get("targets", []):
             label = t["target"]
             if name == "temporal":
@@ -367,6 +367,23 @@ def _temporal(data: dict[str, Any]) -> list[str]:
     return out
 
 
+def _chain(data: dict[str, Any]) -> list[str]:
+    out = [
+        "A chain of activities (a duration each, each after the previous) posted one constraint "
+        "at a time, its bounds asked for at the end, after every addition, or the chain built "
+        "backwards; every row's bounds checked against a recomputation.",
+        "",
+        "| build | activities | seconds | per constraint | bounds agree |",
+        "|---|---|---|---|---|",
+    ]
+    for r in data.get("rows", []):
+        out.append(
+            f"| {r['mode']} | {r['activities']} | {r['seconds']:.3f} | "
+            f"{r['per_constraint_us']:.0f} us | {_ok(r['agree'])} |"
+        )
+    return out + _targets(data)
+
+
 def _closed_loop(data: dict[str, Any]) -> list[str]:
     r = data.get("long_run") or {}
     if not r:
@@ -418,6 +435,7 @@ SECTIONS: tuple[tuple[str, str, Callable[[dict[str, Any]], list[str]]], ...] = (
     ("scaling", "Generated hospitals", _scaling),
     ("peers", "Peers: unified-planning's aries and tamer", _peers),
     ("temporal", "The temporal core", _temporal),
+    ("chain", "A network built one constraint at a time", _chain),
     ("closed_loop", "Long runs", _closed_loop),
     ("sim", "The simulated world", _sim),
 )
