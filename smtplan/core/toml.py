@@ -22,17 +22,21 @@ arrays of tables (the position says which entry); a value is echoed as the file 
 
 from __future__ import annotations
 
-import math
+import bisect
+import itertools
 import re
 import tomllib
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, Final
 
 from smtplan.core.errors import SmtPlanError, SourcePos
-from smtplan.core.words import echo, suggest
+from smtplan.core.files import read_text
+from smtplan.core.numbers import LIMIT, ErrorFactory, range_problem, spell
+from smtplan.core.words import echo, suggest, word
 
 __all__ = [
+    "MAX_DEPTH",
     "MISSING",
     "ErrorFactory",
     "TomlPath",
@@ -40,20 +44,188 @@ __all__ = [
     "TomlSource",
     "TomlTable",
     "load_toml",
+    "parse_toml",
 ]
 
 #: a path into a TOML document: table names, array indices, keys
 TomlPath = Sequence[str | int]
-#: makes the caller's error class from a message and a position (``WorldError``, ...)
-ErrorFactory = Callable[[str, SourcePos | None], SmtPlanError]
+
+#: the deepest nesting of arrays and inline tables accepted (real files use three levels);
+#: ``tomllib`` is recursive, so a deeper value would exhaust Python's recursion limit
+MAX_DEPTH: Final = 64
 
 _HEADER = re.compile(r"^\s*(\[\[?)\s*([^\]]+?)\s*\]\]?")
 _KEY = re.compile(r"^\s*(\"[^\"]*\"|'[^']*'|[A-Za-z0-9_.-]+)\s*=")
-_TOMLERR = re.compile(r"\(at line (\d+), column (\d+)\)")
+_TOMLERR = re.compile(r"\s*\((?:at line (\d+), column (\d+)|at end of document)\)")
+
+# The tokens of TOML text, enough to follow strings, comments and brackets (the values
+# themselves are tomllib's to read).  An unterminated string leaves its opening quotes as a
+# "quote" token.
+_TOKEN = re.compile(
+    r"""
+    (?P<string>\"\"\"(?:[^\"\\]|\\[\s\S]|\"(?!\"\"))*\"{3,5}
+       | '''[\s\S]*?'{3,5}
+       | "(?:[^"\\\n]|\\.)*"
+       | '[^'\n]*')
+    | (?P<quote>\"\"\"|'''|["'])
+    | (?P<comment>\#[^\n]*)
+    | (?P<nl>\n)
+    | (?P<open>[\[{])
+    | (?P<close>[\]}])
+    | (?P<punct>[=,])
+    | (?P<word>[^\s\[\]{}=,\#"']+)
+    | (?P<blank>[^\S\n]+)
+    """,
+    re.VERBOSE,
+)
+# strings and comments, blanked out when brackets are counted
+_STRINGS_AND_COMMENTS = re.compile(
+    r"\"\"\"[\s\S]*?\"\"\"|'''[\s\S]*?'''|\"(?:[^\"\\\n]|\\.)*\"|'[^'\n]*'|\#[^\n]*"
+)
+_MULTILINE = re.compile(r"\"\"\"(?:[^\"\\]|\\[\s\S]|\"(?!\"\"))*\"{3,5}|'''[\s\S]*?'{3,5}")
+# a decimal integer too long for Python to convert (it refuses more than 4300 digits)
+_HUGE_INTEGER = re.compile(r"(?<![\w.])[+-]?[0-9][0-9_]{4299,}")
+_BRACKETS = str.maketrans({"[": "(", "{": "(", "]": ")", "}": ")"})
+
+
+class _Lines:
+    """Offsets of a text as lines and columns, counted as ``tomllib`` counts them.
+
+    Only ``\\n`` ends a line (``str.splitlines`` also breaks at ``\\r``, U+2028 and more, which
+    would shift every later position); a column is a character count, 1-based.
+    """
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+        self._starts = [0, *(m.end() for m in re.finditer("\n", text))]
+
+    def pos(self, file: str, offset: int) -> SourcePos:
+        """The line and column of the character at ``offset``."""
+        line = bisect.bisect_right(self._starts, offset)
+        return SourcePos(file, line, offset - self._starts[line - 1] + 1)
+
+    def offset(self, line: int, col: int) -> int:
+        """The offset of ``line``:``col`` (clamped to the text)."""
+        line = min(max(line, 1), len(self._starts))
+        return min(self._starts[line - 1] + max(col, 1) - 1, len(self.text))
+
+    def end(self) -> int:
+        """The offset of the last character that is not blank (0 for a blank text)."""
+        return max(len(self.text.rstrip()) - 1, 0)
+
+
+def _tokens(text: str, start: int = 0) -> Iterator[re.Match[str]]:
+    """The tokens of ``text`` from ``start`` on, blanks and comments left out."""
+    for m in _TOKEN.finditer(text, start):
+        if m.lastgroup not in ("blank", "comment"):
+            yield m
+
+
+def _open_values(text: str, stop: int | None = None) -> Iterator[list[re.Match[str]]]:
+    """Follow the brackets of values up to ``stop``; yield the open ones after each opening.
+
+    Table headers (``[a]``, ``[[a]]`` first on a line, outside any value) are not values and
+    are skipped.  After the walk, the last list yielded is what is still open at ``stop``.
+    """
+    stack: list[re.Match[str]] = []
+    line_start, header = True, False
+    for m in _tokens(text):
+        if stop is not None and m.start() >= stop:
+            break
+        kind = m.lastgroup
+        if kind == "nl":
+            line_start, header = True, False
+            continue
+        if kind == "open" and not stack and (line_start or header) and m.group() == "[":
+            header = True
+        elif kind == "open" and not header:
+            stack.append(m)
+            yield stack
+        elif kind == "close" and stack and not header:
+            stack.pop()
+        line_start = False
+    yield stack
+
+
+def _last_quote(text: str, stop: int) -> re.Match[str] | None:
+    """The opening quotes of a string left unterminated before ``stop``, if any."""
+    quote = None
+    for m in _tokens(text):
+        if m.start() >= stop:
+            break
+        if m.lastgroup == "quote":
+            quote = m
+    return quote
+
+
+def _too_deep(text: str) -> int | None:
+    """The offset of the first bracket that opens a value nested deeper than :data:`MAX_DEPTH`.
+
+    A quick count first (strings and comments taken out, brackets summed), the exact walk
+    only when the count says the limit may be passed.
+    """
+    bare = _STRINGS_AND_COMMENTS.sub("", text).translate(_BRACKETS)
+    steps = [1 if c == "(" else -1 for c in bare if c in "()"]
+    if not steps or max(itertools.accumulate(steps)) <= MAX_DEPTH:
+        return None
+    for stack in _open_values(text):
+        if len(stack) > MAX_DEPTH:
+            return stack[-1].start()
+    return None
+
+
+def _syntax_error(text: str, file: str, exc: tomllib.TOMLDecodeError) -> tuple[str, SourcePos]:
+    """Turn a ``tomllib`` error into a message placed where the problem starts.
+
+    ``tomllib`` places an unclosed array at the first token that cannot continue it (or at
+    the end of the document), an unterminated string at the end of the document or of its
+    line: the place to fix is the ``[``, ``{`` or quote that opens them.
+    """
+    lines = _Lines(text)
+    msg = str(exc)
+    m = _TOMLERR.search(msg)
+    what = _TOMLERR.sub("", msg).strip()
+    place = (int(m.group(1)), int(m.group(2))) if m is not None and m.group(1) else None
+    at_end = place is None
+    stop = len(text) if place is None else lines.offset(*place)
+    stuck = "the end of the file" if place is None else f"line {place[0]}, column {place[1]}"
+    if at_end or what == "Illegal character '\\n'" or what.startswith("Expected"):
+        quote = _last_quote(text, stop)
+        same_line = quote is not None and (
+            at_end or lines.pos(file, quote.start()).line == lines.pos(file, stop).line
+        )
+        if quote is not None and same_line:
+            where = "before the end of the file" if at_end else "on its line"
+            return (
+                f"invalid TOML: unterminated string: no closing {quote.group()} {where}",
+                lines.pos(file, quote.start()),
+            )
+    if what in ("Unclosed array", "Unclosed inline table") or at_end:
+        *_, stack = _open_values(text, stop)
+        kind = {"Unclosed array": "[", "Unclosed inline table": "{"}.get(what)
+        openers = [o for o in stack if kind is None or o.group() == kind]
+        if openers:
+            opener = openers[-1]
+            noun = "array" if opener.group() == "[" else "inline table"
+            close = "]" if opener.group() == "[" else "}"
+            return (
+                f"invalid TOML: unclosed {noun}: expected ',' or '{close}' at {stuck}",
+                lines.pos(file, opener.start()),
+            )
+    if at_end:
+        return f"invalid TOML: {what} at the end of the file", lines.pos(file, lines.end())
+    return f"invalid TOML: {what}", lines.pos(file, stop)
+
+
+def _masked(text: str) -> str:
+    """``text`` with the insides of multi-line strings blanked (lines kept), for the locator."""
+    if '"""' not in text and "'''" not in text:
+        return text
+    return _MULTILINE.sub(lambda m: re.sub(r"[^\n]", " ", m.group()), text)
 
 
 class TomlSource:
-    """The parsed data of a TOML file plus a way to place keys in its text.
+    """The parsed data of a TOML file plus a way to place keys and values in its text.
 
     ``text`` is None for data that was not read from a file (a table built in code): nothing
     in it has a position.
@@ -63,15 +235,19 @@ class TomlSource:
         self.path = path
         self.text = text
         self.data = data
-        self._lines = text.splitlines() if text is not None else []
+        self._offsets = _Lines(text) if text is not None else None
+        # lines as tomllib counts them, multi-line strings blanked: a "[x]" or "k =" inside
+        # one is no header and no key
+        self._lines = _masked(text).split("\n") if text is not None else []
 
     def locate(self, path: Sequence[str | int]) -> SourcePos:
-        """Position of the key at ``path`` (table names, array indices, keys).
+        """Position of the key or value at ``path`` (table names, array indices, keys).
 
         ``["sensor", 1, "name"]`` is the ``name`` key of the second ``[[sensor]]`` table,
         ``["norms", "weights", "Quiet"]`` a key of an inline table, ``["norms", "schedule", 0]``
-        the header of an array-of-tables entry.  Falls back to the nearest enclosing place
-        found, then to the top of the file.
+        the header of an array-of-tables entry, ``["sensor", 0, "readings", 2]`` the third
+        entry of an array value.  Falls back to the nearest enclosing place found, then to the
+        top of the file.
         """
         parts = list(path)
         # where does the table part end?  try the longest table prefix first
@@ -80,7 +256,7 @@ class TomlSource:
             index = next((p for p in reversed(parts[:split]) if isinstance(p, int)), None)
             if split < len(parts) and isinstance(parts[split], int):
                 continue  # an index belongs to the table before it
-            keys = [p for p in parts[split:] if isinstance(p, str)]
+            keys = parts[split:]
             section = self._section(".".join(table), index) if table else (1, self._first_header())
             if section is None:
                 continue
@@ -101,8 +277,8 @@ class TomlSource:
                 return n
         return len(self._lines) + 1
 
-    def _section(self, name: str, index: int | None) -> tuple[int, int] | None:
-        """(header line, line after the section) of table ``name`` (entry ``index``)."""
+    def _section(self, table: str, index: int | None) -> tuple[int, int] | None:
+        """(header line, line after the section) of table ``table`` (entry ``index``)."""
         counts: dict[str, int] = {}
         found: int | None = None
         for n, line in enumerate(self._lines, start=1):
@@ -117,44 +293,131 @@ class TomlSource:
                 idx = counts[header]
             else:
                 idx = 0
-            if header == name and (index is None or index == idx):
+            if header == table and (index is None or index == idx):
                 found = n
         return (found, len(self._lines) + 1) if found is not None else None
 
-    def _find_keys(self, start: int, stop: int, keys: Sequence[str]) -> SourcePos | None:
+    def _find_keys(self, start: int, stop: int, keys: Sequence[str | int]) -> SourcePos | None:
+        """Place ``keys``: a key of the section, then keys and entries inside its value."""
+        first = keys[0]
+        if not isinstance(first, str):
+            return None
         for n in range(start, stop):
             line = self._lines[n - 1]
             km = _KEY.match(line)
-            if not km or km.group(1).strip("\"'") != keys[0]:
+            if not km or km.group(1).strip("\"'") != first:
                 continue
             col = line.index(km.group(1)) + 1
-            # keys of an inline table on the same line
-            for key in keys[1:]:
-                m = re.search(r"[{,]\s*(\"?)" + re.escape(key) + r"\1\s*=", line[col:])
-                if m is None:
-                    break
-                col = col + m.start() + len(m.group(0)) - len(m.group(0).lstrip("{, ")) + 1
-            return SourcePos(self.path, n, col)
+            assert self._offsets is not None
+            return self._inside(self._offsets.offset(n, col), keys[1:])
         return None
 
+    def _inside(self, offset: int, keys: Sequence[str | int]) -> SourcePos:
+        """Follow ``keys`` into the value of the key written at ``offset``.
 
-def load_toml(path: str | Path, error: ErrorFactory) -> TomlSource:
-    """Read and parse a TOML file, turning every failure into ``error(message, pos)``."""
-    name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise error(f"no such file: {name}", None) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"cannot read {name}: {exc}", None) from None
+        An integer is an entry of an array, a string a key of an inline table; the walk stops
+        at the last part it can place (the key itself when the value is not what the path
+        says).
+        """
+        assert self.text is not None and self._offsets is not None
+        place = offset
+        tokens = (m for m in _tokens(self.text, offset) if m.lastgroup != "nl")
+        for m in tokens:  # the value starts after the key's "="
+            if m.lastgroup == "punct" and m.group() == "=":
+                break
+        value = next(tokens, None)
+        for part in keys:
+            if value is None or value.lastgroup != "open":
+                break
+            found, value = _entry(tokens, value.group(), part)
+            if found is None:
+                break
+            place = found.start()
+        return self._offsets.pos(self.path, place)
+
+
+def _entry(
+    tokens: Iterator[re.Match[str]], bracket: str, part: str | int
+) -> tuple[re.Match[str] | None, re.Match[str] | None]:
+    """Advance ``tokens`` (just after an opening ``bracket``) to the entry or key ``part``.
+
+    Returns the token that places the part (an array entry's first token, an inline table's
+    key) and the first token of its value.
+    """
+    depth = 0
+    index = 0
+    fresh = True  # the next token at depth 0 starts an entry (or a key)
+    for m in tokens:
+        kind = m.lastgroup
+        if depth == 0:
+            if kind == "close":
+                return None, None
+            if kind == "punct" and m.group() == ",":
+                index, fresh = index + 1, True
+                continue
+            if fresh:
+                fresh = False
+                if bracket == "[" and part == index:
+                    return m, m
+                if bracket == "{" and m.group().strip("\"'") == part:
+                    for rest in tokens:
+                        if rest.lastgroup == "punct" and rest.group() == "=":
+                            break
+                    return m, next(tokens, None)
+        if kind == "open":
+            depth += 1
+        elif kind == "close":
+            depth -= 1
+    return None, None
+
+
+def load_toml(
+    path: str | Path,
+    error: ErrorFactory,
+    *,
+    what: str = "file",
+    pos: SourcePos | None = None,
+    shown: str | None = None,
+    refused: ErrorFactory | None = None,
+) -> TomlSource:
+    """Read and parse a TOML file, turning every failure into ``error(message, pos)``.
+
+    ``what``, ``pos``, ``shown`` and ``refused`` name the file when it cannot be read (see
+    :func:`~smtplan.core.files.read_text`).
+    """
+    text = read_text(path, error, what=what, pos=pos, shown=shown, refused=refused)
+    return parse_toml(text, str(path), error)
+
+
+def parse_toml(text: str, path: str, error: ErrorFactory) -> TomlSource:
+    """Parse the TOML ``text`` of the file ``path``; every failure is ``error(message, pos)``.
+
+    Syntax errors are placed where the problem starts (an unclosed array at its ``[``);
+    values nested deeper than :data:`MAX_DEPTH` and integers of more digits than Python
+    converts are refused at their first character.
+    """
+    lines = _Lines(text)
+    deep = _too_deep(text)
+    if deep is not None:
+        raise error(
+            f"invalid TOML: arrays and inline tables nested deeper than {MAX_DEPTH} levels",
+            lines.pos(path, deep),
+        )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        msg = str(exc)
-        m = _TOMLERR.search(msg)
-        pos = SourcePos(name, int(m.group(1)), int(m.group(2))) if m else SourcePos(name, 1, 1)
-        raise error(f"invalid TOML: {_TOMLERR.sub('', msg).strip()}", pos) from None
-    return TomlSource(name, text, data)
+        message, where = _syntax_error(text, path, exc)
+        raise error(message, where) from None
+    except ValueError:
+        # Python refuses to convert integers of more than 4300 digits
+        bare = _STRINGS_AND_COMMENTS.sub(lambda s: " " * len(s.group()), text)
+        m = _HUGE_INTEGER.search(bare)
+        where = lines.pos(path, m.start() if m else lines.end())
+        shown = spell(m.group()) if m else "an integer"
+        raise error(
+            f"{shown} is out of range (numbers are at most {LIMIT} in magnitude)", where
+        ) from None
+    return TomlSource(path, text, data)
 
 
 class _Missing:
@@ -166,6 +429,17 @@ class _Missing:
 
 #: the default of a key that must be given
 MISSING: Final = _Missing()
+
+
+def _quoted(key: str) -> str:
+    """A key in quotes, with its escapes when it is not a plain word: ``'colour'``."""
+    shown = word(key)
+    return shown if shown.startswith(("'", '"')) else f"'{shown}'"
+
+
+def _dotted(path: TomlPath) -> str:
+    """The keys of a path joined by dots, each that is not a plain word escaped."""
+    return ".".join(word(p) for p in path if isinstance(p, str))
 
 
 def _is_number(value: object) -> bool:
@@ -181,7 +455,7 @@ def _is_point(value: object) -> bool:
     return (
         isinstance(value, list)
         and len(value) == 2
-        and all(_is_number(v) and math.isfinite(v) for v in value)
+        and all(_is_number(v) and range_problem(v) is None for v in value)
     )
 
 
@@ -223,10 +497,12 @@ class TomlReader:
             return None
         found = self.src.locate(list(path))
         if (found.line, found.col) == (1, 1):
-            # not a key: a table ([robot], [[room]] number i) is placed at its header
-            header = self.src.locate([*path, "\0"])
-            if (header.line, header.col) != (1, 1):
-                return header
+            # not a key: a table ([robot], [[room]] number i) is placed at its header, a
+            # key that cannot be found (a quoted one with escapes) at its table's
+            for up in range(len(path), 0, -1):
+                header = self.src.locate([*path[:up], "\0"])
+                if (header.line, header.col) != (1, 1):
+                    return header
         return found
 
     def error(self, path: TomlPath, message: str) -> SmtPlanError:
@@ -235,12 +511,15 @@ class TomlReader:
 
     @staticmethod
     def key_name(path: TomlPath) -> str:
-        """Name a key in a message: ``'executor.fault.kind'`` (entry numbers left out)."""
-        return "'" + ".".join(p for p in path if isinstance(p, str)) + "'"
+        """Name a key in a message: ``'executor.fault.kind'`` (entry numbers left out).
+
+        A key that is not a plain word is written with its escapes (``'sim."a\\nb"'``).
+        """
+        return "'" + _dotted(path) + "'"
 
     def table_name(self, path: TomlPath) -> str:
         """Name a table in a message: ``[planner]``, ``[[sensor]]`` or the top level."""
-        names = ".".join(p for p in path if isinstance(p, str))
+        names = _dotted(path)
         if not names:
             return self.top
         return f"[[{names}]]" if any(isinstance(p, int) for p in path) else f"[{names}]"
@@ -266,8 +545,11 @@ class TomlReader:
         assert isinstance(value, int)
         if value < minimum:
             raise self.error(
-                path, f"{self._name(path, name)} must be at least {minimum}, got {value}"
+                path, f"{self._name(path, name)} must be at least {minimum}, got {echo(value)}"
             )
+        problem = range_problem(value)
+        if problem is not None:
+            raise self.error(path, f"{self._name(path, name)} must be {problem}, got {echo(value)}")
         return value
 
     def number(
@@ -284,9 +566,10 @@ class TomlReader:
         if not _is_number(value):
             raise self.error(path, f"{shown} must be a number, got {echo(value)}")
         assert isinstance(value, int | float)
+        problem = range_problem(value)
+        if problem is not None:
+            raise self.error(path, f"{shown} must be {problem}, got {echo(value)}")
         x = float(value)
-        if not math.isfinite(x):
-            raise self.error(path, f"{shown} must be finite, got {echo(value)}")
         if positive and x <= 0:
             raise self.error(path, f"{shown} must be positive, got {echo(value)}")
         if unit_interval and not 0.0 <= x <= 1.0:
@@ -353,7 +636,7 @@ class TomlReader:
         ok = (
             isinstance(value, list)
             and len(value) == 2
-            and all(_is_integer(v) for v in value)
+            and all(_is_integer(v) and range_problem(v) is None for v in value)
             and 0 <= value[0] <= value[1]
         )
         if not ok:
@@ -388,7 +671,7 @@ class TomlReader:
     def tables(self, value: object, path: TomlPath) -> list[TomlTable]:
         """Check an array of tables (``[[key]]``); each entry's path ends with its index."""
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
-            names = ".".join(p for p in path if isinstance(p, str))
+            names = _dotted(path)
             raise self.error(
                 path,
                 f"{self.key_name(path)} must be an array of tables ([[{names}]]), "
@@ -451,7 +734,7 @@ class TomlTable:
         for key in self.data:
             if key not in allowed:
                 raise self.error(
-                    f"unknown key '{key}' in {where or self.name}{suggest(key, allowed)} "
+                    f"unknown key {_quoted(key)} in {where or self.name}{suggest(key, allowed)} "
                     f"(known: {', '.join(sorted(allowed))})",
                     key,
                 )
@@ -459,7 +742,7 @@ class TomlTable:
     def require(self, key: str) -> Any:
         """The raw value of a key that must be given."""
         if key not in self.data:
-            raise self.error(f"missing key '{key}' in {self.name}")
+            raise self.error(f"missing key {_quoted(key)} in {self.name}")
         return self.data[key]
 
     def _value(self, key: str, default: object) -> Any:

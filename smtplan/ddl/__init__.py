@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from smtplan.core.errors import SmtPlanError, SourcePos
+from smtplan.core.numbers import ErrorFactory
 from smtplan.ddl.builder import parse_domain, parse_unary_constraint
 from smtplan.ddl.formatter import format_domain
 from smtplan.ddl.model import Domain
@@ -29,16 +31,27 @@ __all__ = [
 ]
 
 
-def load_domain(path: str | Path) -> Domain:
+def load_domain(
+    path: str | Path,
+    *,
+    pos: SourcePos | None = None,
+    shown: str | None = None,
+    refused: ErrorFactory | None = None,
+) -> Domain:
     """Read the domain in the ``.ddl`` file at ``path``.
 
-    The path is kept as written in positions and in ``Domain.source``.
+    The path is kept as written in positions and in ``Domain.source``; ``pos`` is where the
+    path itself is written (a scenario's ``domain = ...``), ``shown`` the path as written there
+    and ``refused`` the error class of that file, to place a file that cannot be read.
 
     Raises
     ------
     SmtPlanError
-        If the file cannot be read or is not UTF-8 text.
+        If the file cannot be read (at ``pos``) or is not UTF-8 text (at the first bad byte).
     DDLSyntaxError, DDLSemanticError
         If the domain is wrong (see :func:`parse_domain`).
     """
-    return parse_domain(read_source(path), str(path))
+    text = read_source(
+        path, SmtPlanError, what="domain file", pos=pos, shown=shown, refused=refused
+    )
+    return parse_domain(text, str(path))

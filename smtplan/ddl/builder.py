@@ -29,7 +29,6 @@ or with a Java exception:
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NoReturn
@@ -42,6 +41,7 @@ from smtplan.core.errors import (
     SmtPlanError,
     SourcePos,
 )
+from smtplan.core.numbers import integer_text
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS, RelationSpec
 from smtplan.core.words import suggest
@@ -59,6 +59,7 @@ from smtplan.ddl.model import (
     SocialNorm,
     Variable,
 )
+from smtplan.ddl.names import value_problem
 from smtplan.ddl.sexpr import Atom, Node, Punct, SList, node_text, parse
 
 __all__ = [
@@ -111,8 +112,6 @@ NORM_KEYWORDS = ("Context", "Scope", "Forbidden", "Obliged", "Constraint", "Weig
 #: The interval names a norm's constraints may relate.
 NORM_ARGS = ("Obliged", "Context", "Scope")
 
-_INT_RE = re.compile(r"-?[0-9]+")
-
 
 def _describe(node: Node) -> str:
     """Name a node in a message: ``'word'``, ``'['`` or ``'(Head ...)'``."""
@@ -126,9 +125,16 @@ def _adjacent(atom: Atom, group: SList) -> bool:
     return group.pos.line == atom.pos.line and group.pos.col == atom.end_col
 
 
-def _int(text: str) -> int | None:
-    """Return the integer an atom spells, or None (``-?[0-9]+`` only: no ``+`` or ``_``)."""
-    return int(text) if _INT_RE.fullmatch(text) else None
+def _int(text: str, pos: SourcePos | None) -> int | None:
+    """Return the integer an atom spells, or None (``-?[0-9]+`` only: no ``+`` or ``_``).
+
+    Raises
+    ------
+    DDLSemanticError
+        At ``pos``, for an integer out of the range of every number (see
+        :mod:`smtplan.core.numbers`).
+    """
+    return integer_text(text, pos, DDLSemanticError)
 
 
 def _plural(n: int, word: str) -> str:
@@ -254,7 +260,7 @@ def _bound_value(atom: Atom, lower: bool) -> int | None:
     if text in ("INF", "-INF"):
         side = "a lower" if lower else "an upper"
         _semantic(f"{side} bound cannot be {text}", atom.pos)
-    value = _int(text)
+    value = _int(text, atom.pos)
     if value is None:
         _semantic(f"bound '{text}' is not an integer, INF or -INF", atom.pos)
     return value
@@ -619,7 +625,7 @@ class _Builder:
             _syntax(f"the form is written {shape}", form.pos)
         cap_atom = form.items[2]
         _expect_end(form, 3, shape)
-        capacity = _int(cap_atom.text)
+        capacity = _int(cap_atom.text, cap_atom.pos)
         if capacity is None or capacity < 0:
             _semantic(
                 f"the capacity of {name.text} must be a non-negative integer, "
@@ -692,7 +698,7 @@ class _Builder:
         if not isinstance(cost_atom, Atom):
             _syntax(f"the form is written {shape}", form.pos)
         _expect_end(form, i + 1, shape)
-        cost = _int(cost_atom.text)
+        cost = _int(cost_atom.text, cost_atom.pos)
         if cost is None or cost < 0:
             _semantic(
                 f"the cost of {ref} must be a non-negative integer, got '{cost_atom.text}'",
@@ -817,7 +823,7 @@ class _Builder:
         if len(amount_list.items) != 1 or not isinstance(amount_list.items[0], Atom):
             _syntax(f"the form is written {shape}", amount_list.pos)
         amount_atom = amount_list.items[0]
-        amount = _int(amount_atom.text)
+        amount = _int(amount_atom.text, amount_atom.pos)
         if amount is None or amount < 0:
             _semantic(
                 f"the amount of {name.text} must be a non-negative integer, "
@@ -898,7 +904,7 @@ class _Builder:
                     _syntax(f"the form is written {shape}", node.pos)
                 _expect_end(node, 2, shape)
                 weight_atom = node.items[1]
-                weight = _int(weight_atom.text)
+                weight = _int(weight_atom.text, weight_atom.pos)
                 if weight is None or weight < 0:
                     _semantic(
                         f"the weight of norm {name.text} must be a non-negative integer, "
@@ -978,6 +984,11 @@ class _Builder:
     def check_refs(self) -> None:
         """Check every activity reference against the declarations; warn about sensor heads."""
         warned: set[str] = set()
+        # the values each variable is given outside norms, in file order
+        used: dict[str, tuple[str, ...]] = {}
+        for ref, _, norm in self.refs:
+            if norm is None and ref.value not in used.get(ref.variable, ()):
+                used[ref.variable] = (*used.get(ref.variable, ()), ref.value)
         for ref, pos, norm in sorted(self.refs, key=lambda r: r[1]):
             var = self.variables.get(ref.variable)
             if var is None:
@@ -995,12 +1006,13 @@ class _Builder:
                         pos,
                     )
                 continue
-            if var.values is not None and ref.value not in var.values:
-                self.defer(
-                    f"{ref.value} is not a declared value of {ref.variable} "
-                    f"({', '.join(var.values)}){suggest(ref.value, var.values)}",
-                    pos,
+            if var.values is not None or norm is not None:
+                # a norm's misspelt value would make the norm never apply
+                problem = value_problem(
+                    ref.variable, ref.value, var.values, used.get(ref.variable, ())
                 )
+                if problem is not None:
+                    self.defer(problem, pos)
         for uses in self.operators:
             head = uses.op.head
             if self.role(head.variable) is Role.SENSOR:

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from smtplan.core.errors import DDLSyntaxError, SmtPlanError, SourcePos
+from smtplan.core.files import read_text
+from smtplan.core.numbers import ErrorFactory
 
 __all__ = [
     "MAX_DEPTH",
@@ -227,18 +229,25 @@ def node_text(node: Node) -> str:
     return node.text
 
 
-def read_source(path: str | Path, error: type[SmtPlanError] = SmtPlanError) -> str:
+def read_source(
+    path: str | Path,
+    error: ErrorFactory = SmtPlanError,
+    *,
+    what: str = "file",
+    pos: SourcePos | None = None,
+    shown: str | None = None,
+    refused: ErrorFactory | None = None,
+) -> str:
     """Return the text of the UTF-8 file at ``path``.
+
+    ``what``, ``pos``, ``shown`` and ``refused`` name the file when it cannot be read: what it
+    is (``"domain file"``), where its path is written, the path as written, the error class
+    of the file that names it (see :func:`~smtplan.core.files.read_text`).
 
     Raises
     ------
     SmtPlanError
-        (or ``error``) if the file cannot be read or is not UTF-8 text, in one line naming the
-        file, so the command line can report it without a traceback.
+        (or ``error``) if the file cannot be read (one line naming the file, placed at
+        ``pos``) or is not UTF-8 text (placed at the first bad byte).
     """
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise error(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise error(f"cannot read {path}: {exc.strerror or exc}") from None
+    return read_text(path, error, what=what, pos=pos, shown=shown, refused=refused)

@@ -20,12 +20,14 @@ out of order are sorted, with a warning.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from smtplan.core.errors import DDLSyntaxError, Diagnostic, Severity, SourcePos, TraceError
+from smtplan.core.numbers import ErrorFactory, integer_text
 from smtplan.core.refs import Reading, Role
-from smtplan.core.words import suggest
+from smtplan.core.words import echo, suggest
 from smtplan.ddl.builder import take_value
 from smtplan.ddl.model import Domain
 from smtplan.ddl.sexpr import Atom, Node, SList, parse, read_source
@@ -75,13 +77,41 @@ class Trace:
         return tuple(r.value for r in self.readings)
 
 
-@dataclass(frozen=True)
 class _Entry:
-    """A reading with the places of its value and its time, for messages."""
+    """A reading with the places of its value and its time, for messages.
 
-    reading: Reading
-    value_pos: SourcePos
-    time_pos: SourcePos
+    Positions are made only when a message needs them (a large trace has many readings and
+    few messages).
+    """
+
+    __slots__ = ("file", "line", "reading", "time_col", "value_col")
+
+    def __init__(
+        self, reading: Reading, file: str, line: int, value_col: int, time_col: int
+    ) -> None:
+        self.reading = reading
+        self.file = file
+        self.line = line
+        self.value_col = value_col
+        self.time_col = time_col
+
+    @property
+    def value_pos(self) -> SourcePos:
+        return SourcePos(self.file, self.line, self.value_col)
+
+    @property
+    def time_pos(self) -> SourcePos:
+        return SourcePos(self.file, self.line, self.time_col)
+
+
+def _time(text: str, pos: SourcePos) -> int:
+    """Read the time of a reading: a non-negative integer of ms, within the range of numbers."""
+    value = integer_text(text, pos, TraceError)
+    if value is None or value < 0 or text.startswith("-"):
+        raise TraceError(
+            f"the time of a reading is a non-negative integer (ms), got {echo(text)}", pos
+        )
+    return value
 
 
 def _reading(node: SList, sensor: str, filename: str) -> _Entry:
@@ -95,13 +125,57 @@ def _reading(node: SList, sensor: str, filename: str) -> _Entry:
         raise TraceError(f"the line is written {shape}", node.pos)
     time_atom = node.items[j]
     assert isinstance(time_atom, Atom)
-    text = time_atom.text
-    if not text.isascii() or not text.isdigit():
-        raise TraceError(
-            f"the time of a reading is a non-negative integer (ms), got '{text}'", time_atom.pos
+    time = _time(time_atom.text, time_atom.pos)
+    reading = Reading(time, sensor, value, source=f"{filename}:{node.pos.line}")
+    return _Entry(reading, filename, node.pos.line, node.items[1].pos.col, time_atom.pos.col)
+
+
+# The common shape of a trace, one form a line: read without building a tree (a trace may
+# hold a hundred thousand readings).  A file with any other line is read by the parser, so
+# both ways give the same readings and the same messages.
+_ATOM = r"[^\s()\[\],#;\x00-\x1f\x7f]+"
+_FAST_LINE = re.compile(
+    r"[ \t\r]*(?:(\((?:[ \t]*)SensorValue[ \t]+)"
+    rf"({_ATOM}(?:\([^\s()\[\],#;\x00-\x1f\x7f]*\))?)([ \t]+)([0-9]+)[ \t\r]*\)"
+    r")?[ \t\r]*(?:[#;][^\n]*)?"
+)
+_FAST_HEADER = re.compile(rf"[ \t\r]*\([ \t]*Sensor[ \t]+({_ATOM})[ \t]*\)[ \t\r]*(?:[#;][^\n]*)?")
+
+
+def _fast(text: str, filename: str) -> tuple[str, SourcePos, list[_Entry]] | None:
+    """Read a trace written one form a line, or return None when it is written otherwise."""
+    lines = text.split("\n")
+    header: tuple[str, SourcePos] | None = None
+    entries: list[_Entry] = []
+    line_match = _FAST_LINE.fullmatch
+    for lineno, line in enumerate(lines, start=1):
+        m = line_match(line)
+        if m is None:
+            if header is not None:
+                return None
+            h = _FAST_HEADER.fullmatch(line)
+            if h is None:
+                return None
+            header = (h.group(1), SourcePos(filename, lineno, line.index("(") + 1))
+            sensor = header[0]
+            continue
+        if m.group(1) is None:
+            continue  # a blank or comment line
+        if header is None:
+            return None
+        digits = m.group(4)
+        time_col = m.start(4) + 1
+        # up to 15 digits is within the range of numbers: no check needed
+        time = (
+            int(digits)
+            if len(digits) <= 15
+            else _time(digits, SourcePos(filename, lineno, time_col))
         )
-    reading = Reading(int(text), sensor, value, source=f"{filename}:{node.pos.line}")
-    return _Entry(reading, node.items[1].pos, time_atom.pos)
+        reading = Reading(time, sensor, m.group(2), source=f"{filename}:{lineno}")
+        entries.append(_Entry(reading, filename, lineno, m.end(1) + 1, time_col))
+    if header is None:
+        return None
+    return header[0], header[1], entries
 
 
 def _count(n: int, word: str) -> str:
@@ -125,29 +199,10 @@ def _forms(nodes: tuple[Node, ...]) -> list[SList]:
     return forms
 
 
-def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = None) -> Trace:
-    """Read a sensor trace from the text of a ``.st`` file.
-
-    Parameters
-    ----------
-    text:
-        The whole file.
-    filename:
-        The name used in positions and in each reading's ``source``.
-    domain:
-        If given, every reading is checked with :func:`validate_reading`.
-
-    Returns
-    -------
-    Trace
-        The readings sorted by time, with the warnings and notes.
-
-    Raises
-    ------
-    TraceError
-        For malformed text, a missing or repeated header, a bad time, two readings at one
-        time, or (with ``domain``) a value the domain's sensor does not declare.
-    """
+def _parsed(
+    text: str, filename: str
+) -> tuple[str, SourcePos, bool, list[_Entry], list[Diagnostic]]:
+    """Read a trace through the parser: the sensor, the header, the entries and notes."""
     header: SList | None = None
     sensor = ""
     controllable = False
@@ -181,6 +236,7 @@ def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = N
         entries.append(_reading(form, sensor, filename))
     if header is None:
         raise TraceError("the file has no (Sensor NAME) header", SourcePos(filename, 1, 1))
+    assert header.pos is not None
     if controllable:
         diagnostics.append(
             Diagnostic(
@@ -191,7 +247,41 @@ def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = N
             )
         )
 
-    first_at: dict[int, SourcePos] = {}
+    return sensor, header.pos, controllable, entries, diagnostics
+
+
+def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = None) -> Trace:
+    """Read a sensor trace from the text of a ``.st`` file.
+
+    Parameters
+    ----------
+    text:
+        The whole file.
+    filename:
+        The name used in positions and in each reading's ``source``.
+    domain:
+        If given, every reading is checked with :func:`validate_reading`.
+
+    Returns
+    -------
+    Trace
+        The readings sorted by time, with the warnings and notes.
+
+    Raises
+    ------
+    TraceError
+        For malformed text, a missing or repeated header, a bad time, two readings at one
+        time, or (with ``domain``) a value the domain's sensor does not declare.
+    """
+    fast = _fast(text, filename)
+    if fast is not None:
+        sensor, header_pos, entries = fast
+        controllable = False
+        diagnostics: list[Diagnostic] = []
+    else:
+        sensor, header_pos, controllable, entries, diagnostics = _parsed(text, filename)
+
+    first_at: dict[int, _Entry] = {}
     latest: _Entry | None = None  # the reading with the latest time so far in the file
     for entry in entries:
         time = entry.reading.time
@@ -200,7 +290,7 @@ def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = N
                 f"a second reading at time {time} (the first is at line {first_at[time].line})",
                 entry.time_pos,
             )
-        first_at[time] = entry.time_pos
+        first_at[time] = entry
         if latest is not None and time < latest.reading.time:
             diagnostics.append(
                 Diagnostic(
@@ -216,8 +306,8 @@ def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = N
     readings = tuple(sorted((e.reading for e in entries), key=lambda r: r.time))
 
     if domain is not None:
-        diagnostics.extend(_check_against(domain, sensor, header.pos, entries, controllable))
-    return Trace(sensor, readings, controllable, tuple(diagnostics), header.pos, filename)
+        diagnostics.extend(_check_against(domain, sensor, header_pos, entries, controllable))
+    return Trace(sensor, readings, controllable, tuple(diagnostics), header_pos, filename)
 
 
 def _check_against(
@@ -235,11 +325,14 @@ def _check_against(
                 header,
             )
         )
-    warned: set[str] = set()
+    checked: set[str] = set()  # a value's verdict is the same wherever it is read
     for entry in entries:
-        diag = validate_reading(domain, sensor, entry.reading.value, entry.value_pos)
-        if diag is not None and entry.reading.value not in warned:
-            warned.add(entry.reading.value)
+        value = entry.reading.value
+        if value in checked:
+            continue
+        checked.add(value)
+        diag = validate_reading(domain, sensor, value, entry.value_pos)
+        if diag is not None:
             out.append(diag)
     return out
 
@@ -300,12 +393,24 @@ def validate_reading(
     return Diagnostic(Severity.WARNING, message, pos)
 
 
-def load_trace(path: str | Path, domain: Domain | None = None) -> Trace:
+def load_trace(
+    path: str | Path,
+    domain: Domain | None = None,
+    *,
+    pos: SourcePos | None = None,
+    shown: str | None = None,
+    refused: ErrorFactory | None = None,
+) -> Trace:
     """Read the sensor trace in the ``.st`` file at ``path`` (see :func:`parse_trace`).
+
+    ``pos`` is where the path is written (a scenario's ``trace = ...``), ``shown`` the path as
+    written there and ``refused`` the error class of that file, to place a file that cannot
+    be read.
 
     Raises
     ------
     TraceError
         If the file cannot be read or the trace is wrong.
     """
-    return parse_trace(read_source(path, TraceError), str(path), domain)
+    text = read_source(path, TraceError, what="trace file", pos=pos, shown=shown, refused=refused)
+    return parse_trace(text, str(path), domain)

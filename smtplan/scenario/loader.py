@@ -39,7 +39,7 @@ the constraints of goals and facts are read as the domain language reads them
 
 from __future__ import annotations
 
-import itertools
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -48,6 +48,7 @@ from smtplan.core.errors import (
     DDLSyntaxError,
     Diagnostic,
     ScenarioError,
+    Severity,
     SourcePos,
 )
 from smtplan.core.norms import NormMode
@@ -55,9 +56,10 @@ from smtplan.core.refs import ActivityRef, Reading, Role
 from smtplan.core.settings import Settings
 from smtplan.core.toml import TomlPath, TomlReader, TomlTable, load_toml
 from smtplan.core.why import Why
-from smtplan.core.words import echo
+from smtplan.core.words import echo, suggest, word
 from smtplan.ddl import load_domain, load_trace, parse_unary_constraint, validate_reading
 from smtplan.ddl.model import ConstraintSpec, Domain
+from smtplan.ddl.names import value_problem
 from smtplan.scenario.model import (
     ExecutorFault,
     FactSpec,
@@ -106,6 +108,7 @@ class _Reader:
         return ScenarioError(msg, self.r.pos(path))
 
     def ref(self, text: Any, domain: Domain, path: TomlPath) -> ActivityRef:
+        """Read ``"Variable::Value"``: a variable of the domain and a value it knows."""
         try:
             ref = ActivityRef.parse(text) if isinstance(text, str) else None
         except ValueError:
@@ -115,42 +118,80 @@ class _Reader:
                 f'{self.r.key_name(path)} must be written "Variable::Value", got {echo(text)}',
                 path,
             )
-        if ref.variable not in domain.variable_names:
+        self.variable(ref.variable, domain, path)
+        var = domain.variable(ref.variable)
+        problem = value_problem(
+            ref.variable,
+            ref.value,
+            var.values if var is not None else None,
+            domain.values_of(ref.variable),
+        )
+        if problem is not None:
+            raise self.fail(problem, path)
+        return ref
+
+    def variable(self, name: str, domain: Domain, path: TomlPath) -> None:
+        """Refuse a name that is not a variable of the domain, with a did-you-mean."""
+        if name not in domain.variable_names:
             raise self.fail(
-                f"{ref.variable} is not a variable of domain {domain.name} "
+                f"{word(name)} is not a variable of domain {domain.name}"
+                f"{suggest(name, domain.variable_names)} "
                 f"(variables: {', '.join(domain.variable_names)})",
                 path,
             )
-        return ref
+
+    def norm(self, name: str, domain: Domain, path: TomlPath) -> None:
+        """Refuse a name that is not a norm of the domain, with a did-you-mean."""
+        if domain.norm(name) is None:
+            names = [n.name for n in domain.norms]
+            known = f" (norms: {', '.join(names)})" if names else " (it has no norms)"
+            raise self.fail(
+                f"no norm {echo(name)} in domain {domain.name}{suggest(name, names)}{known}", path
+            )
 
     def constraints(self, t: TomlTable) -> tuple[ConstraintSpec, ...]:
+        """Read ``constraints = ["Deadline[0,60000]", ...]``, each placed at its string."""
         path = t.at("constraints")
-        pos = t.pos("constraints")
         out = []
-        for text in t.array("constraints", []):
-            text = self.r.string(text, path, name="a constraint")
+        for i, text in enumerate(t.array("constraints", [])):
+            entry = (*path, i)
+            text = self.r.string(text, entry, name="a constraint")
+            pos = self.r.pos(entry)
             try:
-                out.append(parse_unary_constraint(text, pos))
+                spec = parse_unary_constraint(text)
             except (DDLSyntaxError, DDLSemanticError) as exc:
-                raise ScenarioError(exc.message, pos) from None
+                raise ScenarioError(exc.message, self.inside(pos, text, exc.pos)) from None
+            out.append(replace(spec, pos=pos))
         return tuple(out)
+
+    def inside(self, pos: SourcePos | None, text: str, inner: SourcePos | None) -> SourcePos | None:
+        """Place ``inner`` (a column of the string ``text``) in the file, where the string is
+        written at ``pos``; at ``pos`` itself when the string is not written as it reads
+        (escapes, several lines)."""
+        source = self.r.src.text
+        if pos is None or inner is None or source is None or inner.line != 1:
+            return pos
+        line = source.split("\n")[pos.line - 1]
+        quote = line[pos.col - 1 : pos.col]
+        if quote not in ("'", '"') or not line.startswith(quote + text + quote, pos.col - 1):
+            return pos
+        return SourcePos(pos.file, pos.line, pos.col + inner.col)
 
     # -- sections ---------------------------------------------------------------------------
 
     def read(self) -> Scenario:
         root = self.r.root
         root.keys(_TOP)
-        domain_rel = root.string("domain")
-        domain_path = self.base / domain_rel
+        domain_rel = root.string("domain", nonempty=True)
         if self.domain_override is not None:
-            domain_path = self.domain_override
-            if not domain_path.is_file():
-                raise ScenarioError(f"no such domain file: {domain_path}")
-        elif not domain_path.is_file():
-            raise self.fail(
-                f"no such domain file: {domain_rel} (looked for {domain_path})", ["domain"]
+            domain = load_domain(self.domain_override)
+        else:
+            domain = load_domain(
+                self.base / domain_rel,
+                pos=self.r.pos(["domain"]),
+                shown=domain_rel,
+                refused=ScenarioError,
             )
-        domain = load_domain(domain_path)
         horizon = root.integer("horizon", minimum=1, unit="ms")
         tick = root.integer("tick", 1000, minimum=1, unit="ms")
         end = root.integer("end", unit="ms") if "end" in root else None
@@ -204,8 +245,7 @@ class _Reader:
         weights_t = table.table("weights")
         weights = []
         for name, w in weights_t.items():
-            if domain.norm(name) is None:
-                raise weights_t.error(f"no norm {name!r} in domain {domain.name}", name)
+            self.norm(name, domain, weights_t.at(name))
             weights.append((name, self.r.integer(w, weights_t.at(name))))
         events = []
         for ev in table.tables("schedule"):
@@ -215,8 +255,7 @@ class _Reader:
                 raise ev.error("a schedule entry needs exactly one of enable / disable")
             key = "enable" if "enable" in ev else "disable"
             name = ev.string(key)
-            if domain.norm(name) is None:
-                raise ev.error(f"no norm {name!r} in domain {domain.name}", key)
+            self.norm(name, domain, ev.at(key))
             events.append(NormEvent(at, name, key == "enable", ev.pos(key)))
         return mode, tuple(weights), tuple(events)
 
@@ -227,51 +266,96 @@ class _Reader:
             t.keys(("name", "readings", "trace"))
             if "trace" in t and "readings" in t:
                 raise t.error("give either readings or trace, not both", "trace")
-            readings: list[Reading] = []
+            entries: list[tuple[Reading, TomlPath]] = []
             trace = None
             if "trace" in t:
                 trace = t.string("trace", nonempty=True)
-                tpath = self.base / trace
-                if not tpath.is_file():
-                    raise t.error(f"no such trace file: {trace}", "trace")
-                tr = load_trace(tpath, domain)
+                tr = load_trace(
+                    self.base / trace,
+                    domain,
+                    pos=t.pos("trace"),
+                    shown=trace,
+                    refused=ScenarioError,
+                )
                 self.diags.extend(tr.diagnostics)
                 name = t.string("name", tr.sensor)
                 if name != tr.sensor:
-                    raise t.error(f"trace {trace} is for sensor {tr.sensor}, not {name}", "trace")
-                readings = list(tr.readings)
+                    raise t.error(
+                        f"trace {echo(trace)} is for sensor {tr.sensor}, not {word(name)}", "trace"
+                    )
+                entries = [(r, t.at("trace")) for r in tr.readings]
             else:
                 name = t.string("name")
-                pos = t.pos("readings")
-                for item in t.array("readings", []):
-                    readings.append(self.reading(item, name, pos, t.at("readings")))
-            if domain.role(name) is not Role.SENSOR:
+                for i, item in enumerate(t.array("readings", [])):
+                    path = (*t.at("readings"), i)
+                    entries.append((self.reading(item, name, path), path))
+            role = domain.role(name)
+            if role is not Role.SENSOR:
+                sensors = [v.name for v in domain.variables if v.role is Role.SENSOR]
+                # a declared variable of another role is no misspelling: say what it is
+                what = (
+                    suggest(name, sensors)
+                    if role is Role.UNDECLARED
+                    else f" (it is a {role.value} variable)"
+                )
                 raise t.error(
-                    f"{name} is not a sensor of domain {domain.name} (sensors: "
-                    + ", ".join(v.name for v in domain.variables if v.role is Role.SENSOR)
-                    + ")",
+                    f"{word(name)} is not a sensor of domain {domain.name}{what} "
+                    f"(sensors: {', '.join(sensors)})",
                     "name",
                 )
             if name in names:
                 raise t.error(f"sensor {name} is given twice", "name")
             names.add(name)
-            readings.sort(key=lambda r: r.time)
-            for a, b in itertools.pairwise(readings):
-                if a.time == b.time:
-                    raise t.error(f"two readings of {name} at {a.time} ms")
-            for r in readings:
-                if r.time > horizon:
-                    raise t.error(
-                        f"reading of {name} at {r.time} ms is after the horizon ({horizon})"
+            if trace is None:
+                self.order(name, entries)
+            for reading, where in entries:
+                if reading.time > horizon:
+                    raise self.fail(
+                        f"reading of {name} at {reading.time} ms is after the horizon ({horizon})",
+                        where,
                     )
                 if trace is None:
-                    d = validate_reading(domain, name, r.value, t.pos("readings"))
+                    d = validate_reading(domain, name, reading.value, self.r.pos(where))
                     if d is not None:
                         self.diags.append(d)
-            out.append(SensorSpec(name, tuple(readings), trace, t.pos()))
+            readings = tuple(sorted((r for r, _ in entries), key=lambda r: r.time))
+            out.append(SensorSpec(name, readings, trace, t.pos()))
         return tuple(out)
 
-    def reading(self, item: Any, name: str, pos: SourcePos | None, path: TomlPath) -> Reading:
+    def order(self, name: str, entries: list[tuple[Reading, TomlPath]]) -> None:
+        """Refuse two readings at one time; warn about readings written out of time order.
+
+        Readings are kept in time order (a sensor's timeline), so a reading written after a
+        later one is moved, with a warning at it naming the other.
+        """
+        first: dict[int, TomlPath] = {}
+        latest: tuple[Reading, TomlPath] | None = None
+        for reading, path in entries:
+            if reading.time in first:
+                where = self.r.pos(first[reading.time])
+                line = (
+                    f" (the first is at line {where.line}, column {where.col})"
+                    if where is not None
+                    else ""
+                )
+                raise self.fail(f"two readings of {name} at {reading.time} ms{line}", path)
+            first[reading.time] = path
+            if latest is not None and reading.time < latest[0].time:
+                where = self.r.pos(latest[1])
+                line = f" (line {where.line}, column {where.col})" if where is not None else ""
+                self.diags.append(
+                    Diagnostic(
+                        Severity.WARNING,
+                        f"the reading of {name} at {reading.time} ms comes after the reading "
+                        f"at {latest[0].time} ms{line} in the file; readings are sorted by time",
+                        self.r.pos(path),
+                    )
+                )
+            else:
+                latest = (reading, path)
+
+    def reading(self, item: Any, name: str, path: TomlPath) -> Reading:
+        pos = self.r.pos(path)
         where = pos.short if pos is not None else ""
         if isinstance(item, dict):
             TomlTable(self.r, path, item).keys(("at", "value", "expected_end"), where="a reading")
@@ -295,6 +379,8 @@ class _Reader:
                 f"an expected end must be an integer after the reading ({at}), got {echo(exp)}",
                 path,
             )
+        if exp is not None:
+            exp = self.r.integer(exp, path, unit="ms", name="an expected end")
         return Reading(at, name, "".join(value.split()), exp, where)
 
     def fact(self, t: TomlTable, domain: Domain) -> FactSpec:
@@ -321,14 +407,12 @@ class _Reader:
     ) -> Settings:
         t.keys(_PLANNER)
         unavailable = tuple(
-            self.ref(x, domain, t.at("unavailable")) for x in t.array("unavailable", [])
+            self.ref(x, domain, (*t.at("unavailable"), i))
+            for i, x in enumerate(t.array("unavailable", []))
         )
         shared = t.strings("shared_timelines")
-        for var in shared:
-            if var not in domain.variable_names:
-                raise t.error(
-                    f"{var} is not a variable of domain {domain.name}", "shared_timelines"
-                )
+        for i, var in enumerate(shared):
+            self.variable(var, domain, (*t.at("shared_timelines"), i))
         explain = t.boolean("explain", True)
         infer = t.boolean("infer", True)
         upos = t.pos("unavailable") if unavailable else None

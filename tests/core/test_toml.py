@@ -260,8 +260,11 @@ def test_load_toml_reports_a_missing_file_and_bad_text(tmp_path: Path) -> None:
     assert str(info.value).startswith(f"{bad}:2:5: invalid TOML")
     latin = tmp_path / "latin.toml"
     latin.write_bytes(b"a = '\xe9'\n")
-    with pytest.raises(SmtPlanError, match=r"^cannot read .*latin\.toml"):
+    with pytest.raises(SmtPlanError) as info:
         load_toml(latin, SmtPlanError)
+    assert str(info.value) == (
+        f"{latin}:1:6: not UTF-8 text: byte 0xe9 is not followed by the bytes of its character"
+    )
 
 
 def test_locate_falls_back_to_the_enclosing_table_then_the_top(tmp_path: Path) -> None:

@@ -307,7 +307,7 @@ def test_load_domain_reports_a_missing_file_in_one_line(tmp_path: Path) -> None:
     missing = tmp_path / "nope.ddl"
     with pytest.raises(SmtPlanError) as info:
         load_domain(missing)
-    assert str(info.value) == f"cannot read {missing}: No such file or directory"
+    assert str(info.value) == f"no such domain file: {missing}"
 
 
 def test_load_domain_reports_a_binary_file_in_one_line(tmp_path: Path) -> None:
@@ -315,7 +315,7 @@ def test_load_domain_reports_a_binary_file_in_one_line(tmp_path: Path) -> None:
     path.write_bytes(b"(Domain D)\n\xff\xfe")
     with pytest.raises(SmtPlanError) as info:
         load_domain(path)
-    assert str(info.value) == f"{path}: not UTF-8 text (byte 11)"
+    assert str(info.value) == f"{path}:2:1: not UTF-8 text: byte 0xff cannot start a character"
 
 
 def test_diagnostics_are_sorted_by_position_and_have_severities() -> None:

@@ -129,9 +129,7 @@ def test_check_bad_file_exits_2_with_one_line(
 
 def test_check_missing_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", str(tmp_path / "none.ddl")]) == 2
-    assert capsys.readouterr().err == (
-        f"smtplan: cannot read {tmp_path / 'none.ddl'}: No such file or directory\n"
-    )
+    assert capsys.readouterr().err == (f"smtplan: no such domain file: {tmp_path / 'none.ddl'}\n")
 
 
 def test_check_through_a_real_process_has_no_traceback(tmp_path: Path) -> None:

@@ -209,4 +209,4 @@ def test_load_trace_with_a_domain_and_a_missing_file(tmp_path: Path, hospital: D
     assert trace.readings[0].source == f"{path}:2"
     with pytest.raises(TraceError) as info:
         load_trace(tmp_path / "none.st")
-    assert str(info.value) == f"cannot read {tmp_path / 'none.st'}: No such file or directory"
+    assert str(info.value) == f"no such trace file: {tmp_path / 'none.st'}"

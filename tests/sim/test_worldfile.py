@@ -104,7 +104,11 @@ BAD_WORLDS = [
         "tom_start = [12, 1]",
         "21:1: place 'tom_start' at (12, 1) is outside every room",
     ),
-    ("tom_start = [1, 1]", "tom_start = [1, 1", "22:1: invalid TOML: Unclosed array"),
+    (
+        "tom_start = [1, 1]",
+        "tom_start = [1, 1",
+        "21:13: invalid TOML: unclosed array: expected ',' or ']' at line 22, column 1",
+    ),
     (
         "tom_play = [[0.5, 0.5], [2, 0.5], [2, 1.5], [0.5, 1.5]]",
         "tom_play = [[3, 1], [5, 1], [5, 2]]",
