@@ -30,7 +30,6 @@ PATH_LENGTH = 200
 # what each refusal of the system is called in a message
 _REASONS = {
     errno.ENOENT: "no such file",
-    errno.ENOTDIR: "no such file (a part of the path is not a folder)",
     errno.EISDIR: "it is a folder, not a file",
     errno.EACCES: "permission denied",
     errno.EPERM: "permission denied",
@@ -98,6 +97,9 @@ def read_text(
         reason = _REASONS.get(exc.errno or 0)
         if reason == "no such file" or (reason is None and isinstance(exc, FileNotFoundError)):
             raise fail(f"no such {what}: {written}", pos) from None
+        if exc.errno == errno.ENOTDIR:
+            where = f"{written} (a part of the path is not a folder)"
+            raise fail(f"no such {what}: {where}", pos) from None
         if reason is None:
             reason = (exc.strerror or type(exc).__name__).lower()
         raise fail(f"cannot read {what} {written}: {reason}", pos) from None

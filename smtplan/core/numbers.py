@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable
-from decimal import Decimal, InvalidOperation
+from decimal import Decimal
 from typing import Final
 
 from smtplan.core.errors import SmtPlanError, SourcePos
@@ -95,9 +95,10 @@ def decimal_text(text: str, pos: SourcePos | None, error: ErrorFactory) -> Decim
         return None
     try:
         value = Decimal(text)
-    except InvalidOperation:  # pragma: no cover - the pattern only admits valid decimals
-        return None
-    if not value.is_finite() or abs(value) > LIMIT:
+    except ArithmeticError:  # an exponent beyond what decimals hold
+        raise error(_too_large(text), pos) from None
+    # compare exponents first: arithmetic on 1e999999999 overflows the decimal context
+    if not value.is_finite() or (value and value.adjusted() > _MAX_DIGITS) or abs(value) > LIMIT:
         raise error(_too_large(text), pos)
     return value
 

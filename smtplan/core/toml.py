@@ -60,14 +60,15 @@ _TOMLERR = re.compile(r"\s*\((?:at line (\d+), column (\d+)|at end of document)\
 
 # The tokens of TOML text, enough to follow strings, comments and brackets (the values
 # themselves are tomllib's to read).  An unterminated string leaves its opening quotes as a
-# "quote" token.
+# "quote" or "quote1" token.
 _TOKEN = re.compile(
     r"""
     (?P<string>\"\"\"(?:[^\"\\]|\\[\s\S]|\"(?!\"\"))*\"{3,5}
-       | '''[\s\S]*?'{3,5}
-       | "(?:[^"\\\n]|\\.)*"
+       | '''[\s\S]*?'{3,5})
+    | (?P<quote>\"\"\"|''')
+    | (?P<string1>"(?:[^"\\\n]|\\.)*"
        | '[^'\n]*')
-    | (?P<quote>\"\"\"|'''|["'])
+    | (?P<quote1>["'])
     | (?P<comment>\#[^\n]*)
     | (?P<nl>\n)
     | (?P<open>[\[{])
@@ -85,7 +86,8 @@ _STRINGS_AND_COMMENTS = re.compile(
 _MULTILINE = re.compile(r"\"\"\"(?:[^\"\\]|\\[\s\S]|\"(?!\"\"))*\"{3,5}|'''[\s\S]*?'{3,5}")
 # a decimal integer too long for Python to convert (it refuses more than 4300 digits)
 _HUGE_INTEGER = re.compile(r"(?<![\w.])[+-]?[0-9][0-9_]{4299,}")
-_BRACKETS = str.maketrans({"[": "(", "{": "(", "]": ")", "}": ")"})
+_NOT_BRACKETS = re.compile(r"[^\[\]{}]+")
+_STEP = {"[": 1, "{": 1, "]": -1, "}": -1}
 
 
 class _Lines:
@@ -153,7 +155,7 @@ def _last_quote(text: str, stop: int) -> re.Match[str] | None:
     for m in _tokens(text):
         if m.start() >= stop:
             break
-        if m.lastgroup == "quote":
+        if m.lastgroup in ("quote", "quote1"):
             quote = m
     return quote
 
@@ -164,9 +166,11 @@ def _too_deep(text: str) -> int | None:
     A quick count first (strings and comments taken out, brackets summed), the exact walk
     only when the count says the limit may be passed.
     """
-    bare = _STRINGS_AND_COMMENTS.sub("", text).translate(_BRACKETS)
-    steps = [1 if c == "(" else -1 for c in bare if c in "()"]
-    if not steps or max(itertools.accumulate(steps)) <= MAX_DEPTH:
+    brackets = _NOT_BRACKETS.sub("", _STRINGS_AND_COMMENTS.sub("", text))
+    if (
+        len(brackets) <= MAX_DEPTH
+        or max(itertools.accumulate(map(_STEP.__getitem__, brackets))) <= MAX_DEPTH
+    ):
         return None
     for stack in _open_values(text):
         if len(stack) > MAX_DEPTH:
@@ -236,6 +240,8 @@ class TomlSource:
         self.text = text
         self.data = data
         self._offsets = _Lines(text) if text is not None else None
+        # where the entries of an array value start, by the offset of its key (one walk each)
+        self._entries: dict[int, list[int]] = {}
         # lines as tomllib counts them, multi-line strings blanked: a "[x]" or "k =" inside
         # one is no header and no key
         self._lines = _masked(text).split("\n") if text is not None else []
@@ -305,7 +311,7 @@ class TomlSource:
         for n in range(start, stop):
             line = self._lines[n - 1]
             km = _KEY.match(line)
-            if not km or km.group(1).strip("\"'") != first:
+            if not km or _key_text(km.group(1)) != first:
                 continue
             col = line.index(km.group(1)) + 1
             assert self._offsets is not None
@@ -326,6 +332,17 @@ class TomlSource:
             if m.lastgroup == "punct" and m.group() == "=":
                 break
         value = next(tokens, None)
+        if keys and isinstance(keys[0], int) and value is not None and value.group() == "[":
+            # an entry of an array: every entry placed in one walk, kept for the next ones
+            if offset not in self._entries:
+                self._entries[offset] = _entry_starts(tokens)
+            starts = self._entries[offset]
+            if keys[0] >= len(starts):
+                return self._offsets.pos(self.path, place)
+            place = starts[keys[0]]
+            tokens = (m for m in _tokens(self.text, place) if m.lastgroup != "nl")
+            value = next(tokens, None)
+            keys = keys[1:]
         for part in keys:
             if value is None or value.lastgroup != "open":
                 break
@@ -334,6 +351,40 @@ class TomlSource:
                 break
             place = found.start()
         return self._offsets.pos(self.path, place)
+
+
+def _entry_starts(tokens: Iterator[re.Match[str]]) -> list[int]:
+    """The offsets where the entries of an array start (``tokens`` just after its ``[``)."""
+    starts: list[int] = []
+    depth = 0
+    fresh = True
+    for m in tokens:
+        kind = m.lastgroup
+        if depth == 0:
+            if kind == "close":
+                break
+            if kind == "punct" and m.group() == ",":
+                fresh = True
+                continue
+            if fresh:
+                starts.append(m.start())
+                fresh = False
+        if kind == "open":
+            depth += 1
+        elif kind == "close":
+            depth -= 1
+    return starts
+
+
+def _key_text(written: str) -> str:
+    """The key a key token spells: a bare key as is, a quoted one with its escapes read."""
+    if not written.startswith(('"', "'")):
+        return written
+    try:
+        keys = list(tomllib.loads(f"{written} = 0"))
+    except tomllib.TOMLDecodeError:
+        return written.strip("\"'")
+    return keys[0] if len(keys) == 1 else written
 
 
 def _entry(
@@ -359,7 +410,7 @@ def _entry(
                 fresh = False
                 if bracket == "[" and part == index:
                     return m, m
-                if bracket == "{" and m.group().strip("\"'") == part:
+                if bracket == "{" and _key_text(m.group()) == part:
                     for rest in tokens:
                         if rest.lastgroup == "punct" and rest.group() == "=":
                             break
@@ -499,8 +550,8 @@ class TomlReader:
         if (found.line, found.col) == (1, 1):
             # not a key: a table ([robot], [[room]] number i) is placed at its header, a
             # key that cannot be found (a quoted one with escapes) at its table's
-            for up in range(len(path), 0, -1):
-                header = self.src.locate([*path[:up], "\0"])
+            for up in range(len(path) - 1, 0, -1):
+                header = self.src.locate(list(path[:up]))
                 if (header.line, header.col) != (1, 1):
                     return header
         return found

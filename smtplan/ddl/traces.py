@@ -27,7 +27,7 @@ from pathlib import Path
 from smtplan.core.errors import DDLSyntaxError, Diagnostic, Severity, SourcePos, TraceError
 from smtplan.core.numbers import ErrorFactory, integer_text
 from smtplan.core.refs import Reading, Role
-from smtplan.core.words import echo, suggest
+from smtplan.core.words import echo, suggest, word
 from smtplan.ddl.builder import take_value
 from smtplan.ddl.model import Domain
 from smtplan.ddl.sexpr import Atom, Node, SList, parse, read_source
@@ -374,7 +374,7 @@ def validate_reading(
         if value in var.values:
             return None
         raise TraceError(
-            f"{prefix}{value} is not a declared value of sensor {sensor} "
+            f"{prefix}{word(value)} is not a declared value of sensor {sensor} "
             f"({', '.join(var.values)}){suggest(value, var.values)}",
             pos,
         )
@@ -383,11 +383,12 @@ def validate_reading(
         return None
     if not used:
         message = (
-            f"{prefix}domain {domain.name} uses no value of {sensor}, so {value} justifies nothing"
+            f"{prefix}domain {domain.name} uses no value of {sensor}, "
+            f"so {word(value)} justifies nothing"
         )
     else:
         message = (
-            f"{prefix}{value} is not a value domain {domain.name} uses for {sensor} "
+            f"{prefix}{word(value)} is not a value domain {domain.name} uses for {sensor} "
             f"({', '.join(used)}), so it justifies nothing"
         )
     return Diagnostic(Severity.WARNING, message, pos)

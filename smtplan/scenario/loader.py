@@ -286,9 +286,11 @@ class _Reader:
                 entries = [(r, t.at("trace")) for r in tr.readings]
             else:
                 name = t.string("name")
+                where = t.pos("readings")
+                source = where.short if where is not None else ""
                 for i, item in enumerate(t.array("readings", [])):
                     path = (*t.at("readings"), i)
-                    entries.append((self.reading(item, name, path), path))
+                    entries.append((self.reading(item, name, path, source), path))
             role = domain.role(name)
             if role is not Role.SENSOR:
                 sensors = [v.name for v in domain.variables if v.role is Role.SENSOR]
@@ -308,14 +310,16 @@ class _Reader:
             names.add(name)
             if trace is None:
                 self.order(name, entries)
-            for reading, where in entries:
+            checked: set[str] = set()  # a value's verdict is the same at every reading
+            for reading, at in entries:
                 if reading.time > horizon:
                     raise self.fail(
                         f"reading of {name} at {reading.time} ms is after the horizon ({horizon})",
-                        where,
+                        at,
                     )
-                if trace is None:
-                    d = validate_reading(domain, name, reading.value, self.r.pos(where))
+                if trace is None and reading.value not in checked:
+                    checked.add(reading.value)
+                    d = validate_reading(domain, name, reading.value, self.r.pos(at))
                     if d is not None:
                         self.diags.append(d)
             readings = tuple(sorted((r for r, _ in entries), key=lambda r: r.time))
@@ -354,9 +358,8 @@ class _Reader:
             else:
                 latest = (reading, path)
 
-    def reading(self, item: Any, name: str, path: TomlPath) -> Reading:
-        pos = self.r.pos(path)
-        where = pos.short if pos is not None else ""
+    def reading(self, item: Any, name: str, path: TomlPath, source: str) -> Reading:
+        """Read one entry of ``readings``; ``source`` is the readings' ``file:line``."""
         if isinstance(item, dict):
             TomlTable(self.r, path, item).keys(("at", "value", "expected_end"), where="a reading")
             at, value, exp = item.get("at"), item.get("value"), item.get("expected_end")
@@ -381,7 +384,7 @@ class _Reader:
             )
         if exp is not None:
             exp = self.r.integer(exp, path, unit="ms", name="an expected end")
-        return Reading(at, name, "".join(value.split()), exp, where)
+        return Reading(at, name, "".join(value.split()), exp, source)
 
     def fact(self, t: TomlTable, domain: Domain) -> FactSpec:
         t.keys(("activity", "constraints", "start", "end"))

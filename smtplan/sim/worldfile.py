@@ -28,7 +28,7 @@ import smtplan.sim.geometry as geo
 from smtplan.core.errors import SourcePos, WorldError
 from smtplan.core.refs import ActivityRef
 from smtplan.core.toml import TomlPath, TomlReader, TomlTable, load_toml
-from smtplan.core.words import echo, suggest
+from smtplan.core.words import echo, suggest, word
 from smtplan.scenario.simtable import SimSetting
 from smtplan.sim.binding import ACTIONS, SENSOR_KINDS, ActionSpec, Binding, WorldSensor
 from smtplan.sim.geometry import Point
@@ -94,9 +94,12 @@ def load_world_config(
     WorldError
         If the file cannot be read, is not TOML, or describes an impossible world.
     """
-    if path is not None and path_pos is not None and not Path(path).is_file():
-        raise WorldError(f"no such world file: {path}", path_pos)
-    src = load_toml(path if path is not None else default_world_path(), WorldError)
+    src = load_toml(
+        path if path is not None else default_world_path(),
+        WorldError,
+        what="world file" if path_pos is not None else "file",
+        pos=path_pos,
+    )
     config = _read(TomlReader(src, WorldError, top="the world file"))
     return apply_settings(config, settings)
 
@@ -144,14 +147,15 @@ def _read(r: TomlReader) -> WorldConfig:
         if room.robot_spot not in place_names:
             raise r.error(
                 ["room", i, "robot_spot"],
-                f"robot spot of room '{room.name}' is '{room.robot_spot}', which is not a place",
+                f"robot spot of room {echo(room.name)} is {echo(room.robot_spot)}, "
+                "which is not a place",
             )
         spot_room = room_containing(rooms, dict(places)[room.robot_spot])
         if spot_room is not room:
             raise r.error(
                 ["room", i, "robot_spot"],
-                f"robot spot '{room.robot_spot}' of room '{room.name}' is in room "
-                f"'{spot_room.name if spot_room else '?'}'",
+                f"robot spot {echo(room.robot_spot)} of room {echo(room.name)} is in room "
+                f"{echo(spot_room.name) if spot_room else '?'}",
             )
     areas = _read_areas(root, rooms)
     walls = _read_walls(root)
@@ -163,7 +167,7 @@ def _read(r: TomlReader) -> WorldConfig:
     john = JohnParams(**_params(root, "john", JohnParams(), place_names))
     names = [ROBOT, tom.name, john.name]
     if len(set(names)) < 3:
-        raise r.error(["john", "name"], f"the bodies need three different names, got {names}")
+        raise r.error(["john", "name"], f"the bodies need three different names, got {echo(names)}")
     escort = EscortParams(**_params(root, "escort", EscortParams(), set()))
     config = WorldConfig(
         source=r.src.path,
@@ -209,16 +213,16 @@ def _read_rooms(root: TomlTable) -> tuple[Room, ...]:
             t.require(key)
         name = t.string("name", nonempty=True)
         if any(room.name == name for room in rooms):
-            raise t.error(f"room '{name}' is defined twice", "name")
+            raise t.error(f"room {echo(name)} is defined twice", "name")
         poly = _polygon(
-            t.reader, t.get("polygon"), t.at("polygon"), f"the polygon of room '{name}'"
+            t.reader, t.get("polygon"), t.at("polygon"), f"the polygon of room {echo(name)}"
         )
         spot = t.string("robot_spot", nonempty=True)  # checked once places exist
         room = Room(name, poly, spot, t.pos("name"))
         # overlapping rooms would make "the room Tom is in" ambiguous for the sensor
         for other in rooms:
             if _overlap(room.polygon, other.polygon):
-                raise t.error(f"rooms '{other.name}' and '{name}' overlap", "polygon")
+                raise t.error(f"rooms {echo(other.name)} and {echo(name)} overlap", "polygon")
         rooms.append(room)
     return tuple(rooms)
 
@@ -257,7 +261,7 @@ def _read_places(root: TomlTable, rooms: Sequence[Room]) -> tuple[tuple[str, Poi
     for name in raw:
         p = raw.point(name)
         if room_containing(rooms, p) is None:
-            raise raw.error(f"place '{name}' at {_fmt_point(p)} is outside every room", name)
+            raise raw.error(f"place {echo(name)} at {_fmt_point(p)} is outside every room", name)
         places.append((name, p))
     return tuple(places)
 
@@ -279,9 +283,11 @@ def _read_doors(root: TomlTable, rooms: Sequence[Room]) -> tuple[Door, ...]:
             raise t.error(f"'door.between' must name two rooms, got {echo(between)}", "between")
         for name in between:
             if name not in by_name:
-                raise t.error(f"unknown room '{name}' (rooms: {', '.join(by_name)})", "between")
+                raise t.error(
+                    f"unknown room {echo(name)} (rooms: {', '.join(map(word, by_name))})", "between"
+                )
         if between[0] == between[1]:
-            raise t.error(f"a door needs two rooms, got '{between[0]}' twice", "between")
+            raise t.error(f"a door needs two rooms, got {echo(between[0])} twice", "between")
         at = t.point("at")
         width = t.number("width", 0.9, positive=True)
         # the gap is cut out of both rooms' edges: it must fit on one edge of each, or a
@@ -290,7 +296,7 @@ def _read_doors(root: TomlTable, rooms: Sequence[Room]) -> tuple[Door, ...]:
             if not _on_edge(by_name[name].polygon, at, width):
                 raise t.error(
                     f"door at {_fmt_point(at)} ({_fmt(width)} m wide) is not on a wall of "
-                    f"room '{name}'",
+                    f"room {echo(name)}",
                     "at",
                 )
         doors.append(Door((between[0], between[1]), at, width, t.pos("at")))
@@ -315,13 +321,13 @@ def _read_areas(
     raw = root.table("areas")
     areas: list[tuple[str, tuple[Point, ...]]] = []
     for name, value in raw.items():
-        poly = _polygon(raw.reader, value, raw.at(name), f"area '{name}'")
+        poly = _polygon(raw.reader, value, raw.at(name), f"area {echo(name)}")
         room = room_containing(rooms, geo.centroid(poly))
         # vertices may lie on the room's walls, but play points are drawn inside the room
         if room is None or not all(
             room.contains(p) or geo.boundary_distance(p, room.polygon) < 1e-6 for p in poly
         ):
-            raise raw.error(f"area '{name}' is not inside one room", name)
+            raise raw.error(f"area {echo(name)} is not inside one room", name)
         areas.append((name, poly))
     return tuple(areas)
 
@@ -349,11 +355,11 @@ def _read_furniture(root: TomlTable, rooms: Sequence[Room]) -> tuple[Furniture, 
         center = t.point("center")
         if room_containing(rooms, center) is None:
             raise t.error(
-                f"furniture '{name}' at {_fmt_point(center)} is outside every room", "center"
+                f"furniture {echo(name)} at {_fmt_point(center)} is outside every room", "center"
             )
         w, h = t.point("size")
         if w <= 0 or h <= 0:
-            raise t.error(f"furniture '{name}' needs a positive size", "size")
+            raise t.error(f"furniture {echo(name)} needs a positive size", "size")
         out.append(
             Furniture(
                 name,
@@ -372,8 +378,8 @@ def _place_ref(r: TomlReader, path: TomlPath, value: object, places: Iterable[st
     if name not in places:
         raise r.error(
             path,
-            f"unknown place '{name}' for {r.key_name(path)}{suggest(name, places)} "
-            f"(places: {', '.join(sorted(places))})",
+            f"unknown place {echo(name)} for {r.key_name(path)}{suggest(name, places)} "
+            f"(places: {', '.join(map(word, sorted(places)))})",
         )
     return name
 
@@ -421,7 +427,9 @@ def _params(
             name = r.string(value, path, nonempty=True)
             if name not in refs[key]:
                 raise r.error(
-                    path, f"unknown area '{name}' (areas: {', '.join(sorted(refs[key])) or 'none'})"
+                    path,
+                    f"unknown area {echo(name)} "
+                    f"(areas: {', '.join(map(word, sorted(refs[key]))) or 'none'})",
                 )
             out[key] = name
         elif key in ("name", "come_message"):
@@ -432,9 +440,9 @@ def _params(
     for key in fields:
         value = out.get(key, getattr(default, key))
         if key in refs and value not in refs[key]:
-            raise raw.error(f"[{table}] needs '{key}': no area '{value}' in this world")
+            raise raw.error(f"[{table}] needs {echo(key)}: no area {echo(value)} in this world")
         if key in ("start", "wait_place", "seat", "bed") and value not in places:
-            raise raw.error(f"[{table}] needs '{key}': no place '{value}' in this world")
+            raise raw.error(f"[{table}] needs {echo(key)}: no place {echo(value)} in this world")
     return out
 
 
@@ -453,10 +461,10 @@ def _read_behaviours(
         try:
             ref = ActivityRef.parse(key)
         except ValueError:
-            raise r.error(path, f"behaviour '{key}' is not written Variable::Value") from None
-        entry = r.table(value, path, name=f"behaviour {ref}")
+            raise r.error(path, f"behaviour {echo(key)} is not written Variable::Value") from None
+        entry = r.table(value, path, name=f"behaviour {word(str(ref))}")
         action = _variant(entry, path, "action", ACTIONS, str(ref))
-        entry.keys(("action", *ACTIONS[action]), where=f"action '{action}' of {ref}")
+        entry.keys(("action", *ACTIONS[action]), where=f"action {echo(action)} of {word(str(ref))}")
         spec = _read_action(r, path, ref, action, entry, config, rooms)
         # keyed by the normalised text, which is how dispatched ActivityRefs print
         out.append((str(ref), spec))
@@ -488,33 +496,47 @@ def _read_action(
 
     def need(key: str) -> Any:
         if key not in entry:
-            raise r.error(path, f"action '{action}' of {ref} needs '{key}'")
+            raise r.error(path, f"action {echo(action)} of {word(str(ref))} needs {echo(key)}")
         return entry.get(key)
 
     pos = r.pos(path)
     if action in ("move_to", "escort"):
         room = need("room")
         if room not in rooms:
-            raise r.error(path, f"unknown room {echo(room)} for {ref} (rooms: {', '.join(rooms)})")
+            raise r.error(
+                path,
+                f"unknown room {echo(room)} for {word(str(ref))} "
+                f"(rooms: {', '.join(map(word, rooms))})",
+            )
         child = None
         if action == "escort":
             child = entry.get("child", config.tom.name)
             if child != config.tom.name:
                 raise r.error(
                     path,
-                    f"{ref} escorts {echo(child)}, but only {config.tom.name} follows the robot",
+                    f"{word(str(ref))} escorts {echo(child)}, "
+                    f"but only {word(config.tom.name)} follows the robot",
                 )
         return ActionSpec(action, room=room, child=child, pos=pos)
-    message = r.string(need("message"), path, nonempty=True, name=f"the message of {ref}")
+    message = r.string(
+        need("message"), path, nonempty=True, name=f"the message of {word(str(ref))}"
+    )
     duration = None
     if "duration_ms" in entry:
         duration = r.integer(
-            entry.get("duration_ms"), path, minimum=1, unit="ms", name=f"'duration_ms' of {ref}"
+            entry.get("duration_ms"),
+            path,
+            minimum=1,
+            unit="ms",
+            name=f"'duration_ms' of {word(str(ref))}",
         )
     loudness = 0.0
     if action == "say":
         loudness = r.number(
-            entry.get("loudness", 1.0), path, unit_interval=True, name=f"'loudness' of {ref}"
+            entry.get("loudness", 1.0),
+            path,
+            unit_interval=True,
+            name=f"'loudness' of {word(str(ref))}",
         )
     return ActionSpec(action, message=message, loudness=loudness, duration_ms=duration, pos=pos)
 
@@ -527,28 +549,37 @@ def _read_sensors(root: TomlTable, config: WorldConfig) -> tuple[WorldSensor, ..
     out: list[WorldSensor] = []
     for name, value in raw.items():
         path = raw.at(name)
-        entry = r.table(value, path, name=f"sensor {name}")
-        kind = _variant(entry, path, "kind", SENSOR_KINDS, f"sensor {name}")
-        entry.keys(("kind", *SENSOR_KINDS[kind]), where=f"sensor {name} of kind '{kind}'")
+        entry = r.table(value, path, name=f"sensor {word(name)}")
+        kind = _variant(entry, path, "kind", SENSOR_KINDS, f"sensor {word(name)}")
+        entry.keys(("kind", *SENSOR_KINDS[kind]), where=f"sensor {word(name)} of kind {echo(kind)}")
         body = entry.get("body")
         if body not in bodies:
             raise r.error(
                 path,
-                f"sensor {name} reads unknown body {echo(body)} (bodies: {', '.join(bodies)})",
+                f"sensor {word(name)} reads unknown body {echo(body)} "
+                f"(bodies: {', '.join(map(word, bodies))})",
             )
         optional = r.boolean(
-            entry.get("optional", False), path, name=f"'optional' of sensor {name}"
+            entry.get("optional", False), path, name=f"'optional' of sensor {word(name)}"
         )
         pos = r.pos(path)
         if kind == "asleep":
             # only John has a sleep state; Tom and the robot are always awake
             if body != config.john.name:
-                raise r.error(path, f"sensor {name}: only {config.john.name} sleeps, not {body}")
+                raise r.error(
+                    path,
+                    f"sensor {word(name)}: only {word(config.john.name)} sleeps, "
+                    f"not {word(str(body))}",
+                )
             asleep, awake = entry.get("asleep", "Sleeping"), entry.get("awake", "None")
             if not (isinstance(asleep, str) and isinstance(awake, str) and asleep and awake):
-                raise r.error(path, f"sensor {name}: 'asleep' and 'awake' must be values (strings)")
+                raise r.error(
+                    path, f"sensor {word(name)}: 'asleep' and 'awake' must be values (strings)"
+                )
             if asleep == awake:
-                raise r.error(path, f"sensor {name}: 'asleep' and 'awake' are both {asleep!r}")
+                raise r.error(
+                    path, f"sensor {word(name)}: 'asleep' and 'awake' are both {echo(asleep)}"
+                )
             out.append(WorldSensor(name, kind, body, asleep, awake, optional, pos))
         else:
             out.append(WorldSensor(name, kind, body, optional=optional, pos=pos))
@@ -574,7 +605,8 @@ def _check_clearance(r: TomlReader, config: WorldConfig) -> None:
         ):
             raise r.error(
                 ["room", i, "robot_spot"],
-                f"robot spot '{room.robot_spot}' is closer to a wall of '{room.name}' than the "
+                f"robot spot {echo(room.robot_spot)} is closer to a wall of {echo(room.name)} "
+                "than the "
                 f"robot's radius",
             )
 
@@ -642,7 +674,7 @@ def _tom_start(config: WorldConfig, s: SimSetting) -> WorldConfig:
     if s.value not in places:
         raise WorldError(
             f"unknown place {echo(s.value)} for 'sim.tom_start'{suggest(s.value, places)} "
-            f"(places: {', '.join(sorted(places))})",
+            f"(places: {', '.join(map(word, sorted(places)))})",
             s.pos,
         )
     return replace(config, tom=replace(config.tom, start=s.value))

@@ -276,3 +276,138 @@ def test_locate_falls_back_to_the_enclosing_table_then_the_top(tmp_path: Path) -
     assert src.locate(["t", "n"]) == SourcePos(name, 4, 1)
     assert src.locate(["t", "absent"]) == SourcePos(name, 1, 1)
     assert src.locate(["arr", 1]) == SourcePos(name, 10, 1)
+
+
+# --- positions counted as tomllib counts them, entries of arrays, syntax errors ----------------
+
+
+def src_of(tmp_path: Path, text: str) -> TomlSource:
+    path = tmp_path / "f.toml"
+    path.write_text(text, encoding="utf-8")
+    return load_toml(path, SmtPlanError)
+
+
+@pytest.mark.parametrize(
+    ("text", "path", "where"),
+    [
+        # U+2028, U+0085 and U+2029 are no line ends for tomllib (str.splitlines says they are)
+        ("# a\u2028b\nk = 1\n", ["k"], (2, 1)),
+        ("s = 'x\x85\u2029'\nk = 1\n", ["k"], (2, 1)),
+        ("k = 1\r\nj = 2\r\n", ["j"], (2, 1)),
+        # a header or a key inside a multi-line string is neither
+        ('d = """\n[t]\nk = 0\n"""\n[t]\nk = 1\n', ["t", "k"], (6, 1)),
+        # entries of arrays, nested arrays and inline tables
+        ('r = [[0, "a"], [5, "b"],\n     [9, "c"]]\n', ["r", 2], (2, 6)),
+        ('r = [[0, "a"], [5, "b"]]\n', ["r", 1, 1], (1, 20)),
+        ('r = [{at = 0, valu = "x"}]\n', ["r", 0, "valu"], (1, 15)),
+        ('r = [1, [2, 3], "x,y", 4]\n', ["r", 3], (1, 24)),
+        # a quoted key with an escape
+        ('"a\\nb" = 1\n', ["a\nb"], (1, 1)),
+    ],
+)
+def test_locate(tmp_path: Path, text: str, path: list[str | int], where: tuple[int, int]) -> None:
+    pos = src_of(tmp_path, text).locate(path)
+    assert (pos.line, pos.col) == where
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "a = [1, 2\nb = 3\n",
+            "1:5: invalid TOML: unclosed array: expected ',' or ']' at line 2, column 1",
+        ),
+        (
+            "a = [1 2]\n",
+            "1:5: invalid TOML: unclosed array: expected ',' or ']' at line 1, column 8",
+        ),
+        (
+            "a = [[1], [2\n",
+            "1:11: invalid TOML: unclosed array: expected ',' or ']' at the end of the file",
+        ),
+        (
+            "[s]\nx = [\n  1,\n",
+            "2:5: invalid TOML: unclosed array: expected ',' or ']' at the end of the file",
+        ),
+        (
+            "a = {x = 1\n",
+            "1:5: invalid TOML: unclosed inline table: expected ',' or '}' at line 1, column 11",
+        ),
+        ('a = "abc\nb = 1\n', '1:5: invalid TOML: unterminated string: no closing " on its line'),
+        (
+            "a = 'abc\n",
+            "1:5: invalid TOML: unterminated string: no closing ' before the end of the file",
+        ),
+        (
+            'a = """x\n',
+            '1:5: invalid TOML: unterminated string: no closing """ before the end of the file',
+        ),
+        ("a =", "1:3: invalid TOML: Invalid value at the end of the file"),
+        ("a =\n", "1:4: invalid TOML: Invalid value"),
+        ("a = 1\nb = = 2\n", "2:5: invalid TOML: Invalid value"),
+        ("[a\nb = 1\n", "1:3: invalid TOML: Expected ']' at the end of a table declaration"),
+        (
+            "x = " + "[" * 65 + "]" * 65 + "\n",
+            "1:69: invalid TOML: arrays and inline tables nested deeper than 64 levels",
+        ),
+        ("x = " + "[" * 64 + "]" * 64 + "\ny = '[[['\n", None),
+        (
+            "x = 1\ny = " + "9" * 4301 + "\n",
+            "2:5: a 4301-digit number is out of range "
+            "(numbers are at most 1000000000000000 in magnitude)",
+        ),
+        ("x = 0x" + "f" * 5000 + "\n", None),
+    ],
+)
+def test_syntax_errors_are_placed_where_the_problem_starts(
+    tmp_path: Path, text: str, message: str | None
+) -> None:
+    path = tmp_path / "f.toml"
+    path.write_text(text, encoding="utf-8")
+    if message is None:
+        load_toml(path, SmtPlanError)
+        return
+    with pytest.raises(SmtPlanError) as info:
+        load_toml(path, SmtPlanError)
+    assert str(info.value) == f"{path}:{message}"
+
+
+def test_a_key_with_a_line_break_is_echoed_on_one_line(tmp_path: Path) -> None:
+    t = reader(tmp_path, '[t]\n"a\\nb" = 1\n').root.table("t")
+    with pytest.raises(ScenarioError) as info:
+        t.keys(("x",))
+    assert str(info.value) == f"{tmp_path / 'f.toml'}:2:1: unknown key 'a\\nb' in [t] (known: x)"
+
+
+@pytest.mark.parametrize(
+    ("method", "value", "message"),
+    [
+        (
+            "integer",
+            "10000000000000001",
+            "'t.key' must be at most 1000000000000000 in magnitude, got 10000000000000001",
+        ),
+        (
+            "integer",
+            "9" * 400,
+            "'t.key' must be at most 1000000000000000 in magnitude, got a 400-digit integer",
+        ),
+        (
+            "number",
+            "9" * 400,
+            "'t.key' must be at most 1000000000000000 in magnitude, got a 400-digit integer",
+        ),
+        ("number", "1e300", "'t.key' must be at most 1000000000000000 in magnitude, got 1e+300"),
+        (
+            "ms_range",
+            "[0, " + "9" * 30 + "]",
+            "'t.key' must be [lo, hi] in ms with 0 <= lo <= hi, got [0, a 30-digit integer]",
+        ),
+        ("point", "[0, 1e300]", "'t.key' must be a point [x, y], got [0, 1e+300]"),
+    ],
+)
+def test_numbers_out_of_range(tmp_path: Path, method: str, value: str, message: str) -> None:
+    t = table_with(tmp_path, value)
+    with pytest.raises(ScenarioError) as info:
+        getattr(t, method)("key")
+    assert str(info.value) == f"{tmp_path / 'f.toml'}:2:1: {message}"

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from smtplan.core.errors import Severity, SourcePos, TraceError
 from smtplan.core.refs import Reading
-from smtplan.ddl import Trace, load_domain, load_trace, parse_trace, validate_reading
+from smtplan.ddl import Trace, load_domain, load_trace, parse_trace, traces, validate_reading
 from smtplan.ddl.model import Domain
 from tests.ddl.cases import DOMAINS
 
@@ -210,3 +213,52 @@ def test_load_trace_with_a_domain_and_a_missing_file(tmp_path: Path, hospital: D
     with pytest.raises(TraceError) as info:
         load_trace(tmp_path / "none.st")
     assert str(info.value) == f"no such trace file: {tmp_path / 'none.st'}"
+
+
+# --- the fast reader of traces written one form a line ----------------------------------------
+
+_BLANK = st.sampled_from(["", " ", "  ", "\t", " \t"])
+_VALUE = st.sampled_from(["a", "Kitchen", "On()", "LivingRoom()", "x(1)", "at(?x)", "v-2", "ü"])
+_TIME = st.one_of(st.integers(0, 10**6).map(str), st.sampled_from(["007", "0", "9" * 16]))
+_LINE = st.one_of(
+    st.tuples(
+        _BLANK, _BLANK, _VALUE, _BLANK, _TIME, _BLANK, st.sampled_from(["", " # c", ";x", "\r"])
+    ).map(lambda p: f"{p[0]}({p[1]}SensorValue {p[2]} {p[3]}{p[4]}{p[5]}){p[6]}"),
+    st.sampled_from(
+        ["", "# note", "  ; x", "\r", "(SensorValue a)", "(SensorValue a 1)(SensorValue b 2)"]
+    ),
+)
+
+
+def _read(read: Callable[[], object]) -> object:
+    try:
+        return read()
+    except TraceError as exc:
+        return str(exc)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True, database=None)
+@given(
+    before=st.lists(st.sampled_from(["", "# head", " "]), max_size=2),
+    lines=st.lists(_LINE, max_size=8),
+)
+def test_the_fast_reader_and_the_parser_agree(before: list[str], lines: list[str]) -> None:
+    text = "\n".join([*before, "(Sensor Loc) ; the sensor", *lines]) + "\n"
+    fast = _read(lambda: traces._fast(text, "t.st"))
+    parsed = _read(lambda: traces._parsed(text, "t.st"))
+    if fast is None:
+        return  # a line of another shape: the parser reads the file
+    if isinstance(fast, str) or isinstance(parsed, str):
+        assert fast == parsed  # the same error, at the same place
+        return
+    assert isinstance(fast, tuple) and isinstance(parsed, tuple)
+    sensor, header, entries, _ = parsed[0], parsed[1], parsed[3], parsed[4]
+    assert (fast[0], fast[1]) == (sensor, header)
+    key = [(e.reading, e.line, e.value_col, e.time_col) for e in fast[2]]
+    assert key == [(e.reading, e.line, e.value_col, e.time_col) for e in entries]
+
+
+def test_a_trace_of_another_shape_is_read_by_the_parser() -> None:
+    text = "(Sensor S)\n(SensorValue a 1) (SensorValue b 2)\n(SensorValue Kitchen( ) 3)\n"
+    assert traces._fast(text, "t.st") is None
+    assert parse_trace(text, "t.st").values == ("a", "b", "Kitchen()")

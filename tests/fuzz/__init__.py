@@ -1,0 +1,1 @@
+"""Fuzzing the readers, the planner and the command line (see :mod:`tests.fuzz.harness`)."""
