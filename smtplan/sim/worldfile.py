@@ -476,7 +476,7 @@ def _variant(
 ) -> str:
     """Read the key that says what an entry is (a behaviour's action, a sensor's kind)."""
     value = entry.get(key)
-    if value not in variants:
+    if not isinstance(value, str) or value not in variants:
         got = f"no {key}" if value is None else f"unknown {key} {echo(value)}"
         raise entry.reader.error(path, f"{got} for {what} ({key}s: {', '.join(sorted(variants))})")
     assert isinstance(value, str)

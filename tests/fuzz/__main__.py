@@ -15,6 +15,7 @@ from tests.fuzz.harness import (
     fuzz_cli,
     fuzz_planner,
     fuzz_readers,
+    fuzz_types,
     quiet,
     replay,
     save_failures,
@@ -25,6 +26,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m tests.fuzz", description=__doc__)
     parser.add_argument("--readers", type=int, default=10_000, help="mutated files to read")
     parser.add_argument("--plans", type=int, default=100, help="generated problems to plan")
+    parser.add_argument(
+        "--types",
+        action="store_true",
+        help="put a value of every type at every key of every TOML seed",
+    )
     parser.add_argument("--check", type=int, default=0, help="`smtplan check` processes")
     parser.add_argument("--plan-cli", type=int, default=0, help="`smtplan plan` processes")
     parser.add_argument("--run", type=int, default=0, help="`smtplan run` processes")
@@ -46,6 +52,8 @@ def main(argv: list[str] | None = None) -> int:
     with quiet():
         if args.readers:
             tally.merge(fuzz_readers(args.readers, args.seed, kinds=kinds))
+        if args.types:
+            tally.merge(fuzz_types(args.seed))
         if args.plans:
             tally.merge(fuzz_planner(args.plans, args.seed, short_timeouts=args.short_timeouts))
     for command, count, sim in (

@@ -26,6 +26,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator
@@ -39,7 +40,16 @@ from tests.fuzz.corpus import ROOT, Seed, seeds
 from tests.fuzz.generate import generate
 from tests.fuzz.mutate import mutate
 
-__all__ = ["Failure", "Outcome", "Tally", "check_message", "fuzz_planner", "fuzz_readers"]
+__all__ = [
+    "Failure",
+    "Outcome",
+    "Tally",
+    "check_message",
+    "fuzz_cli",
+    "fuzz_planner",
+    "fuzz_readers",
+    "fuzz_types",
+]
 
 #: seconds an input may take before it counts as a hang
 READ_LIMIT = 20.0
@@ -241,6 +251,47 @@ def fuzz_readers(count: int, seed: int, *, kinds: tuple[str, ...] | None = None)
     return tally
 
 
+#: one value of each TOML type, put in place of every value of a file by :func:`fuzz_types`
+TYPE_SWAPS: tuple[Any, ...] = (7, -1, 2.5, True, "x", "a\nb", [], ["x"], [[1]], {}, {"k": 1})
+
+
+def fuzz_types(seed: int = 0, *, limit: int | None = None) -> Tally:
+    """Put a value of every TOML type in place of every value of every TOML seed, in turn.
+
+    The sweep says whether every key of every table is type-checked (a value of the wrong
+    type is one positioned line, never an exception).  ``seed`` shuffles the order, ``limit``
+    stops after that many inputs.
+    """
+    from tests.fuzz.corpus import dump_toml
+    from tests.fuzz.mutate import _get, _paths
+
+    rng = random.Random(seed)
+    cases = []
+    for s in seeds():
+        if s.kind not in ("scenario", "world"):
+            continue
+        data = tomllib.loads(s.text)
+        for path in _paths(data):
+            if path:
+                cases.extend((s, path, value) for value in TYPE_SWAPS)
+    rng.shuffle(cases)
+    tally = Tally()
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="smtplan-fuzz-") as tmp:
+        for s, path, value in cases[:limit]:
+            data = tomllib.loads(s.text)
+            _get(data, path[:-1])[path[-1]] = value
+            blob = dump_toml(data).encode()
+            outcome, detail = read_one(s.kind, blob, Path(tmp))
+            failure = None
+            if outcome not in GOOD:
+                label = f"{s.name} {path} = {value!r}"
+                failure = Failure(f"types {s.kind}", label, outcome, detail, blob, ".toml")
+            tally.add(f"types {s.kind}", outcome, failure)
+    tally.seconds = time.perf_counter() - start
+    return tally
+
+
 # --- the planner ------------------------------------------------------------------------------
 
 
@@ -343,6 +394,13 @@ def cli_one(
         return Outcome.CRASH, done.stderr.strip().splitlines()[-1]
     if done.returncode not in _EXITS[command]:
         return Outcome.BAD_EXIT, f"exit {done.returncode}: {done.stderr.strip()[-300:]}"
+    # a run of a scenario that reads leaves its outputs, whatever ends it (a world that
+    # refuses the domain included)
+    if command == "run" and out is not None and _loads(path):
+        problem = run_outputs(out)
+        if problem is not None:
+            last = done.stderr.rstrip("\n").split("\n")[-1]
+            return Outcome.NO_SUMMARY, f"exit {done.returncode}: {problem} ({last})"
     if done.returncode == 2:
         last = done.stderr.rstrip("\n").split("\n")[-1]
         if last.startswith("smtplan: "):
@@ -351,11 +409,48 @@ def cli_one(
         if outcome is not Outcome.ERROR:
             return outcome, detail
         return Outcome.ERROR, last
-    if command == "run" and out is not None:
-        problem = run_outputs(out)
-        if problem is not None:
-            return Outcome.NO_SUMMARY, f"exit {done.returncode}: {problem}"
     return (Outcome.OK if done.returncode == 0 else Outcome.ERROR), f"exit {done.returncode}"
+
+
+def _loads(path: Path) -> bool:
+    """Tell whether a scenario file reads (in this process)."""
+    from smtplan.scenario.loader import load_scenario
+
+    try:
+        load_scenario(path)
+    except SmtPlanError:
+        return False
+    return True
+
+
+def _sim_variant(rng: random.Random) -> tuple[bytes, str]:
+    """A scenario for ``run --sim`` that reads but that the world may refuse.
+
+    A trial with one ``[sim]`` setting changed (a place or an action the world may not have,
+    another seed), or a scenario whose domain has behaviours the hospital world does not know.
+    """
+    trials = [s for s in seeds() if s.kind == "scenario"]
+    s = rng.choice(trials)
+    key, value = rng.choice(
+        [
+            ("tom_start", '"nowhere"'),
+            ("tom_start", '"corridor_wait"'),
+            ("broken", '["display"]'),
+            ("broken", '["teleport"]'),
+            ("seed", str(rng.randrange(1000))),
+            ("john_wakes_at", str(rng.choice([0, 10000, 60000]))),
+            ("wake_probability", str(rng.random())),
+            ("tom_reaction_ms", "[0, 5000]"),
+        ]
+    )
+    lines = [line for line in s.text.split("\n") if not line.startswith(f"{key} =")]
+    at = next((i for i, line in enumerate(lines) if line.startswith("[sim]")), None)
+    if at is None:
+        lines.append("[sim]")
+        at = len(lines) - 1
+    # the setting goes right under the header (a key set twice would not read)
+    lines.insert(at + 1, f"{key} = {value}")
+    return "\n".join(lines).encode(), f"{s.name} [sim] {key} = {value}"
 
 
 def run_outputs(out: Path) -> str | None:
@@ -394,7 +489,9 @@ def fuzz_cli(count: int, seed: int, *, command: str = "check", sim: bool = False
         folder = Path(tmp)
         for i in range(count):
             out = folder / f"out{i}"
-            if command == "run" and not sim:
+            if command == "run" and sim:
+                data, label = _sim_variant(rng)
+            elif command == "run":
                 g = generate(rng)
                 dpath = folder / "gen.ddl"
                 dpath.write_text(g.domain)

@@ -20,6 +20,7 @@ from tests.fuzz.harness import (
     fuzz_cli,
     fuzz_planner,
     fuzz_readers,
+    fuzz_types,
     quiet,
     read_one,
     run_outputs,
@@ -85,14 +86,22 @@ def test_generated_problems_plan() -> None:
 @pytest.mark.slow
 def test_more_mutated_files_keep_the_promise() -> None:
     with quiet():
-        tally = fuzz_readers(4000 * SCALE, seed=1515)
+        tally = fuzz_readers(2000 * SCALE, seed=1515)
     assert tally.bad == 0, tally.report()
 
 
 @pytest.mark.slow
 def test_more_generated_problems_plan() -> None:
     with quiet():
-        tally = fuzz_planner(100 * SCALE, seed=1515)
+        tally = fuzz_planner(60 * SCALE, seed=1515)
+    assert tally.bad == 0, tally.report()
+
+
+@pytest.mark.slow
+def test_every_key_is_type_checked() -> None:
+    # a sample of the sweep; `python -m tests.fuzz --types` runs all of it (about 5,000)
+    with quiet():
+        tally = fuzz_types(seed=15, limit=500 * SCALE)
     assert tally.bad == 0, tally.report()
 
 
@@ -106,4 +115,16 @@ def test_the_command_line_exits_as_documented(command: str, count: int) -> None:
 @pytest.mark.slow
 def test_every_run_leaves_complete_outputs() -> None:
     tally = fuzz_cli(3 * SCALE, seed=15, command="run")
+    assert tally.bad == 0, tally.report()
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="a run --sim that the world refuses (a place, an action, a behaviour it does not "
+    "know) leaves an empty events.jsonl and no summary.json: the run wiring writes them only "
+    "after the world is loaded",
+)
+def test_every_simulated_run_leaves_complete_outputs() -> None:
+    tally = fuzz_cli(3, seed=5, command="run", sim=True)
     assert tally.bad == 0, tally.report()

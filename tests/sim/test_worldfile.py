@@ -150,6 +150,24 @@ BAD_WORLDS = [
         "30:1: unknown action 'dance' for RobotMoveTo::School (actions: display, escort, move_to, "
         "say)",
     ),
+    # a list where a name is wanted was looked up in a dict (TypeError: unhashable type)
+    (
+        '{action = "move_to", room = "School"}',
+        '{action = ["move_to"], room = "School"}',
+        "30:1: unknown action ['move_to'] for RobotMoveTo::School (actions: display, escort, "
+        "move_to, say)",
+    ),
+    (
+        '{kind = "room_of", body = "Tom"}',
+        '{kind = {k = 1}, body = "Tom"}',
+        "33:1: unknown kind {k = 1} for sensor ChildLocation (kinds: asleep, room_of)",
+    ),
+    # names from the file are echoed with their escapes: one line
+    (
+        'name = "Bedroom"',
+        'name = "Bed\\nroom"',
+        "14:1: unknown room 'Bedroom' (rooms: 'Bed\\nroom', School)",
+    ),
     (
         '{action = "move_to", room = "School"}',
         '{action = "move_to", room = "Attic"}',
@@ -555,3 +573,13 @@ def test_tom_who_starts_elsewhere_plays_there() -> None:
     world = SimWorld.load(seed=0, settings=settings(tom_start="corridor_wait"))
     world.advance_to(60_000)
     assert {s.room for s in world.trajectory() if s.body == "Tom"} == {"Corridor"}
+
+
+def test_john_predict_wake_is_read_in_the_world_file(tmp_path: Path) -> None:
+    # it was refused as "must be a non-empty string": the key is a switch
+    text = MINIMAL + "\n[john]\npredict_wake = false\n"
+    assert load_world_config(write(tmp_path, text)).john.predict_wake is False
+    path = write(tmp_path, text.replace("predict_wake = false", 'predict_wake = "yes"'))
+    with pytest.raises(WorldError) as info:
+        load_world_config(path)
+    assert str(info.value) == f"{path}:36:1: 'john.predict_wake' must be true or false, got 'yes'"
