@@ -20,7 +20,10 @@ out of order are sorted, with a warning.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import re
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -250,6 +253,22 @@ def _parsed(
     return sensor, header.pos, controllable, entries, diagnostics
 
 
+@contextlib.contextmanager
+def _no_collection() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a trace is read.
+
+    A large trace makes hundreds of thousands of small objects and no cycles; the collector's
+    passes over them took more than half the time of reading 100,000 readings.
+    """
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
 def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = None) -> Trace:
     """Read a sensor trace from the text of a ``.st`` file.
 
@@ -273,6 +292,12 @@ def parse_trace(text: str, filename: str = "<string>", domain: Domain | None = N
         For malformed text, a missing or repeated header, a bad time, two readings at one
         time, or (with ``domain``) a value the domain's sensor does not declare.
     """
+    with _no_collection():
+        return _read_trace(text, filename, domain)
+
+
+def _read_trace(text: str, filename: str, domain: Domain | None) -> Trace:
+    """Read a trace (see :func:`parse_trace`)."""
     fast = _fast(text, filename)
     if fast is not None:
         sensor, header_pos, entries = fast

@@ -262,3 +262,29 @@ def test_a_trace_of_another_shape_is_read_by_the_parser() -> None:
     text = "(Sensor S)\n(SensorValue a 1) (SensorValue b 2)\n(SensorValue Kitchen( ) 3)\n"
     assert traces._fast(text, "t.st") is None
     assert parse_trace(text, "t.st").values == ("a", "b", "Kitchen()")
+
+
+def test_reading_a_trace_leaves_the_garbage_collector_as_it_was() -> None:
+    import gc
+
+    assert gc.isenabled()
+    parse_trace("(Sensor S)\n(SensorValue a 1)\n", "t.st")
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        parse_trace("(Sensor S)\n(SensorValue a 1)\n", "t.st")
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+    with pytest.raises(TraceError):
+        parse_trace("(Sensor S)\n(SensorValue a -1)\n", "t.st")
+    assert gc.isenabled()
+
+
+def test_the_readers_benchmark_reads_every_kind() -> None:
+    from smtplan.app.bench import readers
+
+    (row,) = readers.measure([300], repeat=1)
+    assert row["readings"] == 300
+    assert {"trace_s", "trace_with_domain_s", "scenario_s"} <= set(row)
+    assert all(row[k] >= 0 for k in row)

@@ -67,6 +67,8 @@ def seeds() -> list[Seed]:
     if CORPUS.is_dir():
         add("domain", list((CORPUS / "domains").glob("*.ddl")))
         add("trace", list((CORPUS / "sensorTraces").glob("*.st")))
+        # the tests' scenarios of the corpus's domains (they name the corpus's files)
+        add("scenario", list((ROOT / "tests").glob("*/scenarios/*.toml")))
     return out
 
 

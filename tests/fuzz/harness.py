@@ -38,7 +38,7 @@ from typing import Any
 from smtplan.core.errors import Diagnostic, SmtPlanError
 from tests.fuzz.corpus import ROOT, Seed, seeds
 from tests.fuzz.generate import generate
-from tests.fuzz.mutate import mutate
+from tests.fuzz.mutate import MUTATIONS, mutate
 
 __all__ = [
     "Failure",
@@ -298,14 +298,16 @@ def fuzz_types(seed: int = 0, *, limit: int | None = None) -> Tally:
 def plan_one(
     domain: str,
     scenario: str,
-    at: int,
+    at: int | None,
     folder: Path,
     drop: tuple[str, ...] = (),
     harden: tuple[str, ...] = (),
 ) -> tuple[Outcome, str]:
-    """Plan a generated scenario at ``at``; the plan's JSON and text must be writable.
+    """Plan a scenario at ``at`` (None: its default moment); its JSON and text must be writable.
 
-    ``drop`` and ``harden`` ask the contrastive question too (``--drop-norm``, ``--harden``).
+    ``domain`` is written next to the scenario, which names it ``{domain}`` (an empty
+    ``domain``: the scenario names its own).  ``drop`` and ``harden`` ask the contrastive
+    question too (``--drop-norm``, ``--harden``).
     """
     from smtplan.app.commands import PlanRequest, plan_scenario
     from smtplan.scenario.loader import load_scenario
@@ -334,8 +336,40 @@ def plan_one(
     return Outcome.OK, answer.plan.status.value
 
 
+def _mutant_plan(rng: random.Random, trials: list[Seed], folder: Path, tally: Tally) -> None:
+    """Plan a value mutant of a project scenario at a random moment.
+
+    Only a mutant that reads reaches the planner; after a few that do not, the scenario itself
+    is planned (at a random moment), so that every call plans one input.
+    """
+    from smtplan.scenario.loader import load_scenario
+
+    s = rng.choice(trials)
+    path = folder / "mutant.toml"
+    text, label, horizon = s.text, "unchanged", None
+    for _ in range(8):
+        data, steps = MUTATIONS["values"](rng, s.text)
+        path.write_bytes(data)
+        try:
+            horizon = load_scenario(path).horizon
+        except SmtPlanError:
+            continue
+        text, label = data.decode("utf-8"), steps
+        break
+    if horizon is None:
+        path.write_text(text, encoding="utf-8")
+        horizon = load_scenario(path).horizon
+    at = rng.choice([None, 0, rng.randrange(horizon + 1)])
+    outcome, detail = plan_one("", text, at, folder)
+    failure = None
+    if outcome not in GOOD:
+        blob = _generated_bytes("", text, at, (), ())
+        failure = Failure("plan mutant", f"{s.name} {label} at={at}", outcome, detail, blob, ".gen")
+    tally.add("plan mutant", outcome, failure)
+
+
 def _generated_bytes(
-    domain: str, scenario: str, at: int, drop: tuple[str, ...], harden: tuple[str, ...]
+    domain: str, scenario: str, at: int | None, drop: tuple[str, ...], harden: tuple[str, ...]
 ) -> bytes:
     """A generated problem as one file (``--replay`` reads it back)."""
     tail = json.dumps({"at": at, "drop": list(drop), "harden": list(harden)})
@@ -351,9 +385,14 @@ def fuzz_planner(count: int, seed: int, *, short_timeouts: bool = False) -> Tall
     rng = random.Random(seed)
     tally = Tally()
     start = time.perf_counter()
+    trials = [s for s in seeds() if s.kind == "scenario"]
     with tempfile.TemporaryDirectory(prefix="smtplan-fuzz-") as tmp:
         folder = Path(tmp)
-        for _ in range(count):
+        for n in range(count):
+            if n % 4 == 3:
+                # a project scenario with values changed (only those that still read count)
+                _mutant_plan(rng, trials, folder, tally)
+                continue
             g = generate(rng, short_timeouts=short_timeouts)
             outcome, detail = plan_one(g.domain, g.scenario, g.at, folder, g.drop, g.harden)
             failure = None

@@ -3,7 +3,8 @@
 A trace (``.st``) of ``n`` readings, one form a line as the meta-CSP traces are written, is
 read with and without a domain to check its values against; a scenario with the same readings
 inline (``readings = [[ms, "Value"], ...]``) is read with its domain.  Each size is read a few
-times and the median is printed, with the target: 100,000 readings of a trace in under 1 s.
+times and the median CPU time is printed (so that the machine's load does not count), with
+the target: 100,000 readings of a trace in under 1 s.
 
 Run ``python -m smtplan.app.bench.readers`` (sizes 10,000, 50,000 and 100,000), ``--quick``
 for 10,000 only, ``--sizes 20000 40000`` for others, ``--json PATH`` to write the results.
@@ -33,11 +34,12 @@ TARGET = 100_000
 
 
 def _median_s(read: Callable[[], object], repeat: int) -> float:
+    """The median CPU time of ``read`` (what the reader costs, whatever else the machine runs)."""
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         read()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return statistics.median(times)
 
 
@@ -77,7 +79,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     sizes = args.sizes or ([10_000] if args.quick else [10_000, 50_000, 100_000])
     rows = measure(sizes)
-    print(f"{'readings':>9}  {'trace':>8}  {'+domain':>8}  {'scenario':>8}  (median s)")
+    print(f"{'readings':>9}  {'trace':>8}  {'+domain':>8}  {'scenario':>8}  (median CPU s)")
     for row in rows:
         print(
             f"{row['readings']:>9,}  {row['trace_s']:>8.3f}  {row['trace_with_domain_s']:>8.3f}"
@@ -87,7 +89,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         if row["readings"] >= TARGET:
             seconds = row["trace_with_domain_s"] * TARGET / row["readings"]
             verdict = "PASS" if seconds < 1.0 else "MISS"
-            print(f"{verdict}: {TARGET:,} readings of a trace in {seconds:.2f} s (target < 1 s)")
+            print(
+                f"{verdict}: {TARGET:,} readings of a trace in {seconds:.2f} s of CPU "
+                "(target < 1 s)"
+            )
     if args.json is not None:
         write_json(args.json, {"target_readings_per_s": TARGET, "rows": rows})
     return 0
