@@ -319,6 +319,13 @@ class _Reader:
                     )
                 if trace is None and reading.value not in checked:
                     checked.add(reading.value)
+                    # a value close to one the domain uses is a misspelling (a trace of the
+                    # original's format may carry values no operator uses: there it warns)
+                    var = domain.variable(name)
+                    if var is not None and var.values is None:
+                        problem = value_problem(name, reading.value, None, domain.values_of(name))
+                        if problem is not None:
+                            raise self.fail(problem, at)
                     d = validate_reading(domain, name, reading.value, self.r.pos(at))
                     if d is not None:
                         self.diags.append(d)

@@ -153,6 +153,13 @@ SCENARIOS = [
         'name = """abc\n',
         '3:8: invalid TOML: unterminated string: no closing """ before the end of the file',
     ),
+    # not UTF-8: Python's own "'utf-8' codec can't decode byte ..." named no line
+    (
+        "Latin-1 in a scenario",
+        b'name = "caf\xe9"\n',
+        "3:12: not UTF-8 text: byte 0xe9 is not followed by the bytes of its character",
+    ),
+    ("a lone byte 0x80", b"# \x80\n", "3:3: not UTF-8 text: byte 0x80 cannot start a character"),
     # a scenario's goal or fact with a value its variable does not declare was planned
     (
         "goal value not declared",
@@ -197,11 +204,13 @@ SCENARIOS = [
     ("text", "line"), [c[1:] for c in SCENARIOS], ids=[c[0] for c in SCENARIOS]
 )
 def test_a_bad_scenario_is_one_line_and_exit_2(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str | None, line: str
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str | bytes | None, line: str
 ) -> None:
     path = tmp_path / "bad.toml"
     if text is None:  # the domain path itself is the problem
         path.write_text(f'domain = "{"a" * 300}.ddl"\nhorizon = 5\n')
+    elif isinstance(text, bytes):
+        path.write_bytes(HEAD.format(domain=HOSPITAL).encode() + text)
     else:
         path.write_text(HEAD.format(domain=HOSPITAL) + text, encoding="utf-8")
     assert main(["plan", str(path)]) == 2
@@ -317,6 +326,43 @@ def test_a_bad_trace_is_one_line_and_exit_2(
     path.write_text(HEAD.format(domain=HOSPITAL) + '[[sensor]]\ntrace = "t.st"\n')
     assert main(["plan", str(path)]) == 2
     assert capsys.readouterr().err == f"{trace}:{line}\n"
+
+
+#: a domain whose sensor declares no values: those its operators use are the known ones
+UNDECLARED = (
+    "(Domain U)\n(Sensor Loc)\n(ContextVariable C)\n(Actuator R)\n"
+    "(SimpleOperator (Head C::x) (RequiredState req1 Loc::Bedroom) (Constraint During(Head,req1)))\n"
+    "(SocialNorm N (Context C::x) (Forbidden R::a))\n"
+)
+
+
+@pytest.mark.parametrize(
+    ("readings", "err"),
+    [
+        # close to a value the domain uses: a misspelling, which would never justify C::x
+        (
+            '[[0, "Bedrom"]]',
+            "5:13: Bedrom is not a value the domain uses for Loc (Bedroom); did you mean "
+            "'Bedroom'? (to name a new one, declare Loc's values with (Values ...))",
+        ),
+        # a value of its own (the sensor may report what no operator uses): a warning
+        (
+            '[[0, "Away"]]',
+            "5:13: warning: Away is not a value domain U uses for Loc (Bedroom), so it "
+            "justifies nothing",
+        ),
+    ],
+)
+def test_a_misspelt_reading_of_a_sensor_without_declared_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], readings: str, err: str
+) -> None:
+    (tmp_path / "u.ddl").write_text(UNDECLARED)
+    path = tmp_path / "u.toml"
+    path.write_text(
+        f'domain = "u.ddl"\nhorizon = 60000\n[[sensor]]\nname = "Loc"\nreadings = {readings}\n'
+    )
+    code = main(["plan", str(path), "--at", "10"])
+    assert (code, capsys.readouterr().err) == (0 if "warning" in err else 2, f"{path}:{err}\n")
 
 
 def test_readings_out_of_order_are_warned_at_their_places(
