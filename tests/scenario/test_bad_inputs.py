@@ -331,7 +331,8 @@ def test_a_bad_trace_is_one_line_and_exit_2(
 #: a domain whose sensor declares no values: those its operators use are the known ones
 UNDECLARED = (
     "(Domain U)\n(Sensor Loc)\n(ContextVariable C)\n(Actuator R)\n"
-    "(SimpleOperator (Head C::x) (RequiredState req1 Loc::Bedroom) (Constraint During(Head,req1)))\n"
+    "(SimpleOperator (Head C::x) (RequiredState req1 Loc::Bedroom)\n"
+    "  (Constraint During(Head,req1)))\n"
     "(SocialNorm N (Context C::x) (Forbidden R::a))\n"
 )
 
