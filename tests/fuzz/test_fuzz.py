@@ -2,7 +2,7 @@
 
 A fixed budget with fixed seeds runs here (a few seconds in the fast suite, more in the slow
 one); ``SMTPLAN_FUZZ_SCALE=N`` multiplies every budget, and ``python -m tests.fuzz`` runs as
-long as asked (see :mod:`tests.fuzz.harness`).  Every failure is reported with its input's
+long as asked (see ``tests/fuzz/README.md``).  Every failure is reported with its input's
 label; ``python -m tests.fuzz --save DIR`` keeps the inputs for ``--replay``.
 """
 
