@@ -22,6 +22,7 @@ arrays of tables (the position says which entry); a value is echoed as the file 
 
 from __future__ import annotations
 
+import ast
 import bisect
 import itertools
 import re
@@ -204,6 +205,9 @@ def _syntax_error(text: str, file: str, exc: tomllib.TOMLDecodeError) -> tuple[s
                 f"invalid TOML: unterminated string: no closing {quote.group()} {where}",
                 lines.pos(file, quote.start()),
             )
+    again = _twice(text, stop, what)
+    if again is not None:
+        return again, lines.pos(file, _statement_start(text, stop))
     if what in ("Unclosed array", "Unclosed inline table") or at_end:
         *_, stack = _open_values(text, stop)
         kind = {"Unclosed array": "[", "Unclosed inline table": "{"}.get(what)
@@ -219,6 +223,83 @@ def _syntax_error(text: str, file: str, exc: tomllib.TOMLDecodeError) -> tuple[s
     if at_end:
         return f"invalid TOML: {what} at the end of the file", lines.pos(file, lines.end())
     return f"invalid TOML: {what}", lines.pos(file, stop)
+
+
+_DECLARED_TWICE = re.compile(r"Cannot declare (\(.*\)) twice")
+_IMMUTABLE = re.compile(r"Cannot mutate immutable namespace (\(.*\))")
+
+
+def _twice(text: str, stop: int, what: str) -> str | None:
+    """The message of a key or table given twice, or None for another error.
+
+    ``tomllib`` places these after the value or the header; the place to fix is the key or
+    the header that repeats, where the statement starts.
+    """
+    if what == "Cannot overwrite a value":
+        written = text[_statement_start(text, stop) :].split("=", 1)[0].strip()
+        keys = _written_path(written)
+        if len(keys) == 1:
+            return f"invalid TOML: {_quoted(keys[0])} is given a value twice"
+        return (
+            f"invalid TOML: cannot set {_dotted(keys)}: it, or a key it is under, already has "
+            "a value"
+        )
+    m = _DECLARED_TWICE.fullmatch(what)
+    if m is not None:
+        return f"invalid TOML: table {_dotted(_tuple(m.group(1)))} is declared twice"
+    m = _IMMUTABLE.fullmatch(what)
+    if m is not None:
+        return (
+            f"invalid TOML: {_dotted(_tuple(m.group(1)))} is an inline table, complete as "
+            "written (a key cannot be added to it later)"
+        )
+    return None
+
+
+def _tuple(written: str) -> tuple[str, ...]:
+    """The keys of a tuple as ``tomllib`` writes it in a message: ``('a', 'b')``."""
+    try:
+        keys = ast.literal_eval(written)
+    except (ValueError, SyntaxError):
+        return (written,)
+    return tuple(str(k) for k in keys) if isinstance(keys, tuple) else (written,)
+
+
+def _written_path(written: str) -> tuple[str, ...]:
+    """The keys of a dotted key as written (``a."b c"``), with their escapes read."""
+    try:
+        data: Any = tomllib.loads(f"{written} = 0")
+    except tomllib.TOMLDecodeError:
+        return (written,)
+    keys: list[str] = []
+    while isinstance(data, dict) and len(data) == 1:
+        key, data = next(iter(data.items()))
+        keys.append(key)
+    return tuple(keys) or (written,)
+
+
+def _statement_start(text: str, stop: int) -> int:
+    """The offset of the statement (a key or a header) that ``stop`` is in.
+
+    The statement starts at the first token of the last line, before ``stop``, that begins
+    outside every array and inline table.
+    """
+    start, depth, line_start = 0, 0, True
+    for m in _tokens(text):
+        if m.start() >= stop:
+            break
+        kind = m.lastgroup
+        if kind == "nl":
+            line_start = True
+            continue
+        if line_start and depth == 0:
+            start = m.start()
+        line_start = False
+        if kind == "open":
+            depth += 1
+        elif kind == "close" and depth:
+            depth -= 1
+    return start
 
 
 def _masked(text: str) -> str:

@@ -357,6 +357,24 @@ def test_locate(tmp_path: Path, text: str, path: list[str | int], where: tuple[i
             "(numbers are at most 1000000000000000 in magnitude)",
         ),
         ("x = 0x" + "f" * 5000 + "\n", None),
+        # a key or a table given twice: at the key or header that repeats, not after it
+        ("a = 1\nb = 2\na = [1,\n 2]\n", "3:1: invalid TOML: 'a' is given a value twice"),
+        ("x = 1 # c\n  x = [ # [\n 1]\n", "2:3: invalid TOML: 'x' is given a value twice"),
+        (
+            '"q r" = 1\n"q r" = 2\n',
+            "2:1: invalid TOML: 'q r' is given a value twice",
+        ),
+        (
+            "a = 1\na.b = 2\n",
+            "2:1: invalid TOML: cannot set a.b: it, or a key it is under, already has a value",
+        ),
+        ("[sim]\nx = 1\n[sim]\n", "3:1: invalid TOML: table sim is declared twice"),
+        ("[[s]]\n[s]\n", "2:1: invalid TOML: table s is declared twice"),
+        (
+            "[t]\na = {x = 1}\na.y = 2\n",
+            "3:1: invalid TOML: t.a is an inline table, complete as written (a key cannot be "
+            "added to it later)",
+        ),
     ],
 )
 def test_syntax_errors_are_placed_where_the_problem_starts(

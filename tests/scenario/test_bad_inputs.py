@@ -160,6 +160,16 @@ SCENARIOS = [
         "3:12: not UTF-8 text: byte 0xe9 is not followed by the bytes of its character",
     ),
     ("a lone byte 0x80", b"# \x80\n", "3:3: not UTF-8 text: byte 0x80 cannot start a character"),
+    (
+        "a key given twice",
+        "tick = 5\ntick = 6\n",
+        "4:1: invalid TOML: 'tick' is given a value twice",
+    ),
+    (
+        "a table declared twice",
+        "[sim]\n[planner]\n[sim]\n",
+        "5:1: invalid TOML: table sim is declared twice",
+    ),
     # a scenario's goal or fact with a value its variable does not declare was planned
     (
         "goal value not declared",
