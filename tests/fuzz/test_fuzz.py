@@ -83,6 +83,12 @@ def test_generated_problems_plan() -> None:
     assert tally.bad == 0, tally.report()
 
 
+def test_a_sample_of_keys_is_type_checked() -> None:
+    with quiet():
+        tally = fuzz_types(seed=15, limit=40 * SCALE)
+    assert tally.bad == 0, tally.report()
+
+
 @pytest.mark.slow
 def test_more_mutated_files_keep_the_promise() -> None:
     with quiet():
