@@ -195,6 +195,38 @@ SCENARIOS = [
         "'RobotInteraction'? (variables: ChildLocation, OtherChild, ChildState, SocialContext, "
         "RobotInteraction, RobotMoveTo, EscortTo)",
     ),
+    (
+        "misspelt fact variable",
+        '[[fact]]\nactivity = "ChildLocaton::School"\n',
+        "4:1: ChildLocaton is not a variable of domain Hospital; did you mean 'ChildLocation'? "
+        "(variables: ChildLocation, OtherChild, ChildState, SocialContext, RobotInteraction, "
+        "RobotMoveTo, EscortTo)",
+    ),
+    (
+        "misspelt shared timeline",
+        '[planner]\nshared_timelines = ["RobotInteractoin"]\n',
+        "4:21: RobotInteractoin is not a variable of domain Hospital; did you mean "
+        "'RobotInteraction'? (variables: ChildLocation, OtherChild, ChildState, SocialContext, "
+        "RobotInteraction, RobotMoveTo, EscortTo)",
+    ),
+    (
+        "misspelt unavailable value",
+        '[planner]\nunavailable = ["RobotInteraction::FolowMe"]\n',
+        "4:16: FolowMe is not a declared value of RobotInteraction (FollowMe, DisplayFollowMe, "
+        "Welcome); did you mean 'FollowMe'?",
+    ),
+    (
+        "misspelt faulty behaviour",
+        '[[executor.fault]]\nbehaviour = "RobotInteraction::FolowMe"\nkind = "fail"\n',
+        "4:1: FolowMe is not a declared value of RobotInteraction (FollowMe, DisplayFollowMe, "
+        "Welcome); did you mean 'FollowMe'?",
+    ),
+    (
+        "misspelt reading value",
+        '[[sensor]]\nname = "ChildLocation"\nreadings = [{at = 0, value = "Bedrom"}]\n',
+        "5:13: Bedrom is not a declared value of sensor ChildLocation (Bedroom, Corridor, "
+        "School); did you mean 'Bedroom'?",
+    ),
     # constraint strings: -INF as an upper bound, an argument after the bounds
     (
         "-INF upper bound",
