@@ -207,7 +207,15 @@ def _syntax_error(text: str, file: str, exc: tomllib.TOMLDecodeError) -> tuple[s
             )
     again = _twice(text, stop, what)
     if again is not None:
-        return again, lines.pos(file, _statement_start(text, stop))
+        inner = _inline_entry_start(text, stop)
+        return again, lines.pos(file, _statement_start(text, stop) if inner is None else inner)
+    dup = _DUPLICATE_INLINE.fullmatch(what)
+    if dup is not None:
+        inner = _inline_entry_start(text, stop)
+        return (
+            f"invalid TOML: key {word(dup.group(1))} is given twice in an inline table",
+            lines.pos(file, stop if inner is None else inner),
+        )
     if what in ("Unclosed array", "Unclosed inline table") or at_end:
         *_, stack = _open_values(text, stop)
         kind = {"Unclosed array": "[", "Unclosed inline table": "{"}.get(what)
@@ -250,8 +258,8 @@ def _twice(text: str, stop: int, what: str) -> str | None:
     m = _IMMUTABLE.fullmatch(what)
     if m is not None:
         return (
-            f"invalid TOML: {_dotted(_tuple(m.group(1)))} is an inline table, complete as "
-            "written (a key cannot be added to it later)"
+            f"invalid TOML: {_dotted(_tuple(m.group(1)))} is complete as written (an inline "
+            "table or an array): a key cannot be added to it"
         )
     return None
 
@@ -276,6 +284,40 @@ def _written_path(written: str) -> tuple[str, ...]:
         key, data = next(iter(data.items()))
         keys.append(key)
     return tuple(keys) or (written,)
+
+
+_DUPLICATE_INLINE = re.compile(r"Duplicate inline table key '(.*)'")
+
+
+def _inline_entry_start(text: str, stop: int) -> int | None:
+    """The offset of the entry of an inline table or array that ``stop`` is in, if any.
+
+    An entry starts after the ``{``, ``[`` or ``,`` before it.
+    """
+    starts: list[int] = []  # the start of the current entry of each open bracket
+    expect, line_start, header = False, True, False
+    for m in _tokens(text):
+        if m.start() >= stop:
+            break
+        kind = m.lastgroup
+        if kind == "nl":
+            line_start, header = True, False
+            continue
+        if kind == "open" and not starts and (line_start or header) and m.group() == "[":
+            header = True  # a table header, not a value
+        line_start = False
+        if header:
+            continue
+        if expect:
+            starts[-1], expect = m.start(), False
+        if kind == "open":
+            starts.append(m.end())
+            expect = True
+        elif kind == "close" and starts:
+            starts.pop()
+        elif m.group() == "," and starts:
+            expect = True
+    return starts[-1] if starts else None
 
 
 def _statement_start(text: str, stop: int) -> int:

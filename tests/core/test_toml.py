@@ -372,8 +372,18 @@ def test_locate(tmp_path: Path, text: str, path: list[str | int], where: tuple[i
         ("[[s]]\n[s]\n", "2:1: invalid TOML: table s is declared twice"),
         (
             "[t]\na = {x = 1}\na.y = 2\n",
-            "3:1: invalid TOML: t.a is an inline table, complete as written (a key cannot be "
-            "added to it later)",
+            "3:1: invalid TOML: t.a is complete as written (an inline table or an array): a "
+            "key cannot be added to it",
+        ),
+        (
+            'y = [1, [2]]\nx = { a = [1, 2], "a" = 3 }\n',
+            "2:19: invalid TOML: a is complete as written (an inline table or an array): a key "
+            "cannot be added to it",
+        ),
+        ("x = {a = 1, a = 2}\n", "1:13: invalid TOML: key a is given twice in an inline table"),
+        (
+            "x = {a = 1, b = {c = 1,\tc = 2}}\n",
+            "1:25: invalid TOML: key c is given twice in an inline table",
         ),
     ],
 )
