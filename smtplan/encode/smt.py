@@ -183,17 +183,6 @@ def _no_ctrl_c(solver: Any) -> None:
     solver.set("ctrl_c", False)
 
 
-def _raise_if_interrupted(reason: str) -> None:
-    """Turn a check that Ctrl-C cancelled back into the KeyboardInterrupt it was.
-
-    Z3 catches SIGINT while it checks (its ``ctrl_c`` option) and answers ``unknown``
-    (``canceled``): the interrupt stops the check at once, but Python never sees it, so
-    ``smtplan run`` went on as after a time-out and Ctrl-C was lost.
-    """
-    if reason == "canceled":
-        raise KeyboardInterrupt
-
-
 class SmtStatus(StrEnum):
     """Z3's answer to a check."""
 
@@ -523,8 +512,9 @@ class SmtProblem:
             result.core = tuple(self._tracks[str(c)] for c in solver.unsat_core())
             return result
         if result.status is SmtStatus.UNKNOWN:
+            # "canceled" is the time limit: Z3 never sees SIGINT (see _no_ctrl_c), a Ctrl-C
+            # is raised by Python as soon as the check returns
             result.reason = solver.reason_unknown()
-            _raise_if_interrupted(result.reason)
             if not use_opt:
                 return result
         try:
@@ -649,8 +639,9 @@ class Session:
             z3.Z3_solver_check_assumptions(self._ref, self._s, len(lits), array)
         )
         if answer == z3.unknown:
+            # a time-out answers "canceled" (or "timeout"): with Z3's SIGINT handling off, a
+            # Ctrl-C is Python's KeyboardInterrupt, raised as soon as this check returns
             reason = self.solver.reason_unknown()
-            _raise_if_interrupted(reason)
             if limited and reason == "max-conflicts-reached":
                 self.optimal = False  # cut off: not a time-out, the next checks go on
             else:

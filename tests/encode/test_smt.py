@@ -126,6 +126,17 @@ def _pigeons(pigeons: int, holes: int) -> SmtProblem:
     return p
 
 
+def test_a_time_out_is_a_time_out_not_a_keyboard_interrupt() -> None:
+    # Z3 answers "canceled" when its time limit expires; that answer was taken for Ctrl-C and
+    # raised KeyboardInterrupt (`smtplan plan` exited 130 "interrupted")
+    sess = _pigeons(10, 9).session(200)
+    try:
+        assert not sess.minimize_groups(["new"])
+        assert sess.timed_out and not sess.result().optimal
+    finally:
+        sess.close()
+
+
 def test_a_proof_cut_off_by_the_conflict_bound_keeps_its_model_and_is_not_optimal() -> None:
     sess = _pigeons(10, 9).session(proof_conflicts=50)
     assert not sess.minimize_groups(["new"], dense=["new"])
