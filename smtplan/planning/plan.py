@@ -140,8 +140,9 @@ class Plan:
 
     @property
     def optimal(self) -> bool:
-        """Whether the answer is proven (see :attr:`Outcome.proven`)."""
-        return self.outcome.proven
+        """Whether this is a plan proven optimal (a ``no-plan`` is proven too, but it is no
+        optimal plan: see :attr:`Outcome.proven`)."""
+        return self.outcome is Outcome.OPTIMAL
 
     def activity(self, aid: int) -> PlanActivity:
         for a in self.activities:
@@ -202,13 +203,17 @@ class Plan:
             "unplanned": [{"goal": u.goal, "reason": u.reason} for u in self.unplanned],
             "explanation": list(self.explanation),
             "optimal": self.optimal,
+            "outcome": self.outcome.value,
         }
 
     def to_text(self) -> str:
         """A readable table: activities by timeline with their bounds and justifications."""
+        proof = "yes" if self.optimal else "not proven"
+        if self.outcome is Outcome.INCONSISTENT:
+            proof = "no (no plan exists)"
         lines = [
             f"status: {self.status}   now: {self.now} ms   norms: {self.norms.value}"
-            f"   optimal: {'yes' if self.optimal else 'not proven'}"
+            f"   optimal: {proof}"
         ]
         why_of: dict[int, list[str]] = {}
         for c in self.constraints:

@@ -89,7 +89,11 @@ def test_inconsistent_observations_give_no_plan(tmp_path: Path) -> None:
     assert p.status == "no-plan"
     text = " ".join(p.explanation)
     assert "Release[10,10] on fact Tool::Saw" in text and "Deadline[5,5] on fact Tool::Saw" in text
-    assert p.to_json()["status"] == "no-plan"
+    data = p.to_json()
+    assert data["status"] == "no-plan"
+    # proven, but no optimal plan: a no-plan reported "optimal": true
+    assert data["optimal"] is False and data["outcome"] == "inconsistent"
+    assert "optimal: no (no plan exists)" in p.to_text()
 
 
 def _many_robots(tmp_path: Path, timeout_ms: int) -> Path:
@@ -171,6 +175,7 @@ def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
         "unplanned",
         "explanation",
         "optimal",
+        "outcome",
     }
     assert (data["status"], data["now"], data["norms"]) == ("partial", 0, "hard")
     (shoot,), (up,) = ids(p, "Cam::Shoot"), ids(p, "Arm::Up")
@@ -207,4 +212,5 @@ def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
     assert data["unplanned"] == [{"goal": "Big::Crane", "reason": p.unplanned[0].reason}]
     assert "needs 7 of power, more than its capacity 5" in data["unplanned"][0]["reason"]
     assert data["explanation"] == [] and data["optimal"] is True
+    assert data["outcome"] == "optimal"
     json.dumps(data)  # plain JSON
