@@ -12,7 +12,7 @@ The encoding states:
 * unification is ``Equals``; an expansion posts its operator's constraints, with ``Head`` and the
   requirement keys mapped to nodes; new robot behaviours start no earlier than ``now``;
 * existing activities keep their bounds and constraints; an ongoing reading lasts through the
-  horizon (or its expected end) unless a planned activity on its timeline ends it;
+  horizon (or exactly until its expected end) unless a planned activity on its timeline ends it;
 * a context hypothesis holds now or earlier, after the last inference on its variable;
 * one value at a time on every timeline (except shared ones), reusable resources within their
   capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.search`);
@@ -437,8 +437,9 @@ class _Encoder:
             self.hard(implies(guard, and_(*self.atoms(c.spec, a, b))), c.why)
 
     def _persistence(self) -> None:
-        """An ongoing reading lasts through the horizon or its expected end: its end is not the
-        planner's to choose."""
+        """An ongoing reading lasts through the horizon, or exactly until its expected end
+        while that is still to come: its end is not the planner's to choose (the next reading
+        says what really happened)."""
         for node in self.nodes:
             ex = node.existing
             if ex is None or not ex.ongoing:
@@ -463,7 +464,7 @@ class _Encoder:
                 if n.existing is None and n.ref.value != ex.ref.value
             ]
             e = self.e(node.nid)
-            options: list[BoolTerm] = [ge(e, end)]
+            options: list[BoolTerm] = [ge(e, end) if end == self.H else eq(e, end)]
             for c in cutters:
                 options.append(and_(self.enc.p(c), eq(e, self.s(c))))
             self.hard(implies(self.enc.p(node.nid), or_(*options)), why)

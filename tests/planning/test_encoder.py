@@ -30,7 +30,7 @@ from smtplan.planning.encoder import (
 )
 from smtplan.planning.prune import prune
 from smtplan.planning.unroll import unroll
-from tests.planning.tiny import NORM, goal, problem
+from tests.planning.tiny import NORM, goal, hall, problem
 
 S, E, P = start_var, end_var, presence_var
 
@@ -121,3 +121,14 @@ def test_a_model_is_read_back_through_the_encoding() -> None:
     assert (m.s(2), m.e(2), m.s(3), m.e(3)) == (1600, 1700, 0, 10000)  # 3 is an alias of 0
     assert m.true(P(4)) and not m.true(None)
     assert enc.p(0) is not FALSE  # an existing activity is always there
+
+
+def test_an_expected_end_is_the_end_the_plan_assumes() -> None:
+    # the reading is predicted to end at 5000: it lasts exactly until then (it was only a lower
+    # bound, and a plan cut off by the time limit kept whatever end the solver had picked)
+    enc = encode(prune(unroll(problem(goal(), existing=(hall(expected_end=5000),)))))
+    for late in (le(5001, E(0)), le(E(0), 4999)):
+        enc.smt.add(late)
+        assert enc.smt.solve(optimize=False).status is SmtStatus.UNSAT
+        enc = encode(prune(unroll(problem(goal(), existing=(hall(expected_end=5000),)))))
+    assert enc.smt.solve(optimize=False).status is SmtStatus.SAT
