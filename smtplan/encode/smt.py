@@ -22,7 +22,7 @@ import ctypes
 import os
 import threading
 import time
-from collections.abc import Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, overload
@@ -781,9 +781,18 @@ class Session:
         """Take back the bounds of :meth:`minimize_groups` and :meth:`improve`."""
         self._guards = []
 
-    def improve(self, bound: BoolTerm) -> SmtStatus:
+    def improve(
+        self,
+        bound: BoolTerm,
+        lazy: Callable[[SmtResult], Sequence[BoolTerm]] | None = None,
+        rounds: int = 50,
+    ) -> SmtStatus:
         """Try to satisfy ``bound`` too (a check bounded like a proof); keep it and the new
         model if possible.
+
+        ``lazy`` gives the constraints a new model breaks that the problem left to be added
+        when needed: they are added for good and the check made again (at most ``rounds``
+        times; then the bound counts as cut off), so a model that breaks one is never kept.
 
         Returns
         -------
@@ -795,15 +804,28 @@ class Session:
         if self.timed_out:
             return SmtStatus.UNKNOWN
         guard = self._guarded(bound)
-        answer = self._check([guard], proof=True)
-        if answer == z3.sat:
-            self._take_model()
-            self._guards.append(guard)
-            return SmtStatus.SAT
-        if answer == z3.unknown:
-            self.optimal = False
-            return SmtStatus.UNKNOWN
-        return SmtStatus.UNSAT
+        for _ in range(rounds):
+            answer = self._check([guard], proof=True)
+            if answer == z3.unknown:
+                self.optimal = False
+                return SmtStatus.UNKNOWN
+            if answer != z3.sat:
+                return SmtStatus.UNSAT
+            model = z3.Z3_solver_get_model(self._ref, self._s)
+            z3.Z3_model_inc_ref(self._ref, model)
+            decoded = self._decode(model) if lazy is not None else None
+            terms = lazy(decoded) if lazy is not None and decoded is not None else ()
+            if not terms:
+                self._set_model(model)
+                if decoded is not None:
+                    self._decoded = (model, decoded)  # result() need not decode it again
+                self._guards.append(guard)
+                return SmtStatus.SAT
+            z3.Z3_model_dec_ref(self._ref, model)
+            for term in terms:
+                self.add(term)
+        self.optimal = False
+        return SmtStatus.UNKNOWN
 
     def add(self, term: BoolTerm) -> None:
         """Add a hard constraint for good (a lazily found conflict)."""
@@ -816,15 +838,19 @@ class Session:
             res = self._decoded[1]
             res.optimal = self.optimal and not self.timed_out
             return res
-        status = SmtStatus.SAT if self._model is not None else SmtStatus.UNKNOWN
-        res = SmtResult(status=status, build_seconds=self.build_seconds)
         if self._model is None:
-            return res
-        res.has_model = True
-        res.optimal = self.optimal and not self.timed_out
-        res.values = self._reader.read(self._model, self.problem.names(decode))
+            return SmtResult(status=SmtStatus.UNKNOWN, build_seconds=self.build_seconds)
+        res = self._decode(self._model, decode)
         if decode is None:
             self._decoded = (self._model, res)
+        return res
+
+    def _decode(self, model: Any, decode: Iterable[Var] | None = None) -> SmtResult:
+        """A model (a raw handle of this session's context), decoded."""
+        res = SmtResult(status=SmtStatus.SAT, build_seconds=self.build_seconds)
+        res.has_model = True
+        res.optimal = self.optimal and not self.timed_out
+        res.values = self._reader.read(model, self.problem.names(decode))
         return res
 
 

@@ -40,7 +40,13 @@ from smtplan.planning.unroll import (
     resolver_constraints,
 )
 from smtplan.planning.violations import Violation, ViolationKind
-from smtplan.temporal.stn import STN, Interval, add_interval, relation_constraints
+from smtplan.temporal.stn import (
+    STN,
+    Interval,
+    NegativeCycleError,
+    add_interval,
+    relation_constraints,
+)
 
 __all__ = ["Builder", "Built", "build", "makespan", "obligation_key"]
 
@@ -241,7 +247,7 @@ def build(graph: Graph, m: Model) -> Built:
     for x, y, why in m.enc.exclusive_pairs:
         if m.present(x) and m.present(y) and b.representative(x) != b.representative(y):
             b.order(x, y, why)
-    _resource_orders(b, m)
+    _resource_pairs(b, m)
     for inst in m.enc.norm_instances:
         f, c, sc = inst.forbidden, inst.context, inst.scope
         if not (m.present(f) and m.present(c) and (sc is None or m.present(sc))):
@@ -269,8 +275,10 @@ def build(graph: Graph, m: Model) -> Built:
             b.post(_spec("Deadline", (0, w0)), f, None, why)
         elif not placed and w1 is not None and m.s(f) >= w1:
             b.post(_spec("Release", (w1, None)), f, None, why)
-    # bounds of the chosen network
-    stn, intervals, bounds, est = _bounds(b, p.horizon)
+    # the network, free of resource peaks in every schedule, and its bounds
+    stn, intervals = _network(b, p.horizon)
+    _no_peaks(b, m, stn, intervals)
+    bounds, est = _bounds(stn, intervals)
     violations = _broken_prohibitions(b, m, est) + _broken_obligations(b, m, est)
     activities, cost, moot = _activities(graph, m, b, bounds)
     retracted = tuple(
@@ -365,33 +373,123 @@ def _broken_obligations(b: _Network, m: Model, est: dict[int, tuple[int, int]]) 
     return out
 
 
-def _resource_orders(b: _Network, m: Model) -> None:
-    """Separate, as the model does, one pair of every minimal set of present users of a resource
-    that together exceed its capacity, so that no schedule of the plan overloads it.
+def _present_users(b: _Network, m: Model, name: str) -> list[tuple[int, int, int]]:
+    """The users of a resource in the plan: (activity id, amount, node), by activity id."""
+    r = b.p.domain.resource(name)
+    assert r is not None
+    out = set()
+    for h, amount, lit in m.enc.resource_users.get(name, ()):
+        aid = b.ids.get(b.representative(h))
+        if m.true(lit) and amount <= r.capacity and aid is not None:
+            out.add((aid, amount, h))
+    return sorted(out)
 
-    In the model every such set has two users apart (intervals that pairwise overlap share a
-    point, which would be a peak above the capacity), and that pair's order is posted.
-    """
+
+def _resource_pairs(b: _Network, m: Model) -> None:
+    """Order, as the model does, every two present users of a resource that together exceed
+    its capacity (the model keeps them apart: the encoding separates such pairs)."""
     dom = b.p.domain
-    for name, users in m.enc.resource_users.items():
+    for name in m.enc.resource_users:
         r = dom.resource(name)
         if r is None:
             continue
         why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
-        present = sorted({(h, a) for h, a, lit in users if m.true(lit) and a <= r.capacity})
-        for size in range(2, min(len(present), 5) + 1):
-            for group in itertools.combinations(present, size):
-                if sum(a for _, a in group) <= r.capacity:
+        users = _present_users(b, m, name)
+        for (_, ax, x), (_, ay, y) in itertools.combinations(users, 2):
+            if ax + ay > r.capacity and (m.e(x) <= m.s(y) or m.e(y) <= m.s(x)):
+                b.order(x, y, why)
+
+
+def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> None:
+    """Make every schedule of the network free of resource peaks.
+
+    While some set of present users of a resource that together exceed its capacity can
+    overlap in a schedule of the network (found by :func:`_peak`, checked exactly on the
+    temporal network), one pair of it that the model keeps apart is ordered as in the model.
+    Such a pair exists: intervals that pairwise overlap share a point, so a model in which
+    the whole set overlapped would have a peak, and the search keeps no such model.
+    """
+    dom = b.p.domain
+    for name in m.enc.resource_users:
+        r = dom.resource(name)
+        if r is None:
+            continue
+        users = _present_users(b, m, name)
+        if sum(a for _, a, _ in users) <= r.capacity:
+            continue
+        why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
+        while True:
+            peak = _peak(stn, intervals, [(aid, a) for aid, a, _ in users], r.capacity)
+            if peak is None:
+                break
+            nodes = [users[i][2] for i in peak]
+            apart = next(
+                (
+                    (x, y)
+                    for x, y in itertools.combinations(nodes, 2)
+                    if m.e(x) <= m.s(y) or m.e(y) <= m.s(x)
+                ),
+                None,
+            )
+            if apart is None:  # the model itself has the peak: nothing to follow
+                break
+            before = len(b.constraints)
+            b.order(*apart, why)
+            for c in b.constraints[before:]:
+                stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+
+
+def _peak(
+    stn: STN, intervals: dict[int, Interval], users: list[tuple[int, int]], capacity: int
+) -> list[int] | None:
+    """The indices of a set of users (activity id, amount) above ``capacity`` that can all
+    overlap in some schedule of ``stn``, or None.
+
+    A depth-first search over sets in index order, growing a set only by users that can
+    overlap each of its members (pairs checked once); a set above the capacity is checked as a
+    whole (if it cannot overlap, no larger set can) and is the answer if it can.
+    """
+    pairs: dict[tuple[int, int], bool] = {}
+
+    def together(members: list[int]) -> bool:
+        return _can_overlap(stn, [intervals[users[i][0]] for i in members])
+
+    def pair(i: int, j: int) -> bool:
+        key = (i, j)
+        if key not in pairs:
+            pairs[key] = together([i, j])
+        return pairs[key]
+
+    def grow(first: int, chosen: list[int], total: int) -> list[int] | None:
+        for k in range(first, len(users)):
+            if not all(pair(c, k) for c in chosen):
+                continue
+            members, amount = [*chosen, k], total + users[k][1]
+            if amount > capacity:
+                if len(members) > 2 and not together(members):
                     continue
-                if any(
-                    sum(a for _, a in sub) > r.capacity
-                    for sub in itertools.combinations(group, size - 1)
-                ):
-                    continue  # not minimal: a smaller set already covers it
-                for (x, _), (y, _) in itertools.combinations(group, 2):
-                    if m.e(x) <= m.s(y) or m.e(y) <= m.s(x):
-                        b.order(x, y, why)
-                        break
+                return members
+            found = grow(k + 1, members, amount)
+            if found is not None:
+                return found
+        return None
+
+    return grow(0, [], 0)
+
+
+def _can_overlap(stn: STN, members: list[Interval]) -> bool:
+    """Whether some schedule of ``stn`` has the intervals pairwise overlapping (strictly, in
+    integer time: each starts before every other ends); the network is left as it was."""
+    items: list[tuple[int, int, int | None, int | None, Hashable]] = [
+        (x.start, y.end, 1, None, "overlap") for x, y in itertools.permutations(members, 2)
+    ]
+    try:
+        cids = stn.add_constraints(items)
+    except NegativeCycleError:
+        return False
+    for cid in cids:
+        stn.remove_constraint(cid)
+    return True
 
 
 def _goal_parent_constraints(b: _Network, node: Node) -> None:
@@ -399,22 +497,36 @@ def _goal_parent_constraints(b: _Network, node: Node) -> None:
         b.post(spec, x, y, why)
 
 
-def _bounds(
-    b: _Network, horizon: int
-) -> tuple[STN, dict[int, Interval], dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
-    """Exact bounds of every activity in the chosen network (shortest paths), and its
-    earliest schedule (start and end of each activity)."""
+def _edges_of(
+    c: PlanConstraint, intervals: dict[int, Interval], horizon: int | None
+) -> list[tuple[int, int, int | None, int | None, Hashable]]:
+    """The difference constraints of one constraint of the plan, labelled by its Why."""
+    a = intervals[c.frm]
+    z = intervals[c.to] if c.to is not None else None
+    return [
+        (u, v, lo, hi, c.why)
+        for u, v, lo, hi in relation_constraints(c.spec.type, c.spec.bounds, a, z, horizon=horizon)
+    ]
+
+
+def _network(b: _Network, horizon: int) -> tuple[STN, dict[int, Interval]]:
+    """The temporal network of the constraints posted so far, with each activity's interval."""
     stn = STN(horizon)
     intervals: dict[int, Interval] = {}
     edges: list[tuple[int, int, int | None, int | None, Hashable]] = []
     for aid in sorted(b.ids.values()):
         intervals[aid] = add_interval(stn, f"a{aid}", batch=edges)
     for c in b.constraints:
-        a = intervals[c.frm]
-        z = intervals[c.to] if c.to is not None else None
-        for u, v, lo, hi in relation_constraints(c.spec.type, c.spec.bounds, a, z, horizon=horizon):
-            edges.append((u, v, lo, hi, c.why))
+        edges.extend(_edges_of(c, intervals, horizon))
     stn.add_constraints(edges)
+    return stn, intervals
+
+
+def _bounds(
+    stn: STN, intervals: dict[int, Interval]
+) -> tuple[dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
+    """Exact bounds of every activity in the chosen network (shortest paths), and its
+    earliest schedule (start and end of each activity)."""
     bounds: dict[int, tuple[Bounds, Bounds]] = {}
     est: dict[int, tuple[int, int]] = {}
     for aid, iv in intervals.items():
@@ -422,7 +534,7 @@ def _bounds(
         eb = stn.bounds(iv.end)
         bounds[aid] = (sb, eb)
         est[aid] = (sb[0], eb[0])
-    return stn, intervals, bounds, est
+    return bounds, est
 
 
 def _activities(

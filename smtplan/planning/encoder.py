@@ -52,6 +52,7 @@ from smtplan.encode.smt import SmtProblem, SmtResult
 from smtplan.encode.terms import (
     FALSE,
     TRUE,
+    BoolConst,
     BoolTerm,
     BoolVar,
     Iff,
@@ -167,7 +168,8 @@ class ObligationInstance:
 
 
 #: a user of a resource: the node holding it, the amount, the literal of its resolver
-ResourceUser = tuple[int, int, BoolVar]
+#: (``TRUE`` for a behaviour already running)
+ResourceUser = tuple[int, int, BoolVar | BoolConst]
 
 
 @dataclass
@@ -219,7 +221,7 @@ class Encoding:
             return lit
         return TRUE if self.graph.is_alive(nid) else FALSE
 
-    def apart(self, members: Sequence[tuple[int, BoolVar]]) -> BoolTerm:
+    def apart(self, members: Sequence[tuple[int, BoolVar | BoolConst]]) -> BoolTerm:
         """Not all of these resource users (holder, literal) may overlap: some pair is apart."""
         seps: list[BoolTerm] = []
         for i, (a, _) in enumerate(members):
@@ -263,7 +265,9 @@ class Model:
     def e(self, nid: int) -> int:
         return self.res[self.enc.end(nid)]
 
-    def true(self, lit: BoolVar | None) -> bool:
+    def true(self, lit: BoolVar | BoolConst | None) -> bool:
+        if isinstance(lit, BoolConst):
+            return lit.value
         return lit is not None and self.res[lit]
 
 
@@ -644,12 +648,19 @@ class _Encoder:
     def _resources(self) -> None:
         """Reusable resources: single over-consumers are impossible, pairs are separated.
 
-        Pairs are encoded eagerly when there are few of them; otherwise (many optional users,
-        most of which no plan will use) conflicts are added lazily by the solve loop, like the
-        peaks of three or more users.
+        The users are the heads of the chosen expansions and the behaviours already running
+        (their operator's resources are in use until they end).  Pairs are encoded eagerly
+        when there are few of them; otherwise (many optional users, most of which no plan will
+        use) conflicts are added lazily by the solve loop, like the peaks of three or more
+        users.
         """
         dom = self.p.domain
         users: dict[str, list[ResourceUser]] = {}
+        for node in self.nodes:
+            ex = node.existing
+            if ex is not None and ex.status is Status.RUNNING and ex.operator is not None:
+                for use in dom.operators[ex.operator].resources:
+                    users.setdefault(use.resource, []).append((node.nid, use.amount, TRUE))
         for node in self.nodes:
             for k, res in enumerate(node.resolvers):
                 if res.kind not in (ResolverKind.EXPAND, ResolverKind.ACHIEVE) or res.op is None:
@@ -667,12 +678,14 @@ class _Encoder:
             if r is None:
                 continue
             why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
-            fitting = []
-            for holder, amount, lit in us:
+            fitting: list[ResourceUser] = []
+            for holder, amount, used in us:
+                if amount > r.capacity and used is TRUE:
+                    continue  # running already (the domain's capacity was lowered since)
                 if amount > r.capacity:
                     hnode = self.g.node(holder)
                     self.hard(
-                        not_(lit),
+                        not_(used),
                         Why(
                             "resource",
                             f"{hnode.ref} needs {amount} of {name}, more than its "
@@ -681,7 +694,7 @@ class _Encoder:
                         ),
                     )
                 else:
-                    fitting.append((holder, amount, lit))
+                    fitting.append((holder, amount, used))
             pairs = _conflicting_pairs(
                 fitting, r.capacity, None if self.explain else EAGER_RESOURCE_PAIRS
             )

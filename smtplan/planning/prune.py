@@ -9,6 +9,7 @@ smaller and a long run's does not grow with its past.
 
 from __future__ import annotations
 
+from smtplan.planning.problem import Status
 from smtplan.planning.unroll import Graph, Node, Resolver, ResolverKind
 
 __all__ = ["prune"]
@@ -88,10 +89,10 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
 
     An existing activity matters to the choices if a candidate may unify with it, lives on a
     timeline that has candidates (one value at a time), is a norm's context or scope, may be
-    retracted, is the parent of a goal or the last inference of its variable, or is tied by
-    constraints to one that matters.  The others (past readings, behaviours done for other
-    goals...) are facts whose bounds the temporal network alone computes, so a long run or a
-    large hospital does not grow the SMT problem.
+    retracted, is a running behaviour that holds a resource, is the parent of a goal or the
+    last inference of its variable, or is tied by constraints to one that matters.  The others
+    (past readings, behaviours done for other goals...) are facts whose bounds the temporal
+    network alone computes, so a long run or a large hospital does not grow the SMT problem.
     """
     nodes, p = graph.nodes, graph.problem
     candidates = [n for n in nodes if n.existing is None and possible[n.nid]]
@@ -108,8 +109,14 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
         ex = n.existing
         if ex is None:
             continue
+        running_user = (
+            ex.status is Status.RUNNING
+            and ex.operator is not None
+            and bool(p.domain.operators[ex.operator].resources)
+        )
         if (
             ex.retractable
+            or running_user
             or ex.ref.variable in variables
             or ex.ref in norm_refs
             or ex.id in parents

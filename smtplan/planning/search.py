@@ -1,4 +1,4 @@
-"""Search the encoding: the lexicographic optimum, lazy resource peaks, the earliest makespan.
+"""Search the encoding: the lexicographic optimum, lazy constraints, the earliest makespan.
 
 :func:`search` runs one incremental solving session over an
 :class:`~smtplan.planning.encoder.Encoding`:
@@ -7,12 +7,16 @@
    outcome: the best model so far, not proven optimal); the proofs that no plan has fewer new
    activities are bounded by :data:`PROOF_CONFLICTS` (a plan whose proof was cut off is not
    proven optimal either);
-2. while the model has resource peaks of three or more users (pairs are encoded eagerly, or
-   lazily for resources with many users), those peaks are forbidden and the levels optimised
-   again (lazy critical sets);
+2. while the model breaks a *lazy* constraint, that constraint is added and the levels
+   optimised again: resource peaks of three or more users (pairs are encoded eagerly, or
+   lazily for resources with many users), and what the caller's ``refine`` finds wrong with
+   the plan built from the model (a context taken to have ended although the plan's network
+   lets it go on);
 3. then the earliest makespan of the plan (:func:`descend`): an exponential search downwards
    from the current plan's makespan, then a binary search once a bound fails, so the number
-   of checks grows with the logarithm of how much the makespan drops.
+   of checks grows with the logarithm of how much the makespan drops.  Every model of this
+   step is checked for lazy constraints too: one that breaks some is not taken, the
+   constraints are added and the same bound is asked again.
 
 The makespan of a model is that of the plan built from it (the earliest end of its last new
 behaviour in the chosen network), which the caller measures: a model's own values are one
@@ -21,11 +25,11 @@ schedule of that plan, often a later one.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from smtplan.encode.smt import Session, SmtStatus
-from smtplan.encode.terms import BoolVar, le
+from smtplan.encode.smt import Session, SmtResult, SmtStatus
+from smtplan.encode.terms import BoolConst, BoolTerm, BoolVar, le
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, Model
 from smtplan.planning.plan import Outcome
 from smtplan.planning.unroll import Graph
@@ -38,8 +42,11 @@ __all__ = ["PROOF_CONFLICTS", "Found", "descend", "search"]
 #: conflicts, not time, keeps the answer the same on every machine and run.
 PROOF_CONFLICTS = 1000
 
-#: rounds of forbidding resource peaks before the model found is taken as it is
+#: rounds of adding lazy constraints before the model found is taken as it is
 CRITICAL_ROUNDS = 50
+
+#: what a model breaks that the encoding left to be checked lazily: constraints to add
+Refine = Callable[[Model], Sequence[BoolTerm]]
 
 
 @dataclass(frozen=True)
@@ -55,34 +62,54 @@ class Found:
     parse_seconds: float = 0.0
 
 
-def search(enc: Encoding, timeout_ms: int | None, makespan: Callable[[Model], int | None]) -> Found:
+def search(
+    enc: Encoding,
+    timeout_ms: int | None,
+    makespan: Callable[[Model], int | None],
+    refine: Refine | None = None,
+) -> Found:
     """Search the encoding for the best plan (see the module docstring).
 
     ``makespan`` gives the makespan of the plan built from a model (None: it adds no
-    activity that counts).
+    activity that counts); ``refine`` the lazy constraints the plan of a model breaks (none:
+    the model may be taken).
     """
     sess = enc.smt.session(timeout_ms, PROOF_CONFLICTS)
     try:
-        return _search(enc, sess, makespan)
+        return _search(enc, sess, makespan, _lazy(enc, refine))
     finally:
         sess.close()
 
 
-def _search(enc: Encoding, sess: Session, makespan: Callable[[Model], int | None]) -> Found:
+def _lazy(enc: Encoding, refine: Refine | None) -> Refine:
+    """The lazy constraints a model breaks: its resource peaks, then the caller's."""
+
+    def check(m: Model) -> Sequence[BoolTerm]:
+        out: list[BoolTerm] = [enc.apart(members) for members in _critical_sets(enc.graph, m)]
+        if not out and refine is not None:
+            out.extend(refine(m))
+        return out
+
+    return check
+
+
+def _search(
+    enc: Encoding, sess: Session, makespan: Callable[[Model], int | None], lazy: Refine
+) -> Found:
     graph = enc.graph
     # the first group's check finds out whether the hard part is satisfiable at all
     if not sess.minimize_groups(GROUPS, dense=DENSE) and not sess.has_model:
         outcome = Outcome.TIMEOUT if sess.timed_out else Outcome.INCONSISTENT
         return Found(outcome, None, sess.checks, parse_seconds=sess.build_seconds)
     model = enc.model(sess.result())
-    # resource peaks of three or more users are forbidden lazily, then the levels re-optimised
+    # what the model breaks of the lazy constraints is added, then the levels re-optimised
     for _ in range(CRITICAL_ROUNDS):
-        crit = _critical_sets(graph, model)
-        if not crit:
+        terms = lazy(model)
+        if not terms:
             break
         sess.relax()
-        for members in crit:
-            sess.add(enc.apart(members))
+        for term in terms:
+            sess.add(term)
         sess.forget_model()
         sess.minimize_groups(GROUPS, dense=DENSE)
         if not sess.has_model:
@@ -90,7 +117,7 @@ def _search(enc: Encoding, sess: Session, makespan: Callable[[Model], int | None
         model = enc.model(sess.result())
     before = sess.checks
     if enc.makespan is not None and _has_choices(graph, model):
-        model = _earliest_makespan(sess, enc, model, makespan)
+        model = _earliest_makespan(sess, enc, model, makespan, lazy)
     res = sess.result()
     return Found(
         Outcome.OPTIMAL if res.optimal else Outcome.FEASIBLE,
@@ -102,10 +129,15 @@ def _search(enc: Encoding, sess: Session, makespan: Callable[[Model], int | None
 
 
 def _earliest_makespan(
-    sess: Session, enc: Encoding, model: Model, makespan: Callable[[Model], int | None]
+    sess: Session,
+    enc: Encoding,
+    model: Model,
+    makespan: Callable[[Model], int | None],
+    lazy: Refine,
 ) -> Model:
     """The model of the plan with the earliest makespan, the other levels kept optimal (a
-    bound that holds is kept for the rest of the session; see :func:`descend`)."""
+    bound that holds is kept for the rest of the session; see :func:`descend`); a model
+    that breaks a lazy constraint is never kept."""
     var = enc.makespan
     assert var is not None
     span = makespan(model)
@@ -113,9 +145,12 @@ def _earliest_makespan(
         return model
     kept = model
 
+    def accept(res: SmtResult) -> Sequence[BoolTerm]:
+        return lazy(enc.model(res))
+
     def attempt(bound: int) -> tuple[SmtStatus, int | None]:
         nonlocal kept
-        answer = sess.improve(le(var, bound))
+        answer = sess.improve(le(var, bound), accept, CRITICAL_ROUNDS)
         if answer is not SmtStatus.SAT:
             return answer, None
         kept = enc.model(sess.result())
@@ -158,11 +193,11 @@ def descend(
     return span, True
 
 
-def _critical_sets(graph: Graph, m: Model) -> list[list[tuple[int, BoolVar]]]:
+def _critical_sets(graph: Graph, m: Model) -> list[list[tuple[int, BoolVar | BoolConst]]]:
     """Resource peaks of the model above a capacity that the encoding did not forbid: sets of
     three or more users, or pairs of a resource whose pairs are added lazily."""
     dom = graph.problem.domain
-    out: list[list[tuple[int, BoolVar]]] = []
+    out: list[list[tuple[int, BoolVar | BoolConst]]] = []
     for name, users in m.enc.resource_users.items():
         r = dom.resource(name)
         if r is None:
