@@ -48,7 +48,7 @@ from smtplan.temporal.stn import (
     relation_constraints,
 )
 
-__all__ = ["Builder", "Built", "build", "makespan", "obligation_key"]
+__all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key"]
 
 _BEFORE = "BeforeOrMeets"
 
@@ -295,6 +295,71 @@ def build(graph: Graph, m: Model) -> Built:
         bounds,
         stn,
         intervals,
+    )
+
+
+class _NoModel:
+    """The decisions of no model: nothing new is present, nothing is chosen."""
+
+    def chosen(self, nid: int) -> int | None:
+        return None
+
+
+def known(graph: Graph) -> Built | None:
+    """The network of what is known when the search found no model in time: the existing
+    activities (committed inferences kept) with their bounds and constraints, an ongoing
+    reading lasting as assumed; None if even that is inconsistent.
+    """
+    p = graph.problem
+    b = _Network(graph, _NoModel())  # type: ignore[arg-type]
+    nodes = [n for n in graph.nodes if n.existing is not None]
+    for node in nodes:
+        b.ids[node.nid] = node.existing.id  # type: ignore[union-attr]
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        why = ex.why or Why("commitment", str(ex.ref))
+        if ex.start != (None, None):
+            b.post(_spec("Release", ex.start), node.nid, None, why)
+        if ex.end != (None, None):
+            b.post(_spec("Deadline", ex.end), node.nid, None, why)
+        if ex.ongoing:
+            exp = ex.expected_end
+            end = exp if exp is not None and exp > p.now else p.horizon
+            b.post(_spec("Deadline", (end, end)), node.nid, None, why)
+    for ec in p.constraints:
+        x, z = graph.by_existing.get(ec.frm), graph.by_existing.get(ec.to) if ec.to else None
+        if x is not None and (ec.to is None or z is not None):
+            b.post(ec.spec, x, z, ec.why)
+    try:
+        stn, intervals = _network(b, p.horizon)
+    except NegativeCycleError:
+        return None
+    bounds, _ = _bounds(stn, intervals)
+    activities = []
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        sb, eb = bounds[ex.id]
+        activities.append(
+            PlanActivity(
+                ex.id,
+                node.ref,
+                node.role,
+                ex.origin,
+                sb,
+                eb,
+                status=ex.status.value,
+                goal=ex.goal_key,
+                operator=ex.operator,
+                links=ex.links,
+                ongoing=ex.ongoing,
+                why=ex.why,
+            )
+        )
+    activities.sort(key=lambda a: a.id)
+    return Built(
+        tuple(activities), tuple(b.constraints), (), 0, (), (), b.ids, bounds, stn, intervals
     )
 
 

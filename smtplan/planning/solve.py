@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 from smtplan.core.why import Why
 from smtplan.planning import explain
-from smtplan.planning.build import Builder, Built
+from smtplan.planning.build import Builder, Built, known
 from smtplan.planning.encoder import Encoding, encode
 from smtplan.planning.plan import Outcome, Plan, PlanStatus, Unplanned
 from smtplan.planning.problem import Problem
@@ -101,8 +101,9 @@ def _plan(
 
 
 def _no_model(graph: Graph, found: Found, seconds: float) -> Plan:
-    """The answer when the search kept no model: the time limit expired first, or the hard
-    part is inconsistent (explained by an unsat core)."""
+    """The answer when the search kept no model: the time limit expired first (the answer
+    keeps what is known: the existing activities), or the hard part is inconsistent
+    (explained by an unsat core)."""
     p = graph.problem
     if found.outcome is Outcome.INCONSISTENT:
         whys = explain.inconsistency(graph)
@@ -114,15 +115,21 @@ def _no_model(graph: Graph, found: Found, seconds: float) -> Plan:
         Unplanned(str(graph.node(group[0]).ref), key, reason)
         for key, group in graph.goal_groups.items()
     )
+    # what is known stays in the answer: the observations and commitments
+    kept = known(graph)
     return Plan(
         status=PlanStatus.PARTIAL if unplanned else PlanStatus.PLAN,
         now=p.now,
         horizon=p.horizon,
         norms=p.norms,
+        activities=kept.activities if kept is not None else (),
+        constraints=kept.constraints if kept is not None else (),
         unplanned=unplanned,
         outcome=Outcome.TIMEOUT,
         solve_seconds=seconds,
         explanation=(reason,),
+        network=kept.network if kept is not None else None,
+        intervals=kept.intervals if kept is not None else {},
     )
 
 

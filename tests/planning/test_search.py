@@ -95,3 +95,20 @@ def test_the_descent_reaches_the_earliest_makespan_in_logarithmic_checks(
 def test_a_cut_off_check_ends_the_descent_unproven() -> None:
     answers = iter([(SmtStatus.SAT, 90), (SmtStatus.UNKNOWN, None)])
     assert descend(100, 0, lambda b: next(answers)) == (90, False)
+
+
+def test_a_time_out_before_any_model_keeps_what_is_known(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # the answer dropped every activity, the observations too
+    from smtplan.planning.solve import plan
+
+    monkeypatch.setattr(Session, "minimize_groups", _expire)
+    p = plan(replace(_problem(), settings=Settings(timeout_ms=5)))
+    assert p.outcome is Outcome.TIMEOUT and not p.optimal
+    assert [(a.id, str(a.ref), a.new) for a in p.activities] == [(0, "Place::Hall", False)]
+    hall_ = p.activity(0)
+    assert hall_.start == (0, 0) and hall_.end == (5000, 5000)  # the expected end, as assumed
+    assert [u.goal for u in p.unplanned] == ["Robot::Greet"]
+    assert "time limit (5 ms) expired before any plan was found" in p.explanation[0]
+    assert p.network is not None
