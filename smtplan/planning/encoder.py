@@ -634,11 +634,11 @@ class _Encoder:
                     if (
                         a.existing is not None
                         and b.existing is not None
-                        and a.existing.status is Status.OBSERVED
-                        and b.existing.status is Status.OBSERVED
-                        and a.role is Role.SENSOR
+                        and a.existing.reading
+                        and b.existing.reading
                     ):
-                        # successive readings of one sensor are ordered by construction
+                        # successive readings of one sensor are ordered by construction (a
+                        # fact is not: it may contradict a reading, or another fact)
                         continue
                     self.enc.exclusive_pairs.append((a.nid, b.nid, why))
                     guard = and_(self.enc.p(a.nid), self.enc.p(b.nid))

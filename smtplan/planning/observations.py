@@ -82,6 +82,7 @@ class Observation:
             ongoing=self.ongoing,
             expected_end=self.expected_end,
             why=self.why,
+            reading=True,
         )
 
 

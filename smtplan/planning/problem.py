@@ -79,6 +79,9 @@ class Existing:
     #: an obligation); ``goal_key`` is the first
     goal_keys: frozenset[str] = frozenset()
     why: Why | None = None
+    #: an observation of a sensor reading: successive readings of one sensor never overlap
+    #: (each ends the one before), so the planner need not keep them apart; facts may
+    reading: bool = False
 
 
 @dataclass(frozen=True)

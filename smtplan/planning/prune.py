@@ -89,8 +89,9 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
 
     An existing activity matters to the choices if a candidate may unify with it, lives on a
     timeline that has candidates (one value at a time), is a norm's context or scope, may be
-    retracted, is a running behaviour that holds a resource, is the parent of a goal or the
-    last inference of its variable, or is tied by constraints to one that matters.  The others
+    retracted, is a running behaviour that holds a resource, may contradict another existing
+    activity (a fact on a timeline with other values), is the parent of a goal or the last
+    inference of its variable, or is tied by constraints to one that matters.  The others
     (past readings, behaviours done for other goals...) are facts whose bounds the temporal
     network alone computes, so a long run or a large hospital does not grow the SMT problem.
     """
@@ -103,6 +104,17 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
         for k, r in enumerate(n.resolvers):
             if r.kind is ResolverKind.UNIFY and r.target is not None and (n.nid, k) not in dead:
                 relevant.add(r.target)
+    # existing activities that may contradict one another (a fact against a reading or
+    # another fact on one timeline) are kept apart by the encoding
+    values: dict[str, set[str]] = {}
+    unordered: set[str] = set()
+    for n in nodes:
+        if n.existing is not None:
+            values.setdefault(n.ref.variable, set()).add(n.ref.value)
+            if not n.existing.reading:
+                unordered.add(n.ref.variable)
+    clashing = {v for v in unordered if len(values[v]) > 1}
+    clashing -= p.settings.shared_timelines
     parents = {g.parent for g in p.goals if g.parent is not None}
     last = {i for _, i in p.last_inference}
     for n in nodes:
@@ -118,6 +130,7 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
             ex.retractable
             or running_user
             or ex.ref.variable in variables
+            or ex.ref.variable in clashing
             or ex.ref in norm_refs
             or ex.id in parents
             or ex.id in last

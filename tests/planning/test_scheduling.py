@@ -214,3 +214,27 @@ def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
     assert data["explanation"] == [] and data["optimal"] is True
     assert data["outcome"] == "optimal"
     json.dumps(data)  # plain JSON
+
+
+def test_a_fact_that_contradicts_a_reading_is_an_inconsistency(tmp_path: Path) -> None:
+    # observed/observed pairs were never kept apart and the fact was passive: the plan had the
+    # door open and closed at once
+    (tmp_path / "door.ddl").write_text(
+        "(Domain Door)\n(Sensor Door (Values Open Closed))\n", encoding="utf-8"
+    )
+    text = (
+        'domain = "door.ddl"\nhorizon = 100000\n'
+        '[[sensor]]\nname = "Door"\nreadings = [[0, "Open"]]\n'
+        '[[fact]]\nactivity = "Door::Closed"\n'
+        'constraints = ["Release[1000,1000]", "Deadline[2000,2000]"]\n'
+    )
+    p = plan_text(tmp_path, text, 3000)
+    assert p.status == "no-plan" and p.activities == ()
+    assert set(p.explanation) == {
+        "one value at a time on Door",
+        "Release[1000,1000] on fact Door::Closed (scenario.toml:8)",
+        "reading Door::Open at 0 ms (scenario.toml:5)",
+    }
+    # before the fact and after it, the door may be open: no contradiction
+    text = text.replace('[[0, "Open"]]', '[[0, "Open"], [1000, "Closed"], [2000, "Open"]]')
+    assert plan_text(tmp_path, text, 3000).status == "plan"
