@@ -241,6 +241,12 @@ class _Unroller:
         self._existing_by_ref: dict[ActivityRef, list[int]] = {}
         self._effects_by_ref: dict[ActivityRef, list[int]] = {}
         self._others_by_ref: dict[ActivityRef, list[int]] = {}
+        # the evidence each committed inference rests on, by its value: a new inference of
+        # the value may not rest on it again (one context, one inference)
+        self._evidence: dict[ActivityRef, set[int]] = {}
+        for ex in problem.existing:
+            if ex.status is Status.INFERRED:
+                self._evidence.setdefault(ex.ref, set()).update(i for _, i in ex.links)
 
     # -- node creation ---------------------------------------------------------------------
 
@@ -465,7 +471,11 @@ class _Unroller:
     def _unify_targets(self, node: Node) -> list[int]:
         """Existing activities and earlier nodes this node may be merged with.
 
-        Every existing candidate is offered; among the other candidates of the same value only
+        Every existing candidate is offered, except, to the requirements of a hypothesis, the
+        evidence a committed inference of the same value rests on: one context, one inference
+        until its evidence ends (a committed inference's end is open, so the same readings
+        would otherwise justify the inference again after it at every replan).  Among the
+        other candidates of the same value only
         the first :data:`UNIFY_FIRST` and the nearest :data:`UNIFY_NEAR` earlier ones, so the
         encoding stays linear in the number of nodes (a value needed by a thousand robots is
         not offered a million pairs).  A merge is transitive, so the first nodes of a value
@@ -473,9 +483,16 @@ class _Unroller:
         """
         role = node.role
         out: list[int] = []
+        used: set[int] = set()
+        if node.parent is not None and node.kind is NodeKind.REQUIREMENT:
+            parent = self.g.nodes[node.parent]
+            if parent.kind is NodeKind.HYPOTHESIS:
+                used = self._evidence.get(parent.ref, set())
         for other in self._existing_by_ref.get(node.ref, ()):
             ex = self.g.nodes[other].existing
             assert ex is not None
+            if ex.id in used:
+                continue  # the evidence of a committed inference of the same value
             if (
                 role is Role.ACTUATOR
                 and ex.status in (Status.RUNNING, Status.FINISHED)

@@ -349,3 +349,20 @@ def test_the_live_network_stays_bounded_over_a_long_run(tmp_path: Path) -> None:
     for k in range(3):  # live activities, constraints among them, not yet frozen
         early, late = max(s[k] for s in sizes[:half]), max(s[k] for s in sizes[half:])
         assert late <= early <= 20, (k, early, late)
+
+
+def test_one_context_one_inference_until_its_evidence_ends(tmp_path: Path) -> None:
+    # the committed inference is handed back with an open end, and "a new inference starts
+    # after the last one" let the same reading justify it again, 1 ms later, at each replan
+    (tmp_path / "blink.ddl").write_text(
+        "(Domain Blink)\n(Sensor S (Values s t))\n(ContextVariable C (Values c))\n"
+        "(Operator (Head C::c) (RequiredState req1 S::s) (Constraint During(Head,req1)))\n",
+        encoding="utf-8",
+    )
+    text = (
+        'domain = "blink.ddl"\nhorizon = 100000\nend = 40000\n'
+        '[[sensor]]\nname = "S"\nreadings = [[0, "s"], [5000, "t"], [20000, "s"]]\n'
+    )
+    r = run_text(tmp_path, text)
+    # one inference per reading of S::s: the second rests on new evidence
+    assert [e["t"] for e in events(r, "inference")] == [1000, 21000]
