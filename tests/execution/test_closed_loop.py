@@ -344,7 +344,10 @@ def test_the_live_network_stays_bounded_over_a_long_run(tmp_path: Path) -> None:
         stop=sample,
     )
     assert r.summary["dispatched"].count("R::Beep") >= 25
-    assert len(r.executive.records) > 150  # the history keeps everything
+    # the history keeps everything: 90 readings, and for each of the 30 b's one Late (one
+    # inference per episode: its evidence is not used again) and one beep
+    assert len(r.executive.records) == 90 + 30 + 30
+    assert len(events(r, "inference")) == 30
     half = len(sizes) // 2
     for k in range(3):  # live activities, constraints among them, not yet frozen
         early, late = max(s[k] for s in sizes[:half]), max(s[k] for s in sizes[half:])
