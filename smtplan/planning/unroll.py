@@ -396,11 +396,7 @@ class _Unroller:
         node = self.g.nodes[nid]
         role = node.role
         if node.depth > self.p.settings.max_depth:
-            chain = " -> ".join(str(r) for r in node.path)
-            raise PlanningError(
-                f"expansion depth bound {self.p.settings.max_depth} reached along {chain}; "
-                "raise [planner] max_depth if the domain really needs deeper plans"
-            )
+            raise self._too_deep(node)
         if node.kind is not NodeKind.HYPOTHESIS:
             for target in self._unify_targets(node):
                 node.resolvers.append(Resolver(ResolverKind.UNIFY, target=target))
@@ -425,6 +421,31 @@ class _Unroller:
                 node.resolvers.append(self._achieve(node, op, eff.key))
         if not node.resolvers and not node.blocked:
             node.blocked.append(self._why_unjustifiable(node))
+
+    def _too_deep(self, node: Node) -> PlanningError:
+        """The error of a node past the depth bound: it names the goal (or inference, or
+        obligation) at the root of the chain and the operator that went on expanding, with
+        their positions, at the operator's."""
+        root = node
+        while root.parent is not None:
+            root = self.g.nodes[root.parent]
+        what = {NodeKind.HYPOTHESIS: "inference", NodeKind.OBLIGATION: "obligation"}.get(
+            root.kind, "goal"
+        )
+        where = f" ({root.why.pos.short})" if root.why.pos is not None else ""
+        op = None
+        if node.parent is not None and node.parent_resolver is not None:
+            op = self.g.nodes[node.parent].resolvers[node.parent_resolver].op
+        by = ""
+        if op is not None:
+            by = f" through operator {op.head}" + (f" ({op.pos.short})" if op.pos else "")
+        chain = " -> ".join(str(r) for r in node.path)
+        return PlanningError(
+            f"expansion depth bound {self.p.settings.max_depth} reached: {what} "
+            f"{root.ref}{where} recursed{by} along {chain}; raise [planner] max_depth if the "
+            "domain really needs deeper plans",
+            op.pos if op is not None else root.why.pos,
+        )
 
     def _blocked_new(self, node: Node) -> Why | None:
         """Why the node may not be a new activity (unavailable or excluded value), if so."""

@@ -28,12 +28,15 @@ def test_a_run_that_cannot_go_on_exits_1(tmp_path: Path, capsys: pytest.CaptureF
     out = tmp_path / "out"
     assert main(["run", str(tmp_path / "s.toml"), "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [
-        "smtplan: expansion depth bound 2 reached along A::a0 -> A::a1 -> A::a2 -> "
+    # one line at the operator that recursed, naming the goal with its position
+    line = (
+        f"{tmp_path / 'deep.ddl'}:5:1: expansion depth bound 2 reached: goal A::a0 (s.toml:7) "
+        "recursed through operator A::a2 (deep.ddl:5) along A::a0 -> A::a1 -> A::a2 -> "
         "A::a3; raise [planner] max_depth if the domain really needs deeper plans"
-    ]
+    )
+    assert err == [line]
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["error"].startswith("expansion depth bound 2")
+    assert summary["error"] == line
 
 
 def test_run_prints_a_summary_line(capsys: pytest.CaptureFixture) -> None:

@@ -58,8 +58,10 @@ def test_an_unavailable_value_is_blocked_instead_of_expanded() -> None:
 def test_the_expansion_bound_names_the_chain_of_operators() -> None:
     with pytest.raises(PlanningError) as err:
         unroll(problem(goal(), settings=Settings(max_depth=0, infer=False)))
+    # it names the goal that recursed and the operator, with the operator's position
     assert str(err.value) == (
-        "expansion depth bound 0 reached along Robot::Greet -> Robot::Walk; "
+        "tiny.ddl:7:1: expansion depth bound 0 reached: goal Robot::Greet recursed through "
+        "operator Robot::Greet (tiny.ddl:7) along Robot::Greet -> Robot::Walk; "
         "raise [planner] max_depth if the domain really needs deeper plans"
     )
 
