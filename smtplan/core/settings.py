@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from smtplan.core.norms import Weight
 from smtplan.core.refs import ActivityRef
 from smtplan.core.why import Why
 
@@ -17,6 +18,8 @@ class Settings:
     ``timeout_ms`` bounds the main solve (expiry is a normal outcome: the best plan so far,
     reported as not proven optimal).  ``max_depth`` bounds the unrolling of expansions.
     ``explain`` computes reasons for unplanned goals (one extra solve each).
+    ``norm_weights`` are the scenario's weights of norms by name (ints or exact fractions,
+    see :data:`~smtplan.core.norms.Weight`); they take the place of the domain's.
     """
 
     timeout_ms: int = 10_000
@@ -26,4 +29,4 @@ class Settings:
     unavailable: frozenset[ActivityRef] = frozenset()
     unavailable_why: Why | None = None
     shared_timelines: frozenset[str] = frozenset()
-    norm_weights: tuple[tuple[str, int], ...] = ()
+    norm_weights: tuple[tuple[str, Weight], ...] = ()

@@ -42,6 +42,7 @@ from smtplan.core.errors import (
     SmtPlanError,
     SourcePos,
 )
+from smtplan.core.norms import Weight, exact
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS, RelationSpec
 from smtplan.core.words import suggest
@@ -129,6 +130,15 @@ def _adjacent(atom: Atom, group: SList) -> bool:
 def _int(text: str) -> int | None:
     """Return the integer an atom spells, or None (``-?[0-9]+`` only: no ``+`` or ``_``)."""
     return int(text) if _INT_RE.fullmatch(text) else None
+
+
+#: a weight or a cost: a non-negative decimal, at most 12 digits before the point and 6 after
+_WEIGHT_RE = re.compile(r"[0-9]{1,12}(\.[0-9]{1,6})?")
+
+
+def _weight(text: str) -> Weight | None:
+    """Return the exact non-negative decimal an atom spells (``3``, ``2.5``), or None."""
+    return exact(text) if _WEIGHT_RE.fullmatch(text) else None
 
 
 def _plural(n: int, word: str) -> str:
@@ -692,10 +702,11 @@ class _Builder:
         if not isinstance(cost_atom, Atom):
             _syntax(f"the form is written {shape}", form.pos)
         _expect_end(form, i + 1, shape)
-        cost = _int(cost_atom.text)
-        if cost is None or cost < 0:
+        cost = _weight(cost_atom.text)
+        if cost is None:
             _semantic(
-                f"the cost of {ref} must be a non-negative integer, got '{cost_atom.text}'",
+                f"the cost of {ref} must be a non-negative number (at most 12 digits and 6 "
+                f"decimals), got '{cost_atom.text}'",
                 cost_atom.pos,
             )
         previous = self.costs.get(ref)
@@ -855,7 +866,7 @@ class _Builder:
         forbidden: list[Pattern] = []
         obliged: list[Pattern] = []
         constraints: list[tuple[ConstraintSpec, list[Atom]]] = []
-        weight: int | None = None
+        weight: Weight | None = None
         for node in form.items[2:]:
             keyword = node.head if isinstance(node, SList) else None
             if not isinstance(node, SList) or keyword not in NORM_KEYWORDS:
@@ -898,11 +909,11 @@ class _Builder:
                     _syntax(f"the form is written {shape}", node.pos)
                 _expect_end(node, 2, shape)
                 weight_atom = node.items[1]
-                weight = _int(weight_atom.text)
-                if weight is None or weight < 0:
+                weight = _weight(weight_atom.text)
+                if weight is None:
                     _semantic(
-                        f"the weight of norm {name.text} must be a non-negative integer, "
-                        f"got '{weight_atom.text}'",
+                        f"the weight of norm {name.text} must be a non-negative number (at "
+                        f"most 12 digits and 6 decimals), got '{weight_atom.text}'",
                         weight_atom.pos,
                     )
             else:

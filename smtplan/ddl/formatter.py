@@ -9,6 +9,7 @@ effect, are not written.
 
 from __future__ import annotations
 
+from smtplan.core.norms import number_text
 from smtplan.core.refs import Role
 from smtplan.ddl.model import Domain, Operator, Pattern, SocialNorm
 
@@ -61,7 +62,7 @@ def _format_norm(norm: SocialNorm) -> str:
         lines.append(_patterns("Obliged", norm.obliged))
     lines.extend(f"{_INDENT}(Constraint {c})" for c in norm.constraints)
     if norm.weight is not None:
-        lines.append(f"{_INDENT}(Weight {norm.weight})")
+        lines.append(f"{_INDENT}(Weight {number_text(norm.weight)})")
     lines.append(")")
     return "\n".join(lines)
 
@@ -109,7 +110,7 @@ def format_domain(domain: Domain) -> str:
             )
         )
     if domain.costs:
-        blocks.append("\n".join(f"(Cost {c.ref} {c.cost})" for c in domain.costs))
+        blocks.append("\n".join(f"(Cost {c.ref} {number_text(c.cost)})" for c in domain.costs))
     blocks.extend(_format_norm(n) for n in domain.norms)
     blocks.extend(format_operator(op) for op in domain.operators)
     return "\n\n".join(blocks) + "\n"

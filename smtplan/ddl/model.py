@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from smtplan.core.errors import Diagnostic, SourcePos
+from smtplan.core.norms import Weight
 from smtplan.core.refs import ActivityRef, Role
 
 __all__ = [
@@ -149,10 +150,11 @@ class PropertyDecl:
 
 @dataclass(frozen=True)
 class CostDecl:
-    """``(Cost Var::Value N)``: the preference cost of each activity with that value."""
+    """``(Cost Var::Value N)``: the preference cost of each activity with that value (an
+    exact decimal: an int, or a Fraction for ``2.5``)."""
 
     ref: ActivityRef
-    cost: int
+    cost: Weight
     pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
@@ -183,8 +185,9 @@ class SocialNorm:
     given, one matching ``scope`` holds at the same time).  Activities matching a
     ``forbidden`` pattern may not overlap that period; for every context activity an activity
     matching one of the ``obliged`` patterns must exist under ``constraints`` (whose arguments
-    are ``Obliged``, ``Context`` and ``Scope``).  A norm with a ``weight`` is soft (breaking it
-    costs the weight); without one it is hard.
+    are ``Obliged``, ``Context`` and ``Scope``).  A norm with a ``weight`` (an exact decimal:
+    an int, or a Fraction for ``2.5``) is soft (breaking it costs the weight); without one it
+    is hard.
     """
 
     name: str
@@ -193,7 +196,7 @@ class SocialNorm:
     forbidden: tuple[Pattern, ...] = ()
     obliged: tuple[Pattern, ...] = ()
     constraints: tuple[ConstraintSpec, ...] = ()
-    weight: int | None = None
+    weight: Weight | None = None
     pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
     @property
@@ -252,7 +255,7 @@ class Domain:
         return out
 
     @cached_property
-    def _costs(self) -> dict[ActivityRef, int]:
+    def _costs(self) -> dict[ActivityRef, Weight]:
         return {c.ref: c.cost for c in self.costs}
 
     def variable(self, name: str) -> Variable | None:
@@ -276,7 +279,7 @@ class Domain:
         """The properties declared for a value (empty when none)."""
         return dict(self._properties.get(ref, {}))
 
-    def cost(self, ref: ActivityRef) -> int:
+    def cost(self, ref: ActivityRef) -> Weight:
         """The behaviour cost of a value (0 when none is declared)."""
         return self._costs.get(ref, 0)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 from smtplan.core.errors import Diagnostic, SourcePos
+from smtplan.core.norms import number_json
 from smtplan.core.refs import Role
 from smtplan.ddl.model import Domain
 
@@ -79,7 +80,7 @@ def summary_dict(domain: Domain) -> dict[str, Any]:
             "forbidden": [str(p) for p in n.forbidden],
             "obliged": [str(p) for p in n.obliged],
             "constraints": [str(c) for c in n.constraints],
-            "weight": n.weight,
+            "weight": number_json(n.weight),
             "hard": n.hard,
             "line": _line(n.pos),
         }
@@ -98,7 +99,8 @@ def summary_dict(domain: Domain) -> dict[str, Any]:
             for p in domain.properties
         ],
         "costs": [
-            {"value": str(c.ref), "cost": c.cost, "line": _line(c.pos)} for c in domain.costs
+            {"value": str(c.ref), "cost": number_json(c.cost), "line": _line(c.pos)}
+            for c in domain.costs
         ],
         "norms": norms,
         "timelines_to_show": list(domain.timelines_to_show),

@@ -23,6 +23,7 @@ import itertools
 from collections.abc import Hashable
 from dataclasses import dataclass
 
+from smtplan.core.norms import Weight
 from smtplan.core.refs import Role
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
@@ -67,7 +68,7 @@ class Built:
     activities: tuple[PlanActivity, ...]
     constraints: tuple[PlanConstraint, ...]
     violations: tuple[Violation, ...]
-    behaviour_cost: int
+    behaviour_cost: Weight
     retracted: tuple[int, ...]
     moot: tuple[str, ...]
     ids: dict[int, int]
@@ -366,7 +367,7 @@ def known(graph: Graph) -> Built | None:
 def _violation(
     b: _Network,
     norm: str,
-    weight: int | None,
+    weight: Weight | None,
     kind: ViolationKind,
     reps: list[int],
     lo: int,
@@ -604,11 +605,11 @@ def _bounds(
 
 def _activities(
     graph: Graph, m: Model, b: _Network, bounds: dict[int, tuple[Bounds, Bounds]]
-) -> tuple[tuple[PlanActivity, ...], int, tuple[str, ...]]:
+) -> tuple[tuple[PlanActivity, ...], Weight, tuple[str, ...]]:
     p = graph.problem
     dom = p.domain
     out: list[PlanActivity] = []
-    cost = 0
+    cost: Weight = 0
     moot: list[str] = []
     nid_of = {aid: nid for nid, aid in b.ids.items()}
     obligations = {ob.key: ob for ob in graph.obligations}

@@ -43,7 +43,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from smtplan.core.norms import NormMode
+from smtplan.core.norms import NormMode, Weight, scale
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
@@ -153,7 +153,7 @@ class NormInstance:
     context: int
     scope: int | None
     window: tuple[int, int | None]
-    weight: int | None
+    weight: Weight | None
     violation: BoolVar | None  # true when the overlap happens (soft norms)
 
 
@@ -163,7 +163,7 @@ class ObligationInstance:
     when it is due (see the module docstring)."""
 
     obligation: Obligation
-    weight: int | None
+    weight: Weight | None
     due: BoolVar
 
 
@@ -323,8 +323,19 @@ class _Encoder:
             self.by_ref.setdefault(node.ref, []).append(node)
             self.by_var.setdefault(node.ref.variable, []).append(node)
         self._matched: dict[Pattern, list[ActivityRef]] = {}
+        # weights and costs are exact decimals; the solver's objective is in integers
+        dom = self.p.domain
+        self._scale = scale(
+            [n.weight for n in dom.norms]
+            + [w for _, w in self.p.settings.norm_weights]
+            + [c.cost for c in dom.costs]
+        )
 
     # -- helpers ---------------------------------------------------------------------------
+
+    def scaled(self, weight: Weight) -> int:
+        """A weight or cost as the integer the objective uses (all scaled alike)."""
+        return int(weight * self._scale)
 
     def s(self, nid: int) -> IntVar:
         return self.enc.points(nid)[0]
@@ -708,7 +719,7 @@ class _Encoder:
 
     # -- norms -------------------------------------------------------------------------------
 
-    def _norm_weight(self, norm: SocialNorm) -> int | None:
+    def _norm_weight(self, norm: SocialNorm) -> Weight | None:
         """None for a hard norm under the current mode, else its weight."""
         mode = self.p.norms
         if mode is NormMode.HARD:
@@ -775,7 +786,7 @@ class _Encoder:
         c: Node,
         sc: Node | None,
         window: tuple[int, int | None],
-        weight: int | None,
+        weight: Weight | None,
     ) -> None:
         fid = f.nid
         guard = [self._real(f), self._real(c)]
@@ -799,7 +810,7 @@ class _Encoder:
             self.smt.declare(lit)
             self.smt.add(implies(and_(*guard, *overlap), lit))
             if not self.explain:
-                self.smt.soft(not_(lit), weight, "cost")
+                self.smt.soft(not_(lit), self.scaled(weight), "cost")
         self.enc.norm_instances.append(
             NormInstance(norm, fid, c.nid, sc.nid if sc is not None else None, window, weight, lit)
         )
@@ -854,7 +865,7 @@ class _Encoder:
             if inst.weight is None:
                 smt.soft(met, 1, "goals")
             else:
-                smt.soft(met, inst.weight, "cost")
+                smt.soft(met, self.scaled(inst.weight), "cost")
         dom = self.p.domain
         for node in g:
             if node.existing is not None:
@@ -862,7 +873,7 @@ class _Encoder:
             cost = dom.cost(node.ref)
             new = enc.new_lit.get(node.nid, enc.p(node.nid))
             if cost > 0:
-                smt.soft(not_(new), cost, "cost")
+                smt.soft(not_(new), self.scaled(cost), "cost")
         for node in g:
             if node.existing is not None:
                 continue

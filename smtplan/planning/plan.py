@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from smtplan.core.norms import NormMode
+from smtplan.core.norms import NormMode, Weight, number_json, number_text
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
@@ -122,8 +122,8 @@ class Plan:
     activities: tuple[PlanActivity, ...] = ()
     constraints: tuple[PlanConstraint, ...] = ()
     violations: tuple[Violation, ...] = ()
-    cost_violations: int = 0
-    cost_behaviours: int = 0
+    cost_violations: Weight = 0
+    cost_behaviours: Weight = 0
     unplanned: tuple[Unplanned, ...] = ()
     explanation: tuple[str, ...] = ()
     outcome: Outcome = Outcome.OPTIMAL
@@ -199,7 +199,10 @@ class Plan:
                 for c in self.constraints
             ],
             "violations": [v.to_json() for v in self.violations],
-            "cost": {"violations": self.cost_violations, "behaviours": self.cost_behaviours},
+            "cost": {
+                "violations": number_json(self.cost_violations),
+                "behaviours": number_json(self.cost_behaviours),
+            },
             "unplanned": [{"goal": u.goal, "reason": u.reason} for u in self.unplanned],
             "explanation": list(self.explanation),
             "optimal": self.optimal,
@@ -239,12 +242,13 @@ class Plan:
             lines.append("\nviolations:")
             for v in self.violations:
                 lines.append(
-                    f"  {v.norm} (weight {v.weight}) activities "
+                    f"  {v.norm} (weight {_w(v.weight)}) activities "
                     f"{', '.join('#' + str(i) for i in v.activities)} for "
                     f"{v.duration_ms} ms"
                 )
         lines.append(
-            f"\ncost: violations {self.cost_violations}, behaviours {self.cost_behaviours}"
+            f"\ncost: violations {number_text(self.cost_violations)}, "
+            f"behaviours {number_text(self.cost_behaviours)}"
         )
         for u in self.unplanned:
             lines.append(f"unplanned {u.goal}: {u.reason}")
@@ -260,6 +264,10 @@ def _effective_bounds(spec: ConstraintSpec) -> tuple[tuple[int | None, int | Non
         return spec.bounds
     rel = RELATIONS.get(spec.type)
     return rel.defaults if rel is not None else ()
+
+
+def _w(v: Weight | None) -> str:
+    return "none" if v is None else number_text(v)
 
 
 def _b(v: int | None) -> str:

@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from fractions import Fraction
 
+from smtplan.core.norms import exact
 from smtplan.core.why import Why
 from smtplan.planning import explain
 from smtplan.planning.build import Builder, Built, known
@@ -87,8 +89,8 @@ def _plan(
         activities=built.activities,
         constraints=built.constraints,
         violations=built.violations,
-        cost_violations=sum(v.weight or 0 for v in built.violations),
-        cost_behaviours=built.behaviour_cost,
+        cost_violations=exact(sum((v.weight or 0 for v in built.violations), Fraction(0))),
+        cost_behaviours=exact(built.behaviour_cost),
         unplanned=unplanned,
         outcome=found.outcome,
         retracted=built.retracted,

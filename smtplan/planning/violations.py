@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
-from smtplan.core.norms import NormMode
+from smtplan.core.norms import NormMode, Weight, number_json
 
 __all__ = ["Span", "Violation", "ViolationKind", "applies", "forbidden_overlaps"]
 
@@ -47,7 +47,7 @@ class Violation:
 
     norm: str
     mode: NormMode
-    weight: int | None
+    weight: Weight | None
     start: int
     end: int
     activities: tuple[int, ...] = ()
@@ -64,7 +64,7 @@ class Violation:
             "norm": self.norm,
             "kind": self.kind.value,
             "mode": self.mode.value,
-            "weight": self.weight,
+            "weight": number_json(self.weight),
             "start": self.start,
             "end": self.end,
             "duration_ms": self.duration_ms,

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from smtplan.core.norms import NormMode
+from smtplan.core.norms import NormMode, number_json
 from smtplan.core.refs import Role
 from smtplan.ddl.model import Domain
 from smtplan.execution.records import PlannedWindow, RecordStatus
@@ -121,7 +121,7 @@ class NormSpan:
     activity: str
     start: int
     end: int
-    weight: int | None = None
+    weight: int | float | None = None
     mode: NormMode | None = None
 
     def __post_init__(self) -> None:
@@ -131,7 +131,8 @@ class NormSpan:
     @classmethod
     def of(cls, v: Violation) -> NormSpan:
         """The drawing of a recorded violation (on the row of the behaviour that broke it)."""
-        return cls(v.norm, v.labels[0] if v.labels else "", v.start, v.end, v.weight, v.mode)
+        weight = number_json(v.weight)
+        return cls(v.norm, v.labels[0] if v.labels else "", v.start, v.end, weight, v.mode)
 
 
 @dataclass(frozen=True)

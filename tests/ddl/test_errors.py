@@ -427,7 +427,8 @@ CASES: tuple[Bad, ...] = (
         SEM,
         9,
         10,
-        "the weight of norm Quiet must be a non-negative integer, got '-1'",
+        "the weight of norm Quiet must be a non-negative number (at most 12 digits and 6 "
+        "decimals), got '-1'",
     ),
     Bad(
         "negative-cost",
@@ -435,7 +436,8 @@ CASES: tuple[Bad, ...] = (
         SEM,
         6,
         17,
-        "the cost of Robot::Go must be a non-negative integer, got '-3'",
+        "the cost of Robot::Go must be a non-negative number (at most 12 digits and 6 "
+        "decimals), got '-3'",
     ),
     Bad(
         "norm-without-context",
