@@ -144,13 +144,9 @@ class Dispatcher:
             self.log.emit(now, "dispatch", activity=rec.label, id=aid, **fields)
             for v in plan.violations:
                 if aid in v.activities:
+                    # what the plan predicts: the plan's record (the measured one follows)
                     self.log.emit(
-                        now,
-                        "violation",
-                        activity=rec.label,
-                        norm=v.norm,
-                        weight=v.weight,
-                        predicted_ms=v.duration_ms,
+                        now, "predicted_violation", **(v.to_json() | {"activity": rec.label})
                     )
         return stale
 

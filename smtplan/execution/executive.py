@@ -6,7 +6,8 @@ Each tick (default 1000 ms, as the original) the :class:`Executive`
    ``SUCCEEDED`` fixes the behaviour's end at now and has the norm monitor measure it
    (:mod:`~smtplan.execution.monitor`), ``FAILED`` or a timeout replans its goal;
 2. applies the readings that are due, in time order (:mod:`~smtplan.execution.intake`, by the
-   planner's rule of :mod:`smtplan.planning.observations`);
+   planner's rule of :mod:`smtplan.planning.observations`), and has the norm monitor judge
+   the obligations whose period closed (those still open are judged when the run ends);
 3. applies norm switches and scenario goals that are due;
 4. when anything changed (or at the tick after a change, since an inference may need time to
    pass), gives the planner the *live* network (:mod:`~smtplan.execution.live`) and adopts
@@ -188,6 +189,8 @@ class Executive:
             if stop is not None and stop(self):
                 break
             t += self.cfg.tick
+        # the obligations still open are judged as they stand at the end
+        self.monitor.close(self.now)
 
     def step(self, now: int) -> None:
         """One tick at ``now`` (ms)."""
@@ -197,6 +200,7 @@ class Executive:
         changed |= self.feedback.take(self.executor.poll(now), now)
         changed |= self.feedback.timeouts(now)
         changed |= self.intake.take(self.sensors.poll(now), now)
+        self.monitor.tick(now)
         changed |= self._scheduled()
         changed |= self._stale()
         self.intake.silence(now)

@@ -20,14 +20,15 @@ plan's network:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass
 
-from smtplan.core.norms import Weight
+from smtplan.core.norms import NormMode, Weight
 from smtplan.core.refs import Role
+from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
-from smtplan.planning.encoder import Model
+from smtplan.planning.encoder import Model, NormInstance
 from smtplan.planning.plan import PlanActivity, PlanConstraint
 from smtplan.planning.problem import Origin
 from smtplan.planning.unroll import (
@@ -36,17 +37,26 @@ from smtplan.planning.unroll import (
     NodeKind,
     Obligation,
     ResolverKind,
+    condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
     resolver_constraints,
 )
-from smtplan.planning.violations import Violation, ViolationKind
+from smtplan.planning.violations import (
+    Held,
+    Violation,
+    ViolationKind,
+    due,
+    forbidden_violations,
+    measure,
+)
 from smtplan.temporal.stn import (
     STN,
     Interval,
     NegativeCycleError,
     add_interval,
     relation_constraints,
+    symbolic_differences,
 )
 
 __all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key"]
@@ -122,6 +132,15 @@ class _Network:
         self.constraints.append(
             PlanConstraint(ConstraintSpec(spec.type, spec.bounds, spec.args, spec.pos), ra, rb, why)
         )
+
+    def may_hold(self, nid: int, bounds: Mapping[int, tuple[Bounds, Bounds]], t: int) -> bool:
+        """Whether the node's activity may last until ``t`` in the plan's network (its latest
+        end is not before ``t``)."""
+        aid = self.ids.get(self.representative(nid))
+        if aid is None:
+            return False
+        latest = bounds[aid][1][1]
+        return latest is None or latest >= t
 
     def order(self, a: int, b: int, why: Why) -> None:
         """Post the model's order of two activities that must not overlap."""
@@ -250,37 +269,13 @@ def build(graph: Graph, m: Model) -> Built:
             b.order(x, y, why)
     _resource_pairs(b, m)
     for inst in m.enc.norm_instances:
-        f, c, sc = inst.forbidden, inst.context, inst.scope
-        if not (m.present(f) and m.present(c) and (sc is None or m.present(sc))):
-            continue
-        if b.representative(f) != f:
-            continue
-        if inst.violation is not None and m.true(inst.violation):
-            continue  # a soft norm the plan breaks: reported below
-        why = Why(
-            "norm",
-            f"norm {inst.norm.name} keeps {graph.node(f).ref} apart from {graph.node(c).ref}",
-            inst.norm.pos,
-        )
-        sides: list[tuple[int, int]] = [(f, c), (c, f)]
-        if sc is not None:
-            sides += [(f, sc), (sc, f)]
-        w0, w1 = inst.window
-        placed = False
-        for u, v in sides:
-            if m.e(u) <= m.s(v):
-                b.post(_spec(_BEFORE, (0, None)), u, v, why)
-                placed = True
-                break
-        if not placed and w0 > 0 and m.e(f) <= w0:
-            b.post(_spec("Deadline", (0, w0)), f, None, why)
-        elif not placed and w1 is not None and m.s(f) >= w1:
-            b.post(_spec("Release", (w1, None)), f, None, why)
+        if _instance_present(b, m, inst) and not m.true(inst.violation):
+            _keep_apart(b, inst, m.s, m.e)
     # the network, free of resource peaks in every schedule, and its bounds
     stn, intervals = _network(b, p.horizon)
     _no_peaks(b, m, stn, intervals)
-    bounds, est = _bounds(stn, intervals)
-    violations = _broken_prohibitions(b, m, est) + _broken_obligations(b, m, est)
+    violations = _violations(b, m, stn, intervals)
+    bounds, _ = _bounds(stn, intervals)
     activities, cost, moot = _activities(graph, m, b, bounds)
     retracted = tuple(
         n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
@@ -364,78 +359,196 @@ def known(graph: Graph) -> Built | None:
     )
 
 
-def _violation(
-    b: _Network,
-    norm: str,
-    weight: Weight | None,
-    kind: ViolationKind,
-    reps: list[int],
-    lo: int,
-    hi: int,
-) -> Violation:
-    """The record of a broken soft norm over ``[lo, hi)`` (an empty period reads as one
-    that lasts 0 ms from ``lo``), with the activities of the representatives ``reps``."""
-    return Violation(
-        norm=norm,
-        mode=b.p.norms,
-        weight=weight,
-        start=lo,
-        end=max(lo, hi),
-        activities=tuple(b.ids[r] for r in reps),
-        labels=tuple(str(b.g.node(r).ref) for r in reps),
-        kind=kind,
+def _instance_present(b: _Network, m: Model, inst: NormInstance) -> bool:
+    """Whether a forbidden behaviour, its context and scope are all in the plan, the
+    behaviour as an activity of its own."""
+    members = [inst.forbidden, inst.context] + ([inst.scope] if inst.scope is not None else [])
+    return (
+        all(m.present(x) for x in members)
+        and b.representative(inst.forbidden) in b.ids
+        and (b.representative(inst.forbidden) == inst.forbidden)
     )
 
 
-def _broken_prohibitions(b: _Network, m: Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
-    """The soft norms whose forbidden behaviour the plan schedules while they apply.
+def _keep_apart(
+    b: _Network, inst: NormInstance, s: Callable[[int], int], e: Callable[[int], int]
+) -> None:
+    """Post, as the schedule ``s``/``e`` has it, why a forbidden behaviour never overlaps its
+    norm's period: an order with the context or the scope, the side of the enabled window, or
+    the negation of a condition the context and scope break."""
+    f, c, sc = inst.forbidden, inst.context, inst.scope
+    why = Why(
+        "norm",
+        f"norm {inst.norm.name} keeps {b.g.node(f).ref} apart from {b.g.node(c).ref}",
+        inst.norm.pos,
+    )
+    sides: list[tuple[int, int]] = [(f, c), (c, f)]
+    if sc is not None:
+        sides += [(f, sc), (sc, f)]
+    for u, v in sides:
+        if e(u) <= s(v):
+            b.post(_spec(_BEFORE, (0, None)), u, v, why)
+            return
+    w0, w1 = inst.window
+    if w0 > 0 and e(f) <= w0:
+        b.post(_spec("Deadline", (0, w0)), f, None, why)
+        return
+    if w1 is not None and s(f) >= w1:
+        b.post(_spec("Release", (w1, None)), f, None, why)
+        return
+    for spec, x, y, cwhy in condition_constraints(inst.norm, c, sc):
+        broken = _broken_difference(spec, x, y, s, e, b.p.horizon)
+        if broken is not None:
+            _post_difference(b, *broken, cwhy)
+            return
 
-    A violation names the behaviour, the context and the scope, and lasts while the
-    behaviour overlaps the period in which the norm applies (in the earliest schedule).
+
+Point = tuple[int | None, str]  # (node, "S" or "E"); (None, "O") is the origin
+
+
+def _broken_difference(
+    spec: ConstraintSpec,
+    x: int,
+    y: int | None,
+    s: Callable[[int], int],
+    e: Callable[[int], int],
+    horizon: int,
+) -> tuple[int | None, str, int | None, str, int | None, int | None] | None:
+    """A difference of a constraint between nodes ``x`` and ``y`` that the schedule breaks,
+    negated: ``(u, pu, v, pv, lo, hi)`` for ``v.pv - u.pu in [lo, hi]``; None if it holds."""
+    names = {"AS": (x, "S"), "AE": (x, "E"), "O": (None, "O")}
+    if y is not None:
+        names.update(BS=(y, "S"), BE=(y, "E"))
+
+    def value(pt: Point) -> int:
+        node, which = pt
+        if node is None:
+            return 0
+        return s(node) if which == "S" else e(node)
+
+    for px, py, lo, hi in symbolic_differences(RELATIONS[spec.type], spec.bounds, horizon):
+        (u, pu), (v, pv) = names[px], names[py]
+        d = value((v, pv)) - value((u, pu))
+        if lo is not None and d < lo:
+            return u, pu, v, pv, None, lo - 1
+        if hi is not None and d > hi:
+            return u, pu, v, pv, hi + 1, None
+    return None
+
+
+def _neg(b: int | None) -> int | None:
+    return None if b is None else -b
+
+
+def _post_difference(
+    b: _Network,
+    u: int | None,
+    pu: str,
+    v: int | None,
+    pv: str,
+    lo: int | None,
+    hi: int | None,
+    why: Why,
+) -> None:
+    """Post ``v.pv - u.pu in [lo, hi]`` as the relation that says it."""
+    if u is None and v is not None:  # v.pv - 0
+        b.post(_spec("Release" if pv == "S" else "Deadline", (lo, hi)), v, None, why)
+    elif v is None and u is not None:  # 0 - u.pu
+        b.post(_spec("Release" if pu == "S" else "Deadline", (_neg(hi), _neg(lo))), u, None, why)
+    elif u is not None and v is not None and u == v:
+        if (pu, pv) == ("S", "E"):
+            b.post(_spec("Duration", (lo, hi)), u, None, why)
+        else:
+            b.post(_spec("Duration", (_neg(hi), _neg(lo))), u, None, why)
+    elif u is not None and v is not None:
+        if (pu, pv) == ("S", "S"):
+            b.post(_spec("StartsOrStartedBy", (lo, hi)), u, v, why)
+        elif (pu, pv) == ("E", "E"):
+            b.post(_spec("EndsOrEndedBy", (lo, hi)), u, v, why)
+        elif (pu, pv) == ("E", "S"):
+            b.post(_spec(_BEFORE, (lo, hi)), u, v, why)
+        else:  # v.E - u.S in [lo, hi]: u.S - v.E in [-hi, -lo]
+            b.post(_spec("MetByOrAfter", (_neg(hi), _neg(lo))), u, v, why)
+
+
+def _held(b: _Network, nid: int, est: Mapping[int, tuple[int, int]]) -> Held:
+    """A node of the plan as the violation rule sees it: its earliest schedule."""
+    aid = b.ids[b.representative(nid)]
+    return Held(aid, b.g.node(nid).ref, *est[aid])
+
+
+def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> list[Violation]:
+    """The violations of the plan, with their times in its earliest schedule (by the rule of
+    :mod:`~smtplan.planning.violations`).
+
+    Under ``off`` the plan is measured as it is.  Otherwise a soft norm the model breaks is a
+    violation where the earliest schedule breaks it (where it does not, the network is made
+    to keep it so, as for the norms the model keeps); a due obligation the model leaves unmet
+    is one, soft or (observed and inferred triggers only) hard.
     """
+    p = b.p
+    weights = dict(p.settings.norm_weights)
+    est = {aid: (stn.earliest(iv.start), stn.earliest(iv.end)) for aid, iv in intervals.items()}
+    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    if p.norms is NormMode.OFF:
+        acts = [Held(aid, b.g.node(nid).ref, *est[aid]) for aid, nid in sorted(nid_of.items())]
+        judged = {aid for aid, nid in nid_of.items() if b.g.node(nid).existing is None}
+        return measure(
+            p.domain, acts, judged=judged, windows=p.norm_windows, weights=weights,
+            mode=p.norms, since=p.now, now=p.now, horizon=p.horizon,
+        )  # fmt: skip
     out: list[Violation] = []
     for inst in m.enc.norm_instances:
-        if inst.violation is None or not m.true(inst.violation):
+        if not _instance_present(b, m, inst) or not m.true(inst.violation):
             continue
-        members = [inst.forbidden, inst.context] + ([inst.scope] if inst.scope is not None else [])
-        reps = [b.representative(x) for x in members]
-        if any(r not in b.ids for r in reps):
+        norm = inst.norm
+        scope = [_held(b, inst.scope, est)] if inst.scope is not None else None
+        found = forbidden_violations(
+            norm, _held(b, inst.forbidden, est), [_held(b, inst.context, est)], scope,
+            [inst.window], mode=p.norms, weight=weights.get(norm.name, norm.weight),
+            now=p.now, horizon=p.horizon,
+        )  # fmt: skip
+        if found:
+            out.extend(found)
             continue
-        lo = max([est[b.ids[r]][0] for r in reps] + [inst.window[0]])
-        hi = min(
-            [est[b.ids[r]][1] for r in reps]
-            + ([inst.window[1]] if inst.window[1] is not None else [])
-        )
+        # the earliest schedule keeps it: so must every schedule
+        before = len(b.constraints)
+
+        def s_(nid: int) -> int:
+            return est[b.ids[b.representative(nid)]][0]
+
+        def e_(nid: int) -> int:
+            return est[b.ids[b.representative(nid)]][1]
+
+        _keep_apart(b, inst, s_, e_)
+        for c in b.constraints[before:]:
+            stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+    for oi in m.enc.obligations:
+        ob = oi.obligation
+        if not m.true(oi.due) or any(m.present(a) for a in ob.alternatives):
+            continue
+        if oi.weight is None and ob.planned:
+            continue  # hard: never unmet
+        if any(b.representative(t) not in b.ids for t in ob.triggers):
+            continue
+        norm = ob.norm
+        ctx = _held(b, ob.context, est)
+        sc = _held(b, ob.scope, est) if ob.scope is not None else None
+        span = due(norm, ctx, sc, ob.windows, since=p.now, now=p.now, horizon=p.horizon)
+        lo, hi = span if span is not None else (p.now, p.now)
+        members = [ctx] + ([sc] if sc is not None else [])
         out.append(
-            _violation(b, inst.norm.name, inst.weight, ViolationKind.FORBIDDEN, reps, lo, hi)
+            Violation(
+                norm.name,
+                p.norms,
+                weights.get(norm.name, norm.weight),
+                lo,
+                hi,
+                tuple(x.id for x in members),
+                tuple(str(x.ref) for x in members),
+                ViolationKind.OBLIGATION,
+            )
         )
-    return out
-
-
-def _broken_obligations(b: _Network, m: Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
-    """The soft obligations the plan leaves unmet while they are due.
-
-    A broken obligation is reported with its context and scope activities; its violated
-    duration is the length of the part of the period in which the norm applies (context and
-    scope both hold, the norm is enabled) from ``now`` on, in the earliest schedule of the plan:
-    the time in which the obliged behaviour was due and did not happen.
-    """
-    out: list[Violation] = []
-    now = b.p.now
-    for inst in m.enc.obligations:
-        ob = inst.obligation
-        if inst.weight is None or not m.true(inst.due):
-            continue
-        if any(m.present(a) for a in ob.alternatives):
-            continue
-        triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
-        reps = [b.representative(x) for x in triggers]
-        if any(r not in b.ids for r in reps):
-            continue
-        aids = [b.ids[r] for r in reps]
-        lo = max([est[a][0] for a in aids] + [now, ob.window[0]])
-        hi = min([est[a][1] for a in aids] + ([ob.window[1]] if ob.window[1] is not None else []))
-        out.append(_violation(b, ob.norm.name, inst.weight, ViolationKind.OBLIGATION, reps, lo, hi))
     return out
 
 
@@ -714,8 +827,9 @@ def _activities(
         node = graph.node(group[0])
         if any(m.present(n) for n in group) or node.goal is None or node.goal.parent is None:
             continue
+        # moot only when the plan's network entails that its context has ended
         parent = graph.by_existing.get(node.goal.parent)
-        if parent is None or not m.present(parent) or m.e(parent) < p.now:
+        if parent is None or not m.present(parent) or not b.may_hold(parent, bounds, p.now):
             moot.append(key)
     return tuple(out), cost, tuple(moot)
 

@@ -18,11 +18,15 @@ The encoding states:
   capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.search`);
 * hard norms forbid overlaps of new forbidden behaviours with the norm's context and scope;
   soft norms pay their weight for such an overlap;
+* a norm's conditions (its constraints between ``Context`` and ``Scope``) take part in the
+  guard of each of its instances: a pair that breaks them makes no period;
 * an obligation is *due* (a literal of its own) exactly when its context and scope triggers are
-  present, overlap, and their common period is still to come (it ends after ``now``, and
-  starts before the end of the norm's enabled period); an alternative is planned only while it
-  is due, under the norm's constraints; a due obligation without an alternative costs a goal
-  (a hard norm) or the norm's weight (a soft one).
+  present, overlap, meet the norm's conditions and their common period is still to come (it
+  ends after ``now`` and has a part in an enabled window of the norm); an alternative is
+  planned only while it is due, under the norm's constraints; a due obligation without an
+  alternative costs a goal (a hard norm whose triggers were observed or inferred), is
+  impossible (a hard norm triggered by what the plan adds) or costs the norm's weight (a soft
+  one).
 
 The objective is lexicographic (each group is a MaxSAT objective of Z3's ``Optimize``):
 keep committed inferences, adopt every inference that can be justified, plan as many goals as
@@ -78,10 +82,12 @@ from smtplan.planning.unroll import (
     Obligation,
     ResolverKind,
     applies_while,
+    condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
     resolver_constraints,
 )
+from smtplan.planning.violations import windows_of
 from smtplan.temporal.stn import symbolic_differences
 
 __all__ = [
@@ -729,9 +735,15 @@ class _Encoder:
         return w
 
     def _windows(self, norm: SocialNorm) -> list[tuple[int, int | None]]:
-        if self.p.norm_windows is None:
-            return [(0, None)]
-        return [(w.start, w.end) for w in self.p.norm_windows if w.norm == norm.name]
+        return windows_of(norm.name, self.p.norm_windows)
+
+    def _conditions(self, norm: SocialNorm, c: int, sc: int | None) -> BoolTerm:
+        """Whether a context (and scope) meet the norm's conditions (see
+        :func:`~smtplan.planning.violations.conditions`)."""
+        atoms: list[BoolTerm] = []
+        for spec, x, y, _ in condition_constraints(norm, c, sc):
+            atoms.extend(self.atoms(spec, x, y))
+        return and_(*atoms)
 
     def _matching(self, pattern: Pattern) -> list[ActivityRef]:
         """The values of live nodes that match a norm pattern (once per pattern: the norms of
@@ -802,6 +814,7 @@ class _Encoder:
         where = f" and {sc.ref} hold" if sc is not None else " holds"
         text = f"norm {norm.name} forbids {f.ref} while {c.ref}{where}"
         why = Why("norm", text, norm.pos)
+        guard.append(self._conditions(norm, c.nid, sc.nid if sc is not None else None))
         if weight is None:
             self.hard(implies(and_(*guard), not_(and_(*overlap))), why)
             lit = None
@@ -817,18 +830,27 @@ class _Encoder:
 
     def _obligations(self) -> None:
         for ob in self.g.obligations:
+            if not all(self.g.is_alive(t) for t in ob.triggers):
+                continue  # a trigger that can never be present: never due
             name = ob.norm.name
-            triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
-            # the period in which the norm applies: both triggers hold and it is enabled; it is
-            # due if that period is not empty and ends after now
+            triggers = ob.triggers
+            # the period in which the norm applies: both triggers hold (and meet the norm's
+            # conditions); it is due if its part in an enabled window from now on is not empty
             period: list[BoolTerm] = [lt(self.s(x), self.e(y)) for x in triggers for y in triggers]
             period += [lt(self.now, self.e(y)) for y in triggers]
-            end = ob.window[1]
-            if end is not None:
-                period += [lt(self.s(x), end) for x in triggers]
+            period.append(self._conditions(ob.norm, ob.context, ob.scope))
+            enabled: list[BoolTerm] = []
+            for w0, w1 in ob.windows:
+                inside: list[BoolTerm] = []
+                if w1 is not None:
+                    inside += [lt(self.s(x), w1) for x in triggers]
+                if w0 > 0:
+                    inside += [lt(w0, self.e(x)) for x in triggers]
+                enabled.append(and_(*inside))
             due = _due_var(len(self.enc.obligations))
             self.smt.declare(due)
-            self.smt.add(Iff(due, and_(*(self.enc.p(x) for x in triggers), *period)))
+            present = [self._real(self.g.node(x)) for x in triggers]
+            self.smt.add(Iff(due, and_(*present, *period, or_(*enabled))))
             why = Why(
                 "moot",
                 f"norm {name} only obliges while {applies_while(ob.norm)} (and it is enabled), "
@@ -841,7 +863,12 @@ class _Encoder:
                     self.hard(implies(lit, and_(*self.atoms(spec, x, y))), cwhy)
             # at most one alternative is planned per obligation
             self.smt.add(at_most_one(lits))
-            self.enc.obligations.append(ObligationInstance(ob, self._norm_weight(ob.norm), due))
+            weight = self._norm_weight(ob.norm)
+            if weight is None and ob.planned:
+                # a hard obligation of what the robot itself plans: met whenever it is due
+                # (entering and knocking are decided together)
+                self.hard(implies(due, or_(*lits)), ob.why)
+            self.enc.obligations.append(ObligationInstance(ob, weight, due))
 
     # -- objectives --------------------------------------------------------------------------
 
@@ -862,6 +889,8 @@ class _Encoder:
                 smt.soft(implies(and_(lit, live), enc.p(node.nid)), 1, "goals")
         for inst in enc.obligations:
             met = implies(inst.due, or_(*(enc.p(a) for a in inst.obligation.alternatives)))
+            if inst.weight is None and inst.obligation.planned:
+                continue  # hard (see _obligations)
             if inst.weight is None:
                 smt.soft(met, 1, "goals")
             else:

@@ -37,8 +37,8 @@ def missing_goals(graph: Graph, m: Model, built: Built) -> list[tuple[int, str]]
     for h in graph.nodes:
         if not m.present(h.nid) or h.existing is not None or not h.needs_justification:
             continue
-        if h.role is not Role.CONTEXT or m.e(h.nid) < p.now:
-            continue
+        if h.role is not Role.CONTEXT or not _may_hold(built, h.nid, p.now):
+            continue  # its context has ended in the plan's network: moot
         k = m.chosen(h.nid)
         if k is None or h.resolvers[k].kind is not ResolverKind.EXPAND:
             continue
@@ -56,6 +56,15 @@ def missing_goals(graph: Graph, m: Model, built: Built) -> list[tuple[int, str]]
         if not any(m.present(a) for a in ob.alternatives):
             out.append((ob.alternatives[0], obligation_key(ob, built.ids)))
     return out
+
+
+def _may_hold(built: Built, nid: int, t: int) -> bool:
+    """Whether a node of the plan may last until ``t`` in the plan's network."""
+    aid = built.ids.get(nid)
+    if aid is None:
+        return False
+    latest = built.bounds[aid][1][1]
+    return latest is None or latest >= t
 
 
 def unplanned(graph: Graph, m: Model, built: Built) -> tuple[Unplanned, ...]:

@@ -18,8 +18,9 @@ __all__ = ["prune"]
 def prune(graph: Graph) -> Graph:
     """Drop the candidates that can never be present, before encoding.
 
-    A node that needs justification is possible if one of its resolvers is; a unification is
-    possible if its target is, an expansion if all the new activities it requires are (goals
+    A node that needs justification is possible if one of its resolvers is (an alternative of
+    an obligation only if every trigger of the obligation is); a unification is possible if
+    its target is, an expansion if all the new activities it requires are (goals
     of context nodes may stay unplanned, so they do not count) and it uses no resource beyond
     its capacity.  This is the greatest fixpoint:
     start from "everything possible" and remove what has no possible resolver until nothing
@@ -55,6 +56,12 @@ def prune(graph: Graph) -> Graph:
                 continue
             if node.parent is not None and not possible[node.parent]:
                 possible[node.nid] = False
+                changed = True
+                continue
+            if node.obligation is not None and not all(
+                possible[t] for t in graph.obligations[node.obligation].triggers
+            ):
+                possible[node.nid] = False  # the obligation is never due
                 changed = True
                 continue
             if node.needs_justification and not any(res_ok(node, r) for r in node.resolvers):

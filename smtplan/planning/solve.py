@@ -8,7 +8,8 @@
 3. :func:`~smtplan.planning.encoder.encode` the rest as one SMT problem (difference logic and
    Booleans), so that Z3 chooses every resolver, inference and order at once;
 4. :func:`~smtplan.planning.search.search` it: the lexicographic optimum under the time limit,
-   then the earliest makespan;
+   then the earliest makespan, refusing models that assume what the plan's network does not
+   entail (:mod:`~smtplan.planning.entail`: a context ended, an obligation not due);
 5. :func:`~smtplan.planning.build.build` the chosen network and its exact bounds;
 6. :mod:`~smtplan.planning.explain` the goals it leaves unplanned, or why there is no plan.
 """
@@ -24,6 +25,7 @@ from smtplan.core.why import Why
 from smtplan.planning import explain
 from smtplan.planning.build import Builder, Built, known
 from smtplan.planning.encoder import Encoding, encode
+from smtplan.planning.entail import refine
 from smtplan.planning.plan import Outcome, Plan, PlanStatus, Unplanned
 from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
@@ -52,7 +54,9 @@ def plan(problem: Problem) -> Plan:
     enc = encode(graph)
     builder = Builder(graph)
     try:
-        found = search(enc, problem.settings.timeout_ms, builder.makespan)
+        found = search(
+            enc, problem.settings.timeout_ms, builder.makespan, refine(enc, builder.build)
+        )
         if found.model is None:
             return _no_model(graph, found, time.perf_counter() - t0)
         built = builder.build(found.model)
@@ -89,7 +93,7 @@ def _plan(
         activities=built.activities,
         constraints=built.constraints,
         violations=built.violations,
-        cost_violations=exact(sum((v.weight or 0 for v in built.violations), Fraction(0))),
+        cost_violations=exact(sum((v.cost for v in built.violations), Fraction(0))),
         cost_behaviours=exact(built.behaviour_cost),
         unplanned=unplanned,
         outcome=found.outcome,

@@ -22,12 +22,14 @@ merged, as in the original.
 
 A norm's obligation (:class:`Obligation`) is instantiated for every pair of a *trigger* of its
 ``Context`` and one of its ``Scope`` (when it has one): existing activities that may still hold
-at ``now`` and context hypotheses (a planned activity never triggers an obligation).  The
-obligation applies while both hold, the norm is enabled and part of that period is still to
-come; then one of its alternative nodes (one per obliged value) must be in the plan, placed by
-the norm's constraints, whose arguments ``Obliged``, ``Context`` and ``Scope`` name the
-alternative, the context trigger and the scope trigger.  A norm without constraints does not
-place the obliged activity.
+at ``now``, context hypotheses, and every activity the plan may add (a behaviour, a
+requirement, an effect: the robot entering an office obliges it to knock), except what an
+obligation of the same norm made (so obligations do not chain without end).  The obligation
+applies while both hold, the norm's conditions hold and it is enabled, and part of that period
+is still to come; then one of its alternative nodes (one per obliged value) must be in the
+plan, placed by the norm's constraints that name ``Obliged`` (its arguments ``Obliged``,
+``Context`` and ``Scope`` name the alternative, the context trigger and the scope trigger).
+A norm without such constraints does not place the obliged activity.
 
 The graph is finite: a node is never expanded by an operator whose head value already appears
 on its path of ancestors (such a requirement can only be met by unification: "to achieve X,
@@ -53,6 +55,7 @@ from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec, Domain, Operator, Requirement, SocialNorm
 from smtplan.planning.problem import Existing, Goal, Problem, Status
+from smtplan.planning.violations import conditions, placements, windows_of
 
 __all__ = [
     "Graph",
@@ -62,6 +65,7 @@ __all__ = [
     "Resolver",
     "ResolverKind",
     "applies_while",
+    "condition_constraints",
     "goal_parent_constraints",
     "obligation_constraints",
     "obligation_why",
@@ -142,6 +146,8 @@ class Node:
     blocked: list[Why] = field(default_factory=list)
     #: the obligation this node is an alternative of (its index in ``Graph.obligations``)
     obligation: int | None = None
+    #: the norms whose obligations made this node or an ancestor (they do not trigger again)
+    norms: frozenset[str] = frozenset()
 
     @property
     def optional(self) -> bool:
@@ -162,17 +168,24 @@ class Node:
 @dataclass(frozen=True)
 class Obligation:
     """One instance of a norm's obligation: its context and scope triggers (node ids), the
-    enabled period of the norm that contains ``now`` (``[start, end)``, ``end`` None: open),
-    the alternative nodes (one per obliged value, at most one is planned), the goal key of its
-    alternatives, and what it says in plain words (with the norm's line)."""
+    norm's enabled windows that reach past ``now`` (``[start, end)``, ``end`` None: open), the
+    alternative nodes (one per obliged value, at most one is planned), the goal key of its
+    alternatives, and what it says in plain words (with the norm's line).  ``planned`` says
+    whether a trigger is a planned activity (the robot's own: entering and knocking are
+    decided together)."""
 
     norm: SocialNorm
     context: int
     scope: int | None
-    window: tuple[int, int | None]
+    windows: tuple[tuple[int, int | None], ...]
     alternatives: tuple[int, ...]
     key: str
     why: Why
+    planned: bool = False
+
+    @property
+    def triggers(self) -> tuple[int, ...]:
+        return (self.context,) if self.scope is None else (self.context, self.scope)
 
 
 def applies_while(norm: SocialNorm) -> str:
@@ -237,6 +250,7 @@ class _Unroller:
         self.d: Domain = problem.domain
         self.g = Graph(problem)
         self.queue: list[int] = []
+        self._resolved = 0  # how many of the queue are resolved
         self._whys: dict[tuple[int, str], Why] = {}  # by (id of operator, requirement key)
         self._existing_by_ref: dict[ActivityRef, list[int]] = {}
         self._effects_by_ref: dict[ActivityRef, list[int]] = {}
@@ -292,83 +306,115 @@ class _Unroller:
                 )
                 self.g.goals.append(nid)
                 group.append(nid)
-        self._obligations()
         self._drain()
+        # obligations, until their alternatives (and what those need) trigger no more
+        self._seen_triggers: dict[tuple[str, ActivityRef], list[int]] = {}
+        self._scanned = 0
+        while self._obligations():
+            self._drain()
         return self.g
 
-    def _obligations(self) -> None:
-        """For each norm obligation and each pair of a context and a scope trigger (existing
-        activities that may still hold now, hypotheses), one alternative node per obliged
-        value."""
-        if self.p.norms is NormMode.OFF:
-            return
-        for norm in self.d.norms:
-            window = self._window_now(norm.name)
-            if not norm.obliged or window is None:
-                continue
-            values: list[ActivityRef] = []
-            for pat in norm.obliged:
-                if pat.ref is not None:
-                    cands = [pat.ref]
-                else:
-                    cands = [pd.ref for pd in self.d.properties if self.d.matches(pat, pd.ref)]
-                for ref in cands:
-                    if ref not in values:
-                        values.append(ref)
-            contexts = self._triggers(norm.context)
-            scopes: list[int | None] = (
-                list(self._triggers(norm.scope)) if norm.scope is not None else [None]
-            )
-            for cid in contexts:
-                for sid in scopes:
-                    key = f"{norm.name}@{self._tag(cid)}"
-                    if sid is not None:
-                        key += f"&{self._tag(sid)}"
-                    index = len(self.g.obligations)
-                    alts = tuple(
-                        self._new(
-                            ref,
-                            NodeKind.OBLIGATION,
-                            obligation_why(norm, [ref]),
-                            goal_key=key,
-                            obligation=index,
-                            path=(ref,),
-                        )
-                        for ref in values
-                    )
-                    self.g.obligations.append(
-                        Obligation(norm, cid, sid, window, alts, key, obligation_why(norm, values))
-                    )
+    def _obligations(self) -> bool:
+        """For each norm obligation and each new pair of a context and a scope trigger, one
+        alternative node per obliged value; whether any was made.
 
-    def _triggers(self, ref: ActivityRef) -> list[int]:
-        """The nodes that may make a norm's context or scope hold from now on."""
-        nodes = self.g.nodes
-        existing = [
-            i
-            for i in self._existing_by_ref.get(ref, ())
-            if _holds_from(nodes[i].existing, self.p.now)  # type: ignore[arg-type]
-        ]
-        hypotheses = [
-            i for i in self._others_by_ref.get(ref, ()) if nodes[i].kind is NodeKind.HYPOTHESIS
-        ]
-        return sorted(existing + hypotheses)
+        Triggers are the nodes made since the last call: existing activities that may still
+        hold now, hypotheses, and planned activities (behaviours, requirements, effects:
+        whatever the plan may add), except those that an obligation of the same norm made.
+        """
+        if self.p.norms is NormMode.OFF:
+            return False
+        new = range(self._scanned, len(self.g.nodes))
+        self._scanned = len(self.g.nodes)
+        made = False
+        for norm in self.d.norms:
+            windows = self._windows_ahead(norm.name)
+            if not norm.obliged or not windows:
+                continue
+            values = self._obliged_values(norm)
+            old_c = list(self._seen_triggers.get((norm.name, norm.context), []))
+            new_c = [i for i in new if self._is_trigger(i, norm.context, norm.name)]
+            self._seen_triggers[(norm.name, norm.context)] = old_c + new_c
+            pairs: list[tuple[int, int | None]]
+            if norm.scope is None:
+                pairs = [(c, None) for c in new_c]
+            else:
+                old_s = list(self._seen_triggers.get((norm.name, norm.scope), []))
+                new_s = [i for i in new if self._is_trigger(i, norm.scope, norm.name)]
+                self._seen_triggers[(norm.name, norm.scope)] = old_s + new_s
+                pairs = [(c, sc) for c in new_c for sc in old_s + new_s]
+                pairs += [(c, sc) for c in old_c for sc in new_s]
+            for cid, sid in sorted(pairs, key=lambda x: (x[0], -1 if x[1] is None else x[1])):
+                self._obligation(norm, cid, sid, windows, values)
+                made = True
+        return made
+
+    def _obligation(
+        self,
+        norm: SocialNorm,
+        cid: int,
+        sid: int | None,
+        windows: tuple[tuple[int, int | None], ...],
+        values: list[ActivityRef],
+    ) -> None:
+        key = f"{norm.name}@{self._tag(cid)}"
+        if sid is not None:
+            key += f"&{self._tag(sid)}"
+        triggers = [self.g.nodes[cid]] + ([self.g.nodes[sid]] if sid is not None else [])
+        above = frozenset({norm.name}).union(*(t.norms for t in triggers))
+        index = len(self.g.obligations)
+        alts = tuple(
+            self._new(
+                ref,
+                NodeKind.OBLIGATION,
+                obligation_why(norm, [ref]),
+                goal_key=key,
+                obligation=index,
+                path=(ref,),
+                norms=above,
+            )
+            for ref in values
+        )
+        planned = any(t.existing is None and t.kind is not NodeKind.HYPOTHESIS for t in triggers)
+        self.g.obligations.append(
+            Obligation(norm, cid, sid, windows, alts, key, obligation_why(norm, values), planned)
+        )
+
+    def _obliged_values(self, norm: SocialNorm) -> list[ActivityRef]:
+        """The values an obligation may be met with: those of its patterns, in order."""
+        values: list[ActivityRef] = []
+        for pat in norm.obliged:
+            if pat.ref is not None:
+                cands = [pat.ref]
+            else:
+                cands = [pd.ref for pd in self.d.properties if self.d.matches(pat, pd.ref)]
+            for ref in cands:
+                if ref not in values:
+                    values.append(ref)
+        return values
+
+    def _is_trigger(self, nid: int, ref: ActivityRef, norm: str) -> bool:
+        """Whether a node may make a norm's context or scope hold from now on."""
+        node = self.g.nodes[nid]
+        if node.ref != ref or norm in node.norms:
+            return False
+        if node.existing is not None:
+            return _holds_from(node.existing, self.p.now)
+        # a node that can only be merged into another is never an activity of its own
+        return not node.resolvers or any(r.kind is not ResolverKind.UNIFY for r in node.resolvers)
 
     def _tag(self, nid: int) -> str:
         """A node in a goal key: ``x`` and the id of an existing activity, ``h`` and the node
-        id of a hypothesis (the plan renames it after the id the hypothesis gets)."""
+        id of a new one (the plan renames it after the id it gets)."""
         ex = self.g.nodes[nid].existing
         return f"x{ex.id}" if ex is not None else f"h{nid}"
 
-    def _window_now(self, name: str) -> tuple[int, int | None] | None:
-        """The enabled period of a norm that contains ``now`` (None: disabled now)."""
-        windows = self.p.norm_windows
-        if windows is None:
-            return (0, None)
+    def _windows_ahead(self, name: str) -> tuple[tuple[int, int | None], ...]:
+        """The enabled windows of a norm that have not ended by now."""
         now = self.p.now
-        for w in windows:
-            if w.norm == name and w.start <= now and (w.end is None or now < w.end):
-                return (w.start, w.end)
-        return None
+        return tuple(
+            (w0, w1) for w0, w1 in windows_of(name, self.p.norm_windows) if w1 is None or now < w1
+        )
 
     def _hypotheses(self) -> None:
         """One hypothesis per context value heading an operator, unless it is current."""
@@ -385,10 +431,10 @@ class _Unroller:
             self.g.hypotheses.append(nid)
 
     def _drain(self) -> None:
-        i = 0
-        while i < len(self.queue):
-            self._resolve(self.queue[i])
-            i += 1
+        """Resolve every queued node not resolved yet (resolving may queue more)."""
+        while self._resolved < len(self.queue):
+            self._resolve(self.queue[self._resolved])
+            self._resolved += 1
 
     # -- resolvers ---------------------------------------------------------------------------
 
@@ -567,6 +613,7 @@ class _Unroller:
             depth=parent.depth + 1,
             path=(*parent.path, ref),
             optional_goal=optional_goal,
+            norms=parent.norms,
         )
 
     def _req_why(self, op: Operator, req: Requirement) -> Why:
@@ -668,21 +715,40 @@ def goal_parent_constraints(graph: Graph, node: Node) -> list[Placed]:
 
 
 def obligation_constraints(ob: Obligation, alternative: int) -> list[Placed]:
-    """A norm's constraints on one alternative of an obligation: ``Obliged``, ``Context`` and
-    ``Scope`` name the alternative, the context trigger and the scope trigger."""
-    nodes = {"Obliged": alternative, "Context": ob.context}
-    if ob.scope is not None:
-        nodes["Scope"] = ob.scope
+    """A norm's constraints that place one alternative of an obligation (those that name
+    ``Obliged``): ``Obliged``, ``Context`` and ``Scope`` name the alternative, the context
+    trigger and the scope trigger."""
+    return _norm_constraints(ob.norm, placements(ob.norm), alternative, ob.context, ob.scope)
+
+
+def condition_constraints(norm: SocialNorm, context: int, scope: int | None) -> list[Placed]:
+    """A norm's conditions on a context and a scope (its constraints that do not name
+    ``Obliged``: a pair that breaks them makes no period in which the norm applies)."""
+    return _norm_constraints(norm, conditions(norm), None, context, scope)
+
+
+def _norm_constraints(
+    norm: SocialNorm,
+    specs: Sequence[ConstraintSpec],
+    obliged: int | None,
+    context: int,
+    scope: int | None,
+) -> list[Placed]:
+    nodes = {"Context": context}
+    if obliged is not None:
+        nodes["Obliged"] = obliged
+    if scope is not None:
+        nodes["Scope"] = scope
     out = []
-    for spec in ob.norm.constraints:
+    for spec in specs:
         missing = [a for a in spec.args if a not in nodes]
         if missing:
             # the DDL reader refuses these; a norm built in code may still have them
             raise PlanningError(
-                f"{spec} of norm {ob.norm.name} relates {missing[0]}, which the norm lacks"
+                f"{spec} of norm {norm.name} relates {missing[0]}, which the norm lacks"
             )
         ids = [nodes[a] for a in spec.args]
-        out.append(_placed(spec, ids, Why("norm", f"{spec} of norm {ob.norm.name}", spec.pos)))
+        out.append(_placed(spec, ids, Why("norm", f"{spec} of norm {norm.name}", spec.pos)))
     return out
 
 

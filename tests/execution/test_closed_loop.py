@@ -259,7 +259,9 @@ def test_a_goal_posted_on_the_quiet_retry_tick_is_planned(tmp_path: Path) -> Non
     inf = first(r, "inference", "Ctx::Late")
     assert inf["t"] == 11000  # the quiet retry after the reading at 10000
     assert first(r, "goal", "R::Beep")["t"] == 11000
-    assert first(r, "dispatch", "R::Beep")["t"] == 12000  # planned at the next tick
+    # planned with the inference (the plan may not take the context as ended: its network
+    # lets it go on), so dispatched at once; it was left to the next tick's plan
+    assert first(r, "dispatch", "R::Beep")["t"] == 11000
     assert r.summary["dispatched"] == ["R::Beep"]
     assert r.summary["goals"] == {f"{inf['id']}/r2": "achieved"}
 

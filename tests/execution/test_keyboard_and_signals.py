@@ -103,7 +103,9 @@ def test_keyboard_presses_become_readings_and_the_run_reacts(tmp_path: Path) -> 
     os.close(slave)
     try:
         events = out / "events.jsonl"
-        time.sleep(1.0)
+        # the terminal is in cbreak mode once the run has started (the first plan is logged):
+        # keys pressed before that are flushed when the mode is set (a fixed sleep raced it)
+        _wait_for(events, lambda e: any(x["type"] == "plan" for x in e))
         os.write(master, b"1n")  # Tom in the bedroom, nobody sleeping
         evs = _wait_for(events, lambda e: any(x["type"] == "dispatch" for x in e))
         reads = [(e["sensor"], e["value"]) for e in evs if e["type"] == "reading"]

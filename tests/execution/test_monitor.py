@@ -1,13 +1,16 @@
-"""Norm monitoring: a finished forbidden behaviour gives one violation per period it broke."""
+"""Norm monitoring: a finished forbidden behaviour gives one violation per enabled period it
+broke; an obligation is judged once, when its period closes (or when the run ends)."""
 
 from __future__ import annotations
 
 from smtplan.core.norms import NormMode
 from smtplan.core.settings import Settings
+from smtplan.ddl import parse_domain
+from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.events import EventLog
 from smtplan.execution.monitor import NormMonitor
 from smtplan.execution.records import History, RecordStatus
-from smtplan.planning.violations import Violation, ViolationKind
+from smtplan.planning.violations import Held, Violation, ViolationKind
 from tests.execution.parts import config, record
 
 S = RecordStatus
@@ -80,5 +83,63 @@ def test_an_inference_bounded_only_by_the_horizon_holds_until_now() -> None:
     mon, _ = _monitor(ctx, beep, settings=Settings(norm_weights=(("Quiet", 7),)))
     (v,) = mon.finished(beep, 5000)
     assert (v.start, v.end, v.weight, v.mode) == (3000, 5000, 7, NormMode.HARD)
-    held = mon.held(ctx.ref, (0, 10), 5000)
-    assert held == [(ctx, (0, 5000))]
+    assert mon.held(ctx, 5000) == Held(1, ctx.ref, 0, None)  # it still holds
+
+
+def test_a_disabled_norm_is_neither_enforced_nor_counted() -> None:
+    # Quiet is off from 5000 to 7000: the beep over [4000, 9000) broke it twice (a hard
+    # violation was recorded although the schedule had switched the norm off)
+    ctx = record(1, "C::c", S.INFERRED, (1000, 1000), (20000, 20000))
+    beep = record(2, "R::Beep", S.FINISHED, (4000, 4000), (9000, 9000))
+    events = ((5000, "Quiet", False), (7000, "Quiet", True))
+    mon, _ = _monitor(ctx, beep, norm_events=events)
+    found = mon.finished(beep, 9000)
+    assert [(v.start, v.end) for v in found] == [(4000, 5000), (7000, 9000)]
+    mon, _ = _monitor(ctx, beep, norm_events=((3000, "Quiet", False),))
+    assert mon.finished(beep, 9000) == []
+
+
+DUTY = parse_domain(
+    """(Domain Duty)
+(Sensor Door (Values Open Shut))
+(Actuator R (Values Knock Enter))
+(SocialNorm KnockFirst
+  (Context R::Enter)
+  (Obliged R::Knock)
+  (Constraint Before[1,3000](Obliged, Context))
+  (Weight 3))
+""",
+    "duty.ddl",
+)
+
+
+def _duty(*records, **kw) -> tuple[NormMonitor, EventLog]:
+    h, log = History(), EventLog()
+    for r in records:
+        h.add(r)
+    return NormMonitor(ExecutiveConfig(domain=DUTY, horizon=100_000, **kw), h, log), log
+
+
+def test_an_unmet_obligation_is_judged_once_when_its_period_closes() -> None:
+    enter = record(1, "R::Enter", S.RUNNING, (2000, 2000), (2001, None))
+    mon, log = _duty(enter, norms=NormMode.SOFT)
+    assert mon.tick(3000) == []  # still entering: not judged yet
+    enter.status, enter.end = S.FINISHED, (4000, 4000)
+    (v,) = mon.tick(5000)
+    assert v == Violation(
+        "KnockFirst", NormMode.SOFT, 3, 2000, 4000, (1,), ("R::Enter",), ViolationKind.OBLIGATION
+    )
+    assert v.cost == 3 and mon.tick(6000) == []  # once
+    (e,) = log.of_type("violation")
+    assert e["kind"] == "obligation" and e["activity"] == "R::Enter" and e["t"] == 5000
+
+
+def test_a_met_obligation_is_no_violation_and_open_ones_are_judged_at_the_end() -> None:
+    knock = record(1, "R::Knock", S.FINISHED, (0, 0), (1000, 1000))
+    enter = record(2, "R::Enter", S.FINISHED, (2000, 2000), (4000, 4000))
+    late = record(3, "R::Enter", S.RUNNING, (6000, 6000), (6001, None))
+    mon, _ = _duty(knock, enter, late, norms=NormMode.OFF)
+    assert mon.tick(5000) == []  # the knock came at most 3 s before
+    assert mon.tick(7000) == []  # the second entry is still going on
+    (v,) = mon.close(8000)  # and no knock just before it: broken, as far as the run went
+    assert (v.start, v.end, v.activities, v.mode, v.cost) == (6000, 8000, (3,), NormMode.OFF, 0)

@@ -9,6 +9,7 @@ test says otherwise.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -201,7 +202,9 @@ def test_a_hard_impossible_obligation_names_the_norm_and_its_line(
 ) -> None:
     text = _scenario(tmp_path, weight=weight, unavailable=True)
     p = plan_text(tmp_path, text, norms="hard")
-    assert p.status == "partial" and p.violations == ()
+    # the plan breaks the norm and says so (a run will count it), at no cost under hard norms
+    assert p.status == "partial" and p.cost_violations == 0
+    assert p.violations == (replace(_broken(3000, 5000), mode=NormMode.HARD, weight=weight),)
     (u,) = p.unplanned
     assert u.goal == "Robot::Greet"
     assert u.key == f"GreetInLight@x{HALL}&x{LIGHT}"
@@ -229,10 +232,16 @@ def test_a_hard_obligation_its_constraint_makes_impossible_names_the_constraint(
     assert "Duration[100,200](Head) in operator Robot::Greet (duty.ddl:5)" in u.reason
 
 
-def test_no_obligation_under_norms_off(tmp_path: Path) -> None:
+def test_no_obligation_under_norms_off_but_the_plan_is_measured(tmp_path: Path) -> None:
+    # nothing is planned for the norm, but the plan says what the norm would say (as a run
+    # measures it): it was reported as keeping every norm
     text = _scenario(tmp_path, weight=7, unavailable=True)
     p = plan_text(tmp_path, text, norms="off")
-    assert p.status == "plan" and p.violations == () and p.unplanned == ()
+    assert p.status == "plan" and p.unplanned == () and p.cost_violations == 0
+    assert p.violations == (replace(_broken(3000, 5000), mode=NormMode.OFF),)
+    text = _scenario(tmp_path, weight=7)
+    p = plan_text(tmp_path, text, norms="off")
+    assert ids(p, "Robot::Greet") == [] and len(p.violations) == 1
 
 
 def test_an_inferred_context_names_its_obligation_by_its_plan_id() -> None:
