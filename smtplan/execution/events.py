@@ -3,11 +3,11 @@
 Every event has ``t`` (simulated ms) and ``type``; events about one activity also carry
 ``"activity": "Var::Value"``.  Types: ``reading``, ``inference``, ``retraction``, ``goal``,
 ``drop``, ``plan``, ``replan``, ``unplanned``, ``explanation``, ``dispatch``, ``feedback``,
-``timeout``, ``violation``, ``norm``, ``warning``, ``world`` (events of the simulated world).
-A ``violation`` that happened carries the violation record (``norm``, ``kind``, ``mode``,
-``weight``, ``start``, ``end``, ``duration_ms``, ``activities``, ``labels``); one the plan
-predicts, written when the behaviour is dispatched, carries ``norm``, ``weight`` and
-``predicted_ms``.
+``timeout``, ``predicted_violation``, ``violation``, ``norm``, ``warning``, ``world`` (events of
+the simulated world).  A ``violation`` (one that happened) and a ``predicted_violation`` (one
+the plan predicts, written when the behaviour is dispatched) carry the violation record
+(``norm``, ``kind``, ``mode``, ``weight``, ``start``, ``end``, ``duration_ms``,
+``activities``, ``labels``).
 Because each line is flushed at once, a run that is killed keeps everything up to the kill.
 
 Other sources of events (the simulated world) are *fed* into the log: before each event is
