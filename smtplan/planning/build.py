@@ -37,6 +37,7 @@ from smtplan.planning.unroll import (
     NodeKind,
     Obligation,
     ResolverKind,
+    applies_while,
     condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
@@ -271,6 +272,9 @@ def build(graph: Graph, m: Model) -> Built:
     for inst in m.enc.norm_instances:
         if _instance_present(b, m, inst) and not m.true(inst.violation):
             _keep_apart(b, inst, m.s, m.e)
+    for oi in m.enc.obligations:
+        if m.true(oi.due) and not any(m.present(x) for x in oi.obligation.alternatives):
+            _keep_due(b, oi.obligation, m)
     # the network, free of resource peaks in every schedule, and its bounds
     stn, intervals = _network(b, p.horizon)
     _no_peaks(b, m, stn, intervals)
@@ -401,6 +405,31 @@ def _keep_apart(
         if broken is not None:
             _post_difference(b, *broken, cwhy)
             return
+
+
+def _keep_due(b: _Network, ob: Obligation, m: Model) -> None:
+    """Post, as the model has it, why an obligation the plan leaves unmet is due: its triggers
+    overlap, meet the norm's conditions, last past now and share the enabled window the model
+    puts them in (so the violation's period is one of the plan's network, not of the model)."""
+    if any(b.representative(t) not in b.ids for t in ob.triggers):
+        return
+    why = Why("norm", f"norm {ob.norm.name} is due ({applies_while(ob.norm)})", ob.norm.pos)
+    now = b.p.now
+    for x in ob.triggers:
+        _post_difference(b, None, "O", x, "E", now + 1, None, why)
+        for y in ob.triggers:
+            if x != y:
+                _post_difference(b, x, "S", y, "E", 1, None, why)
+    for spec, cx, cy, cwhy in condition_constraints(ob.norm, ob.context, ob.scope):
+        b.post(spec, cx, cy, cwhy)
+    for w0, w1 in ob.windows:
+        if all((w1 is None or m.s(x) < w1) and (w0 <= 0 or w0 < m.e(x)) for x in ob.triggers):
+            for x in ob.triggers:
+                if w1 is not None:
+                    _post_difference(b, None, "O", x, "S", None, w1 - 1, why)
+                if w0 > 0:
+                    _post_difference(b, None, "O", x, "E", w0 + 1, None, why)
+            break
 
 
 Point = tuple[int | None, str]  # (node, "S" or "E"); (None, "O") is the origin

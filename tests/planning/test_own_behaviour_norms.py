@@ -220,3 +220,20 @@ def test_an_obligation_switched_back_on_applies_from_that_moment(
     p = plan_text(tmp_path, text, 0, norms="hard")
     assert p.status is PlanStatus.PLAN and p.violations == ()
     assert len(ids(p, "RobotInteraction::Knock")) == knocks
+
+
+def test_an_unmet_obligation_is_due_in_the_plans_own_network(tmp_path: Path) -> None:
+    # knocking before a context that started before now is impossible: the obligation is
+    # unmet, and the plan's network says why it is due (the context lasts past now); it
+    # reported a violation of 0 ms on a context the network let end at 1 ms
+    (tmp_path / "d.ddl").write_text(
+        INFERRED.format(norm=MUST_R.format(weight="")).replace("During(Obliged", "Before(Obliged"),
+        encoding="utf-8",
+    )
+    p = plan_text(tmp_path, INFERRED_SCENARIO, 2000, norms="hard")
+    (ctx,) = ids(p, "C::c")
+    assert p.activity(ctx).end[0] == 2001
+    (v,) = p.violations
+    assert (v.norm, v.kind, v.activities) == ("MustR", ViolationKind.OBLIGATION, (ctx,))
+    assert v.start == 2000 and v.end == 2001
+    assert "R::r" in {u.goal for u in p.unplanned}
