@@ -208,6 +208,17 @@ class Adoption:
                 est = a.start[0] if a.start[0] is not None else result.now
                 window = first[key] = PlannedWindow(result.now, est, a.end[0], a.end[1])
             steps.append(_record(a, a.origin, _S.PLANNED, now, window=window))
+        by_id = {rec.id: rec for rec in steps}
+        for rec in steps:
+            if rec.operator is None or rec.role is not Role.ACTUATOR:
+                continue
+            effects = {r.key for r in self.domain.operators[rec.operator].requirements if r.effect}
+            rec.achieves = tuple(
+                (key, eff.ref)
+                for link, eid in rec.links
+                if link in effects and (eff := by_id.get(eid)) is not None
+                for key in eff.goal_keys()
+            )
         for a in result.activities:
             self.history.reserve(a.id)
         return steps

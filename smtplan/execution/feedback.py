@@ -123,7 +123,16 @@ class FeedbackHandler:
         self.log.emit(now, "replan", activity=rec.label, reason=reason)
 
     def _progress(self, rec: ActivityRecord, now: int) -> None:
-        """Meet the pending goals ``rec`` was done for."""
+        """Meet the pending goals ``rec`` was done for, and those its effects meet (a goal on
+        a value that a behaviour achieves, such as ``Toys::Away``, is met when it succeeds)."""
+        self._meet(rec, now)
+        for key, ref in rec.achieves:
+            goal = self.goals.get(key)
+            if goal is not None and goal.status is GoalStatus.PENDING and ref == goal.goal.ref:
+                goal.status = GoalStatus.ACHIEVED
+                self.log.emit(now, "goal", activity=str(ref), key=key, status="achieved")
+
+    def _meet(self, rec: ActivityRecord, now: int) -> None:
         for key in rec.goal_keys():
             goal = self.goals.get(key)
             if goal is None or goal.status is not GoalStatus.PENDING:

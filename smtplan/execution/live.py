@@ -149,8 +149,11 @@ class LiveSet:
         net = self.select(now, running)
         live_ids = {e.id for e in net.existing}
         goals = []
-        for g in self.goals.values():
-            if g.status is not GoalStatus.PENDING:
+        # a goal that a running behaviour's effect will meet is in progress (planned again
+        # only if the behaviour fails)
+        underway = {k for aid in running for k, _ in self.history[aid].achieves}
+        for key, g in self.goals.items():
+            if g.status is not GoalStatus.PENDING or key in underway:
                 continue
             if g.goal.parent is not None and g.goal.parent not in live_ids:
                 continue

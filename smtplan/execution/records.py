@@ -110,6 +110,9 @@ class ActivityRecord:
     #: every goal it serves (``goal`` is the first)
     goals: tuple[str, ...] = ()
     window: PlannedWindow | None = None
+    #: the goals its effects meet, with the value each effect gives (a behaviour that
+    #: achieves ``Toys::Away`` meets a goal on it when it succeeds)
+    achieves: tuple[tuple[str, ActivityRef], ...] = ()
 
     @property
     def label(self) -> str:

@@ -371,3 +371,52 @@ def test_one_context_one_inference_until_its_evidence_ends(tmp_path: Path) -> No
     r = run_text(tmp_path, text)
     # one inference per reading of S::s: the second rests on new evidence
     assert [e["t"] for e in events(r, "inference")] == [1000, 21000]
+
+
+TIDY = """(Domain Toys)
+(Actuator Robot (Values Tidy))
+(PlanningOperator
+  (Head Robot::Tidy)
+  (AchievedState eff1 Toys::Away)
+  (Constraint Duration[2000,2000](Head))
+  (Constraint Meets(Head,eff1)))
+"""
+
+
+def test_a_goal_met_by_a_behaviours_effect_is_achieved_once(tmp_path: Path) -> None:
+    # regression: a goal on a value that only an effect gives (Toys::Away) was never marked
+    # achieved, and the behaviour was dispatched again at every tick (21 times in 20 s)
+    (tmp_path / "d.ddl").write_text(TIDY, encoding="utf-8")
+    text = 'domain = "d.ddl"\nhorizon = 60000\nend = 20000\n[[goal]]\nactivity = "Toys::Away"\n'
+    r = run_text(tmp_path, text)
+    assert r.summary["dispatched"] == ["Robot::Tidy"]
+    assert r.summary["goals"] == {"goal0": "achieved"}
+    assert first(r, "goal", "Toys::Away")["status"] == "posted"
+    (done,) = [e for e in events(r, "goal") if e["status"] == "achieved"]
+    assert (done["t"], done["activity"]) == (2000, "Toys::Away")
+
+
+ARMS = """(Domain Arms)
+(Resource Arms 1)
+(Actuator Robot (Values Tidy))
+(Actuator Arm2 (Values Lift))
+(PlanningOperator (Head Robot::Tidy) (AchievedState eff1 Toys::Away) (RequiredResource Arms(1))
+  (Constraint Duration[3000,3000](Head)) (Constraint Meets(Head,eff1)))
+(Operator (Head Arm2::Lift) (RequiredResource Arms(1)) (Constraint Duration[3000,3000](Head)))
+"""
+
+
+def test_a_running_behaviour_keeps_its_resource_and_its_goal_when_replanning(
+    tmp_path: Path,
+) -> None:
+    # regression: a replan while Tidy ran dispatched another Tidy (two Arms(1) users at once),
+    # and later the goal posted at 1 s starved behind Tidy's endless re-dispatches
+    (tmp_path / "d.ddl").write_text(ARMS, encoding="utf-8")
+    text = (
+        'domain = "d.ddl"\nhorizon = 60000\nend = 20000\n[[goal]]\nactivity = "Toys::Away"\n'
+        '[[goal]]\nactivity = "Arm2::Lift"\nat = 1000\n'
+    )
+    r = run_text(tmp_path, text)
+    spans = [(e["activity"], e["t"]) for e in events(r, "dispatch")]
+    assert spans == [("Robot::Tidy", 0), ("Arm2::Lift", 3000)]
+    assert r.summary["goals"] == {"goal0": "achieved", "goal1": "achieved"}
