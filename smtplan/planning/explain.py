@@ -82,20 +82,33 @@ def unplanned(graph: Graph, m: Model, built: Built) -> tuple[Unplanned, ...]:
         alternatives = _alternatives(graph, m, nid)
         reasons: list[str] = []
         causes: list[Why] = []
+        each: list[tuple[str, str]] = []
         for alt_nid, forced in alternatives:
             whys = explain_goal(graph, m, alt_nid, forced)
             causes.extend(whys)
             text = _reason_text(whys) if whys else "it conflicts with the rest of the plan"
+            each.append((str(graph.node(alt_nid).ref), text))
             if len(alternatives) > 1:
                 text = f"{graph.node(alt_nid).ref}: {text}"
             reasons.append(text)
         goal_ref = graph.node(alternatives[0][0]).ref if alternatives else node.ref
+        common = ""
         if node.obligation is not None:
             # the goal is the norm's: say so first, with the norm's line
             ob_why = graph.obligations[node.obligation].why
-            reasons.insert(0, str(ob_why))
+            common = str(ob_why)
+            reasons.insert(0, common)
             causes.insert(0, ob_why)
-        out.append(Unplanned(str(goal_ref), key, "; ".join(reasons), tuple(causes)))
+        out.append(
+            Unplanned(
+                str(goal_ref),
+                key,
+                "; ".join(reasons),
+                tuple(causes),
+                tuple(each) if len(each) > 1 else (),
+                common,
+            )
+        )
     return tuple(out)
 
 

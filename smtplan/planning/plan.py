@@ -72,12 +72,34 @@ class PlanConstraint:
 
 @dataclass(frozen=True)
 class Unplanned:
-    """A goal with no plan now, and why (the blocking norms, requirements, constraints)."""
+    """A goal with no plan now, and why (the blocking norms, requirements, constraints).
+
+    ``reason`` is the whole explanation on one line; when the goal has several alternatives
+    (operators, or obliged values), ``alternatives`` gives each value with what blocks it
+    alone, and ``common`` what blocks them all (the norm of an obligation)."""
 
     goal: str
     key: str
     reason: str
     causes: tuple[Why, ...] = ()
+    alternatives: tuple[tuple[str, str], ...] = ()
+    common: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry of ``unplanned`` in the plan JSON."""
+        out: dict[str, Any] = {"goal": self.goal, "reason": self.reason}
+        if self.alternatives:
+            out["alternatives"] = [{"value": v, "reason": r} for v, r in self.alternatives]
+        return out
+
+    def to_text(self) -> list[str]:
+        """Its lines in the readable plan: one per alternative, each naming what blocks it."""
+        if not self.alternatives:
+            return [f"unplanned {self.goal}: {self.reason}"]
+        head = f"unplanned {self.goal}" + (f": {self.common}" if self.common else "")
+        return [head + ", and each way of planning it is blocked:"] + [
+            f"  {value}: {reason}" for value, reason in self.alternatives
+        ]
 
 
 class PlanStatus(StrEnum):
@@ -203,7 +225,7 @@ class Plan:
                 "violations": number_json(self.cost_violations),
                 "behaviours": number_json(self.cost_behaviours),
             },
-            "unplanned": [{"goal": u.goal, "reason": u.reason} for u in self.unplanned],
+            "unplanned": [u.to_json() for u in self.unplanned],
             "explanation": list(self.explanation),
             "optimal": self.optimal,
             "outcome": self.outcome.value,
@@ -251,7 +273,7 @@ class Plan:
             f"behaviours {number_text(self.cost_behaviours)}"
         )
         for u in self.unplanned:
-            lines.append(f"unplanned {u.goal}: {u.reason}")
+            lines.extend(u.to_text())
         for x in self.explanation:
             lines.append(f"explanation: {x}")
         return "\n".join(lines)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 from smtplan.core.refs import ActivityRef
 from smtplan.core.settings import Settings
@@ -14,6 +15,7 @@ from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
 from smtplan.planning.search import search
 from smtplan.planning.unroll import unroll
+from tests.planning.helpers import DOMAINS, plan_text
 from tests.planning.tiny import NORM, goal, hall, problem
 
 
@@ -83,3 +85,41 @@ def test_missing_goals_are_the_live_goals_without_a_plan() -> None:
     missing = explain.missing_goals(graph, found.model, builder.build(found.model))
     assert [(str(graph.node(n).ref), key) for n, key in missing] == [("Robot::Wave", "g0")]
     assert ActivityRef("Robot", "Greet") in {a.ref for a in builder.build(found.model).activities}
+
+
+def test_an_unplanned_goal_gives_one_line_per_alternative(tmp_path: Path) -> None:
+    # John sleeps (FollowMe is forbidden) and the screen is unavailable (DisplayFollowMe):
+    # one line per alternative, each naming what blocks it (it was one long line that
+    # repeated the goal's name and mixed the causes of both)
+    text = (
+        f'domain = "{DOMAINS / "hospital-norms.ddl"}"\nhorizon = 600000\n'
+        '[planner]\nunavailable = ["RobotInteraction::DisplayFollowMe"]\n'
+        '[[sensor]]\nname = "ChildLocation"\nreadings = [[0, "Bedroom"]]\n'
+        '[[sensor]]\nname = "OtherChild"\nreadings = [[0, "Sleeping"]]\n'
+    )
+    p = plan_text(tmp_path, text, 1000)
+    (u,) = p.unplanned
+    assert [v for v, _ in u.alternatives] == [
+        "RobotInteraction::FollowMe",
+        "RobotInteraction::DisplayFollowMe",
+    ]
+    follow, display = (r for _, r in u.alternatives)
+    assert follow.startswith("norm QuietNearSleepers forbids RobotInteraction::FollowMe")
+    assert "unavailable" not in follow
+    assert (
+        display
+        == "RobotInteraction::DisplayFollowMe unavailable in this scenario (scenario.toml:4)"
+    )
+    lines = p.to_text().splitlines()
+    at = next(i for i, x in enumerate(lines) if x.startswith("unplanned "))
+    assert lines[at] == (
+        "unplanned RobotInteraction::FollowMe, and each way of planning it is blocked:"
+    )
+    assert lines[at + 1].startswith("  RobotInteraction::FollowMe: norm QuietNearSleepers")
+    assert lines[at + 2] == f"  RobotInteraction::DisplayFollowMe: {display}"
+    (entry,) = p.to_json()["unplanned"]
+    assert entry["alternatives"][1] == {
+        "value": "RobotInteraction::DisplayFollowMe",
+        "reason": display,
+    }
+    assert entry["reason"] == u.reason  # the whole reason, on one line, as before
