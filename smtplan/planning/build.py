@@ -30,7 +30,7 @@ from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
 from smtplan.planning.encoder import Model, NormInstance
 from smtplan.planning.plan import PlanActivity, PlanConstraint
-from smtplan.planning.problem import Origin
+from smtplan.planning.problem import Existing, Origin
 from smtplan.planning.unroll import (
     Graph,
     Node,
@@ -184,11 +184,7 @@ def build(graph: Graph, m: Model) -> Built:
         ex = node.existing
         if ex is None:
             continue
-        why = ex.why or Why("commitment", str(ex.ref))
-        if ex.start != (None, None):
-            b.post(_spec("Release", ex.start), node.nid, None, why)
-        if ex.end != (None, None):
-            b.post(_spec("Deadline", ex.end), node.nid, None, why)
+        why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
             if node.nid in graph.passive:  # not in the model: its assumed end, as encoded
                 exp = ex.expected_end
@@ -318,11 +314,7 @@ def known(graph: Graph) -> Built | None:
     for node in nodes:
         ex = node.existing
         assert ex is not None
-        why = ex.why or Why("commitment", str(ex.ref))
-        if ex.start != (None, None):
-            b.post(_spec("Release", ex.start), node.nid, None, why)
-        if ex.end != (None, None):
-            b.post(_spec("Deadline", ex.end), node.nid, None, why)
+        why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
             exp = ex.expected_end
             end = exp if exp is not None and exp > p.now else p.horizon
@@ -341,26 +333,40 @@ def known(graph: Graph) -> Built | None:
         ex = node.existing
         assert ex is not None
         sb, eb = bounds[ex.id]
-        activities.append(
-            PlanActivity(
-                ex.id,
-                node.ref,
-                node.role,
-                ex.origin,
-                sb,
-                eb,
-                status=ex.status.value,
-                goal=ex.goal_key,
-                operator=ex.operator,
-                links=ex.links,
-                ongoing=ex.ongoing,
-                why=ex.why,
-            )
-        )
+        activities.append(_existing_activity(node, ex, ex.id, sb, eb))
     activities.sort(key=lambda a: a.id)
     return Built(
         tuple(activities), tuple(b.constraints), (), 0, (), (), b.ids, bounds, stn, intervals
     )
+
+
+def _existing_activity(node: Node, ex: Existing, aid: int, sb: Bounds, eb: Bounds) -> PlanActivity:
+    """The plan's record of an existing activity, with its bounds in the plan."""
+    return PlanActivity(
+        aid,
+        node.ref,
+        node.role,
+        ex.origin,
+        sb,
+        eb,
+        new=False,
+        status=ex.status.value,
+        goal=ex.goal_key,
+        operator=ex.operator,
+        links=ex.links,
+        ongoing=ex.ongoing,
+        why=ex.why,
+    )
+
+
+def _known_bounds(b: _Network, nid: int, ex: Existing) -> Why:
+    """Post an existing activity's known bounds; the reason they hold (its record's)."""
+    why = ex.why or Why("commitment", str(ex.ref))
+    if ex.start != (None, None):
+        b.post(_spec("Release", ex.start), nid, None, why)
+    if ex.end != (None, None):
+        b.post(_spec("Deadline", ex.end), nid, None, why)
+    return why
 
 
 def _instance_present(b: _Network, m: Model, inst: NormInstance) -> bool:
@@ -787,23 +793,7 @@ def _activities(
         sb, eb = bounds[aid]
         ex = node.existing
         if ex is not None:
-            out.append(
-                PlanActivity(
-                    aid,
-                    node.ref,
-                    node.role,
-                    ex.origin,
-                    sb,
-                    eb,
-                    new=False,
-                    status=ex.status.value,
-                    goal=ex.goal_key,
-                    operator=ex.operator,
-                    links=ex.links,
-                    ongoing=ex.ongoing,
-                    why=ex.why,
-                )
-            )
+            out.append(_existing_activity(node, ex, aid, sb, eb))
             continue
         k = m.chosen(nid) if node.needs_justification else None
         op_index = None
