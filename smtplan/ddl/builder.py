@@ -29,6 +29,7 @@ or with a Java exception:
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NoReturn
@@ -41,7 +42,8 @@ from smtplan.core.errors import (
     SmtPlanError,
     SourcePos,
 )
-from smtplan.core.numbers import integer_text
+from smtplan.core.norms import Weight, exact
+from smtplan.core.numbers import integer_text, spell
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS, RelationSpec
 from smtplan.core.words import suggest
@@ -135,6 +137,25 @@ def _int(text: str, pos: SourcePos | None) -> int | None:
         :mod:`smtplan.core.numbers`).
     """
     return integer_text(text, pos, DDLSemanticError)
+
+
+#: a weight or a cost: a non-negative decimal, at most 12 digits before the point and 6 after
+_WEIGHT_RE = re.compile(r"[0-9]{1,12}(\.[0-9]{1,6})?")
+_DIGITS_RE = re.compile(r"[0-9]+(\.[0-9]+)?")
+
+
+def _weight(text: str, pos: SourcePos | None) -> Weight | None:
+    """Return the exact non-negative decimal an atom spells (``3``, ``2.5``), or None.
+
+    Raises
+    ------
+    DDLSemanticError
+        At ``pos``, for a number out of the range of every number (see
+        :mod:`smtplan.core.numbers`).
+    """
+    if _DIGITS_RE.fullmatch(text):
+        integer_text(text.split(".")[0], pos, DDLSemanticError)
+    return exact(text) if _WEIGHT_RE.fullmatch(text) else None
 
 
 def _plural(n: int, word: str) -> str:
@@ -698,10 +719,11 @@ class _Builder:
         if not isinstance(cost_atom, Atom):
             _syntax(f"the form is written {shape}", form.pos)
         _expect_end(form, i + 1, shape)
-        cost = _int(cost_atom.text, cost_atom.pos)
-        if cost is None or cost < 0:
+        cost = _weight(cost_atom.text, cost_atom.pos)
+        if cost is None:
             _semantic(
-                f"the cost of {ref} must be a non-negative integer, got '{cost_atom.text}'",
+                f"the cost of {ref} must be a non-negative number (at most 12 digits and 6 "
+                f"decimals), got '{spell(cost_atom.text)}'",
                 cost_atom.pos,
             )
         previous = self.costs.get(ref)
@@ -861,7 +883,7 @@ class _Builder:
         forbidden: list[Pattern] = []
         obliged: list[Pattern] = []
         constraints: list[tuple[ConstraintSpec, list[Atom]]] = []
-        weight: int | None = None
+        weight: Weight | None = None
         for node in form.items[2:]:
             keyword = node.head if isinstance(node, SList) else None
             if not isinstance(node, SList) or keyword not in NORM_KEYWORDS:
@@ -904,11 +926,11 @@ class _Builder:
                     _syntax(f"the form is written {shape}", node.pos)
                 _expect_end(node, 2, shape)
                 weight_atom = node.items[1]
-                weight = _int(weight_atom.text, weight_atom.pos)
-                if weight is None or weight < 0:
+                weight = _weight(weight_atom.text, weight_atom.pos)
+                if weight is None:
                     _semantic(
-                        f"the weight of norm {name.text} must be a non-negative integer, "
-                        f"got '{weight_atom.text}'",
+                        f"the weight of norm {name.text} must be a non-negative number (at "
+                        f"most 12 digits and 6 decimals), got '{spell(weight_atom.text)}'",
                         weight_atom.pos,
                     )
             else:

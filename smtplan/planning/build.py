@@ -20,29 +20,47 @@ plan's network:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Hashable
+from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass
 
+from smtplan.core.norms import NormMode, Weight
 from smtplan.core.refs import Role
+from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec
-from smtplan.planning.encoder import Model
+from smtplan.planning.encoder import Model, NormInstance
 from smtplan.planning.plan import PlanActivity, PlanConstraint
-from smtplan.planning.problem import Origin
+from smtplan.planning.problem import Existing, Origin
 from smtplan.planning.unroll import (
     Graph,
     Node,
     NodeKind,
     Obligation,
     ResolverKind,
+    applies_while,
+    condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
     resolver_constraints,
 )
-from smtplan.planning.violations import Violation, ViolationKind
-from smtplan.temporal.stn import STN, Interval, add_interval, relation_constraints
+from smtplan.planning.violations import (
+    Held,
+    Violation,
+    ViolationKind,
+    due,
+    forbidden_violations,
+    measure,
+)
+from smtplan.temporal.stn import (
+    STN,
+    Interval,
+    NegativeCycleError,
+    add_interval,
+    relation_constraints,
+    symbolic_differences,
+)
 
-__all__ = ["Builder", "Built", "build", "makespan", "obligation_key"]
+__all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key"]
 
 _BEFORE = "BeforeOrMeets"
 
@@ -61,7 +79,7 @@ class Built:
     activities: tuple[PlanActivity, ...]
     constraints: tuple[PlanConstraint, ...]
     violations: tuple[Violation, ...]
-    behaviour_cost: int
+    behaviour_cost: Weight
     retracted: tuple[int, ...]
     moot: tuple[str, ...]
     ids: dict[int, int]
@@ -116,6 +134,15 @@ class _Network:
             PlanConstraint(ConstraintSpec(spec.type, spec.bounds, spec.args, spec.pos), ra, rb, why)
         )
 
+    def may_hold(self, nid: int, bounds: Mapping[int, tuple[Bounds, Bounds]], t: int) -> bool:
+        """Whether the node's activity may last until ``t`` in the plan's network (its latest
+        end is not before ``t``)."""
+        aid = self.ids.get(self.representative(nid))
+        if aid is None:
+            return False
+        latest = bounds[aid][1][1]
+        return latest is None or latest >= t
+
     def order(self, a: int, b: int, why: Why) -> None:
         """Post the model's order of two activities that must not overlap."""
         if self.m.e(a) <= self.m.s(b):
@@ -157,11 +184,7 @@ def build(graph: Graph, m: Model) -> Built:
         ex = node.existing
         if ex is None:
             continue
-        why = ex.why or Why("commitment", str(ex.ref))
-        if ex.start != (None, None):
-            b.post(_spec("Release", ex.start), node.nid, None, why)
-        if ex.end != (None, None):
-            b.post(_spec("Deadline", ex.end), node.nid, None, why)
+        why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
             if node.nid in graph.passive:  # not in the model: its assumed end, as encoded
                 exp = ex.expected_end
@@ -241,37 +264,18 @@ def build(graph: Graph, m: Model) -> Built:
     for x, y, why in m.enc.exclusive_pairs:
         if m.present(x) and m.present(y) and b.representative(x) != b.representative(y):
             b.order(x, y, why)
-    _resource_orders(b, m)
+    _resource_pairs(b, m)
     for inst in m.enc.norm_instances:
-        f, c, sc = inst.forbidden, inst.context, inst.scope
-        if not (m.present(f) and m.present(c) and (sc is None or m.present(sc))):
-            continue
-        if b.representative(f) != f:
-            continue
-        if inst.violation is not None and m.true(inst.violation):
-            continue  # a soft norm the plan breaks: reported below
-        why = Why(
-            "norm",
-            f"norm {inst.norm.name} keeps {graph.node(f).ref} apart from {graph.node(c).ref}",
-            inst.norm.pos,
-        )
-        sides: list[tuple[int, int]] = [(f, c), (c, f)]
-        if sc is not None:
-            sides += [(f, sc), (sc, f)]
-        w0, w1 = inst.window
-        placed = False
-        for u, v in sides:
-            if m.e(u) <= m.s(v):
-                b.post(_spec(_BEFORE, (0, None)), u, v, why)
-                placed = True
-                break
-        if not placed and w0 > 0 and m.e(f) <= w0:
-            b.post(_spec("Deadline", (0, w0)), f, None, why)
-        elif not placed and w1 is not None and m.s(f) >= w1:
-            b.post(_spec("Release", (w1, None)), f, None, why)
-    # bounds of the chosen network
-    stn, intervals, bounds, est = _bounds(b, p.horizon)
-    violations = _broken_prohibitions(b, m, est) + _broken_obligations(b, m, est)
+        if _instance_present(b, m, inst) and not m.true(inst.violation):
+            _keep_apart(b, inst, m.s, m.e)
+    for oi in m.enc.obligations:
+        if m.true(oi.due) and not any(m.present(x) for x in oi.obligation.alternatives):
+            _keep_due(b, oi.obligation, m)
+    # the network, free of resource peaks in every schedule, and its bounds
+    stn, intervals = _network(b, p.horizon)
+    _no_peaks(b, m, stn, intervals)
+    violations = _violations(b, m, stn, intervals)
+    bounds, _ = _bounds(stn, intervals)
     activities, cost, moot = _activities(graph, m, b, bounds)
     retracted = tuple(
         n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
@@ -290,108 +294,416 @@ def build(graph: Graph, m: Model) -> Built:
     )
 
 
-def _violation(
-    b: _Network,
-    norm: str,
-    weight: int | None,
-    kind: ViolationKind,
-    reps: list[int],
-    lo: int,
-    hi: int,
-) -> Violation:
-    """The record of a broken soft norm over ``[lo, hi)`` (an empty period reads as one
-    that lasts 0 ms from ``lo``), with the activities of the representatives ``reps``."""
-    return Violation(
-        norm=norm,
-        mode=b.p.norms,
-        weight=weight,
-        start=lo,
-        end=max(lo, hi),
-        activities=tuple(b.ids[r] for r in reps),
-        labels=tuple(str(b.g.node(r).ref) for r in reps),
-        kind=kind,
+class _NoModel:
+    """The decisions of no model: nothing new is present, nothing is chosen."""
+
+    def chosen(self, nid: int) -> int | None:
+        return None
+
+
+def known(graph: Graph) -> Built | None:
+    """The network of what is known when the search found no model in time: the existing
+    activities (committed inferences kept) with their bounds and constraints, an ongoing
+    reading lasting as assumed; None if even that is inconsistent.
+    """
+    p = graph.problem
+    b = _Network(graph, _NoModel())  # type: ignore[arg-type]
+    nodes = [n for n in graph.nodes if n.existing is not None]
+    for node in nodes:
+        b.ids[node.nid] = node.existing.id  # type: ignore[union-attr]
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        why = _known_bounds(b, node.nid, ex)
+        if ex.ongoing:
+            exp = ex.expected_end
+            end = exp if exp is not None and exp > p.now else p.horizon
+            b.post(_spec("Deadline", (end, end)), node.nid, None, why)
+    for ec in p.constraints:
+        x, z = graph.by_existing.get(ec.frm), graph.by_existing.get(ec.to) if ec.to else None
+        if x is not None and (ec.to is None or z is not None):
+            b.post(ec.spec, x, z, ec.why)
+    try:
+        stn, intervals = _network(b, p.horizon)
+    except NegativeCycleError:
+        return None
+    bounds, _ = _bounds(stn, intervals)
+    activities = []
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        sb, eb = bounds[ex.id]
+        activities.append(_existing_activity(node, ex, ex.id, sb, eb))
+    activities.sort(key=lambda a: a.id)
+    return Built(
+        tuple(activities), tuple(b.constraints), (), 0, (), (), b.ids, bounds, stn, intervals
     )
 
 
-def _broken_prohibitions(b: _Network, m: Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
-    """The soft norms whose forbidden behaviour the plan schedules while they apply.
+def _existing_activity(node: Node, ex: Existing, aid: int, sb: Bounds, eb: Bounds) -> PlanActivity:
+    """The plan's record of an existing activity, with its bounds in the plan."""
+    return PlanActivity(
+        aid,
+        node.ref,
+        node.role,
+        ex.origin,
+        sb,
+        eb,
+        new=False,
+        status=ex.status.value,
+        goal=ex.goal_key,
+        operator=ex.operator,
+        links=ex.links,
+        ongoing=ex.ongoing,
+        why=ex.why,
+    )
 
-    A violation names the behaviour, the context and the scope, and lasts while the
-    behaviour overlaps the period in which the norm applies (in the earliest schedule).
+
+def _known_bounds(b: _Network, nid: int, ex: Existing) -> Why:
+    """Post an existing activity's known bounds; the reason they hold (its record's)."""
+    why = ex.why or Why("commitment", str(ex.ref))
+    if ex.start != (None, None):
+        b.post(_spec("Release", ex.start), nid, None, why)
+    if ex.end != (None, None):
+        b.post(_spec("Deadline", ex.end), nid, None, why)
+    return why
+
+
+def _instance_present(b: _Network, m: Model, inst: NormInstance) -> bool:
+    """Whether a forbidden behaviour, its context and scope are all in the plan, the
+    behaviour as an activity of its own."""
+    members = [inst.forbidden, inst.context] + ([inst.scope] if inst.scope is not None else [])
+    return (
+        all(m.present(x) for x in members)
+        and b.representative(inst.forbidden) in b.ids
+        and (b.representative(inst.forbidden) == inst.forbidden)
+    )
+
+
+def _keep_apart(
+    b: _Network, inst: NormInstance, s: Callable[[int], int], e: Callable[[int], int]
+) -> None:
+    """Post, as the schedule ``s``/``e`` has it, why a forbidden behaviour never overlaps its
+    norm's period: an order with the context or the scope, the side of the enabled window, or
+    the negation of a condition the context and scope break."""
+    f, c, sc = inst.forbidden, inst.context, inst.scope
+    why = Why(
+        "norm",
+        f"norm {inst.norm.name} keeps {b.g.node(f).ref} apart from {b.g.node(c).ref}",
+        inst.norm.pos,
+    )
+    sides: list[tuple[int, int]] = [(f, c), (c, f)]
+    if sc is not None:
+        sides += [(f, sc), (sc, f)]
+    for u, v in sides:
+        if e(u) <= s(v):
+            b.post(_spec(_BEFORE, (0, None)), u, v, why)
+            return
+    w0, w1 = inst.window
+    if w0 > 0 and e(f) <= w0:
+        b.post(_spec("Deadline", (0, w0)), f, None, why)
+        return
+    if w1 is not None and s(f) >= w1:
+        b.post(_spec("Release", (w1, None)), f, None, why)
+        return
+    for spec, x, y, cwhy in condition_constraints(inst.norm, c, sc):
+        broken = _broken_difference(spec, x, y, s, e, b.p.horizon)
+        if broken is not None:
+            _post_difference(b, *broken, cwhy)
+            return
+
+
+def _keep_due(b: _Network, ob: Obligation, m: Model) -> None:
+    """Post, as the model has it, why an obligation the plan leaves unmet is due: its triggers
+    overlap, meet the norm's conditions, last past now and share the enabled window the model
+    puts them in (so the violation's period is one of the plan's network, not of the model)."""
+    if any(b.representative(t) not in b.ids for t in ob.triggers):
+        return
+    why = Why("norm", f"norm {ob.norm.name} is due ({applies_while(ob.norm)})", ob.norm.pos)
+    now = b.p.now
+    for x in ob.triggers:
+        _post_difference(b, None, "O", x, "E", now + 1, None, why)
+        for y in ob.triggers:
+            if x != y:
+                _post_difference(b, x, "S", y, "E", 1, None, why)
+    for spec, cx, cy, cwhy in condition_constraints(ob.norm, ob.context, ob.scope):
+        b.post(spec, cx, cy, cwhy)
+    for w0, w1 in ob.windows:
+        if all((w1 is None or m.s(x) < w1) and (w0 <= 0 or w0 < m.e(x)) for x in ob.triggers):
+            for x in ob.triggers:
+                if w1 is not None:
+                    _post_difference(b, None, "O", x, "S", None, w1 - 1, why)
+                if w0 > 0:
+                    _post_difference(b, None, "O", x, "E", w0 + 1, None, why)
+            break
+
+
+Point = tuple[int | None, str]  # (node, "S" or "E"); (None, "O") is the origin
+
+
+def _broken_difference(
+    spec: ConstraintSpec,
+    x: int,
+    y: int | None,
+    s: Callable[[int], int],
+    e: Callable[[int], int],
+    horizon: int,
+) -> tuple[int | None, str, int | None, str, int | None, int | None] | None:
+    """A difference of a constraint between nodes ``x`` and ``y`` that the schedule breaks,
+    negated: ``(u, pu, v, pv, lo, hi)`` for ``v.pv - u.pu in [lo, hi]``; None if it holds."""
+    names = {"AS": (x, "S"), "AE": (x, "E"), "O": (None, "O")}
+    if y is not None:
+        names.update(BS=(y, "S"), BE=(y, "E"))
+
+    def value(pt: Point) -> int:
+        node, which = pt
+        if node is None:
+            return 0
+        return s(node) if which == "S" else e(node)
+
+    for px, py, lo, hi in symbolic_differences(RELATIONS[spec.type], spec.bounds, horizon):
+        (u, pu), (v, pv) = names[px], names[py]
+        d = value((v, pv)) - value((u, pu))
+        if lo is not None and d < lo:
+            return u, pu, v, pv, None, lo - 1
+        if hi is not None and d > hi:
+            return u, pu, v, pv, hi + 1, None
+    return None
+
+
+def _neg(b: int | None) -> int | None:
+    return None if b is None else -b
+
+
+def _post_difference(
+    b: _Network,
+    u: int | None,
+    pu: str,
+    v: int | None,
+    pv: str,
+    lo: int | None,
+    hi: int | None,
+    why: Why,
+) -> None:
+    """Post ``v.pv - u.pu in [lo, hi]`` as the relation that says it."""
+    if u is None and v is not None:  # v.pv - 0
+        b.post(_spec("Release" if pv == "S" else "Deadline", (lo, hi)), v, None, why)
+    elif v is None and u is not None:  # 0 - u.pu
+        b.post(_spec("Release" if pu == "S" else "Deadline", (_neg(hi), _neg(lo))), u, None, why)
+    elif u is not None and v is not None and u == v:
+        if (pu, pv) == ("S", "E"):
+            b.post(_spec("Duration", (lo, hi)), u, None, why)
+        else:
+            b.post(_spec("Duration", (_neg(hi), _neg(lo))), u, None, why)
+    elif u is not None and v is not None:
+        if (pu, pv) == ("S", "S"):
+            b.post(_spec("StartsOrStartedBy", (lo, hi)), u, v, why)
+        elif (pu, pv) == ("E", "E"):
+            b.post(_spec("EndsOrEndedBy", (lo, hi)), u, v, why)
+        elif (pu, pv) == ("E", "S"):
+            b.post(_spec(_BEFORE, (lo, hi)), u, v, why)
+        else:  # v.E - u.S in [lo, hi]: u.S - v.E in [-hi, -lo]
+            b.post(_spec("MetByOrAfter", (_neg(hi), _neg(lo))), u, v, why)
+
+
+def _held(b: _Network, nid: int, est: Mapping[int, tuple[int, int]]) -> Held:
+    """A node of the plan as the violation rule sees it: its earliest schedule."""
+    aid = b.ids[b.representative(nid)]
+    return Held(aid, b.g.node(nid).ref, *est[aid])
+
+
+def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> list[Violation]:
+    """The violations of the plan, with their times in its earliest schedule (by the rule of
+    :mod:`~smtplan.planning.violations`).
+
+    Under ``off`` the plan is measured as it is.  Otherwise a soft norm the model breaks is a
+    violation where the earliest schedule breaks it (where it does not, the network is made
+    to keep it so, as for the norms the model keeps); a due obligation the model leaves unmet
+    is one, soft or (observed and inferred triggers only) hard.
     """
+    p = b.p
+    weights = dict(p.settings.norm_weights)
+    est = {aid: (stn.earliest(iv.start), stn.earliest(iv.end)) for aid, iv in intervals.items()}
+    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    if p.norms is NormMode.OFF:
+        acts = [Held(aid, b.g.node(nid).ref, *est[aid]) for aid, nid in sorted(nid_of.items())]
+        judged = {aid for aid, nid in nid_of.items() if b.g.node(nid).existing is None}
+        return measure(
+            p.domain, acts, judged=judged, windows=p.norm_windows, weights=weights,
+            mode=p.norms, since=p.now, now=p.now, horizon=p.horizon,
+        )  # fmt: skip
     out: list[Violation] = []
     for inst in m.enc.norm_instances:
-        if inst.violation is None or not m.true(inst.violation):
+        if not _instance_present(b, m, inst) or not m.true(inst.violation):
             continue
-        members = [inst.forbidden, inst.context] + ([inst.scope] if inst.scope is not None else [])
-        reps = [b.representative(x) for x in members]
-        if any(r not in b.ids for r in reps):
+        norm = inst.norm
+        scope = [_held(b, inst.scope, est)] if inst.scope is not None else None
+        found = forbidden_violations(
+            norm, _held(b, inst.forbidden, est), [_held(b, inst.context, est)], scope,
+            [inst.window], mode=p.norms, weight=weights.get(norm.name, norm.weight),
+            now=p.now, horizon=p.horizon,
+        )  # fmt: skip
+        if found:
+            out.extend(found)
             continue
-        lo = max([est[b.ids[r]][0] for r in reps] + [inst.window[0]])
-        hi = min(
-            [est[b.ids[r]][1] for r in reps]
-            + ([inst.window[1]] if inst.window[1] is not None else [])
-        )
+        # the earliest schedule keeps it: so must every schedule
+        before = len(b.constraints)
+
+        def s_(nid: int) -> int:
+            return est[b.ids[b.representative(nid)]][0]
+
+        def e_(nid: int) -> int:
+            return est[b.ids[b.representative(nid)]][1]
+
+        _keep_apart(b, inst, s_, e_)
+        for c in b.constraints[before:]:
+            stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+    for oi in m.enc.obligations:
+        ob = oi.obligation
+        if not m.true(oi.due) or any(m.present(a) for a in ob.alternatives):
+            continue
+        if oi.weight is None and ob.planned:
+            continue  # hard: never unmet
+        if any(b.representative(t) not in b.ids for t in ob.triggers):
+            continue
+        norm = ob.norm
+        ctx = _held(b, ob.context, est)
+        sc = _held(b, ob.scope, est) if ob.scope is not None else None
+        span = due(norm, ctx, sc, ob.windows, since=p.now, now=p.now, horizon=p.horizon)
+        lo, hi = span if span is not None else (p.now, p.now)
+        members = [ctx] + ([sc] if sc is not None else [])
         out.append(
-            _violation(b, inst.norm.name, inst.weight, ViolationKind.FORBIDDEN, reps, lo, hi)
+            Violation(
+                norm.name,
+                p.norms,
+                weights.get(norm.name, norm.weight),
+                lo,
+                hi,
+                tuple(x.id for x in members),
+                tuple(str(x.ref) for x in members),
+                ViolationKind.OBLIGATION,
+            )
         )
     return out
 
 
-def _broken_obligations(b: _Network, m: Model, est: dict[int, tuple[int, int]]) -> list[Violation]:
-    """The soft obligations the plan leaves unmet while they are due.
-
-    A broken obligation is reported with its context and scope activities; its violated
-    duration is the length of the part of the period in which the norm applies (context and
-    scope both hold, the norm is enabled) from ``now`` on, in the earliest schedule of the plan:
-    the time in which the obliged behaviour was due and did not happen.
-    """
-    out: list[Violation] = []
-    now = b.p.now
-    for inst in m.enc.obligations:
-        ob = inst.obligation
-        if inst.weight is None or not m.true(inst.due):
-            continue
-        if any(m.present(a) for a in ob.alternatives):
-            continue
-        triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
-        reps = [b.representative(x) for x in triggers]
-        if any(r not in b.ids for r in reps):
-            continue
-        aids = [b.ids[r] for r in reps]
-        lo = max([est[a][0] for a in aids] + [now, ob.window[0]])
-        hi = min([est[a][1] for a in aids] + ([ob.window[1]] if ob.window[1] is not None else []))
-        out.append(_violation(b, ob.norm.name, inst.weight, ViolationKind.OBLIGATION, reps, lo, hi))
-    return out
+def _present_users(b: _Network, m: Model, name: str) -> list[tuple[int, int, int]]:
+    """The users of a resource in the plan: (activity id, amount, node), by activity id."""
+    r = b.p.domain.resource(name)
+    assert r is not None
+    out = set()
+    for h, amount, lit in m.enc.resource_users.get(name, ()):
+        aid = b.ids.get(b.representative(h))
+        if m.true(lit) and amount <= r.capacity and aid is not None:
+            out.add((aid, amount, h))
+    return sorted(out)
 
 
-def _resource_orders(b: _Network, m: Model) -> None:
-    """Separate, as the model does, one pair of every minimal set of present users of a resource
-    that together exceed its capacity, so that no schedule of the plan overloads it.
-
-    In the model every such set has two users apart (intervals that pairwise overlap share a
-    point, which would be a peak above the capacity), and that pair's order is posted.
-    """
+def _resource_pairs(b: _Network, m: Model) -> None:
+    """Order, as the model does, every two present users of a resource that together exceed
+    its capacity (the model keeps them apart: the encoding separates such pairs)."""
     dom = b.p.domain
-    for name, users in m.enc.resource_users.items():
+    for name in m.enc.resource_users:
         r = dom.resource(name)
         if r is None:
             continue
         why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
-        present = sorted({(h, a) for h, a, lit in users if m.true(lit) and a <= r.capacity})
-        for size in range(2, min(len(present), 5) + 1):
-            for group in itertools.combinations(present, size):
-                if sum(a for _, a in group) <= r.capacity:
+        users = _present_users(b, m, name)
+        for (_, ax, x), (_, ay, y) in itertools.combinations(users, 2):
+            if ax + ay > r.capacity and (m.e(x) <= m.s(y) or m.e(y) <= m.s(x)):
+                b.order(x, y, why)
+
+
+def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> None:
+    """Make every schedule of the network free of resource peaks.
+
+    While some set of present users of a resource that together exceed its capacity can
+    overlap in a schedule of the network (found by :func:`_peak`, checked exactly on the
+    temporal network), one pair of it that the model keeps apart is ordered as in the model.
+    Such a pair exists: intervals that pairwise overlap share a point, so a model in which
+    the whole set overlapped would have a peak, and the search keeps no such model.
+    """
+    dom = b.p.domain
+    for name in m.enc.resource_users:
+        r = dom.resource(name)
+        if r is None:
+            continue
+        users = _present_users(b, m, name)
+        if sum(a for _, a, _ in users) <= r.capacity:
+            continue
+        why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
+        while True:
+            peak = _peak(stn, intervals, [(aid, a) for aid, a, _ in users], r.capacity)
+            if peak is None:
+                break
+            nodes = [users[i][2] for i in peak]
+            apart = next(
+                (
+                    (x, y)
+                    for x, y in itertools.combinations(nodes, 2)
+                    if m.e(x) <= m.s(y) or m.e(y) <= m.s(x)
+                ),
+                None,
+            )
+            if apart is None:  # the model itself has the peak: nothing to follow
+                break
+            before = len(b.constraints)
+            b.order(*apart, why)
+            for c in b.constraints[before:]:
+                stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+
+
+def _peak(
+    stn: STN, intervals: dict[int, Interval], users: list[tuple[int, int]], capacity: int
+) -> list[int] | None:
+    """The indices of a set of users (activity id, amount) above ``capacity`` that can all
+    overlap in some schedule of ``stn``, or None.
+
+    A depth-first search over sets in index order, growing a set only by users that can
+    overlap each of its members (pairs checked once); a set above the capacity is checked as a
+    whole (if it cannot overlap, no larger set can) and is the answer if it can.
+    """
+    pairs: dict[tuple[int, int], bool] = {}
+
+    def together(members: list[int]) -> bool:
+        return _can_overlap(stn, [intervals[users[i][0]] for i in members])
+
+    def pair(i: int, j: int) -> bool:
+        key = (i, j)
+        if key not in pairs:
+            pairs[key] = together([i, j])
+        return pairs[key]
+
+    def grow(first: int, chosen: list[int], total: int) -> list[int] | None:
+        for k in range(first, len(users)):
+            if not all(pair(c, k) for c in chosen):
+                continue
+            members, amount = [*chosen, k], total + users[k][1]
+            if amount > capacity:
+                if len(members) > 2 and not together(members):
                     continue
-                if any(
-                    sum(a for _, a in sub) > r.capacity
-                    for sub in itertools.combinations(group, size - 1)
-                ):
-                    continue  # not minimal: a smaller set already covers it
-                for (x, _), (y, _) in itertools.combinations(group, 2):
-                    if m.e(x) <= m.s(y) or m.e(y) <= m.s(x):
-                        b.order(x, y, why)
-                        break
+                return members
+            found = grow(k + 1, members, amount)
+            if found is not None:
+                return found
+        return None
+
+    return grow(0, [], 0)
+
+
+def _can_overlap(stn: STN, members: list[Interval]) -> bool:
+    """Whether some schedule of ``stn`` has the intervals pairwise overlapping (strictly, in
+    integer time: each starts before every other ends); the network is left as it was."""
+    items: list[tuple[int, int, int | None, int | None, Hashable]] = [
+        (x.start, y.end, 1, None, "overlap") for x, y in itertools.permutations(members, 2)
+    ]
+    try:
+        cids = stn.add_constraints(items)
+    except NegativeCycleError:
+        return False
+    for cid in cids:
+        stn.remove_constraint(cid)
+    return True
 
 
 def _goal_parent_constraints(b: _Network, node: Node) -> None:
@@ -399,22 +711,36 @@ def _goal_parent_constraints(b: _Network, node: Node) -> None:
         b.post(spec, x, y, why)
 
 
-def _bounds(
-    b: _Network, horizon: int
-) -> tuple[STN, dict[int, Interval], dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
-    """Exact bounds of every activity in the chosen network (shortest paths), and its
-    earliest schedule (start and end of each activity)."""
+def _edges_of(
+    c: PlanConstraint, intervals: dict[int, Interval], horizon: int | None
+) -> list[tuple[int, int, int | None, int | None, Hashable]]:
+    """The difference constraints of one constraint of the plan, labelled by its Why."""
+    a = intervals[c.frm]
+    z = intervals[c.to] if c.to is not None else None
+    return [
+        (u, v, lo, hi, c.why)
+        for u, v, lo, hi in relation_constraints(c.spec.type, c.spec.bounds, a, z, horizon=horizon)
+    ]
+
+
+def _network(b: _Network, horizon: int) -> tuple[STN, dict[int, Interval]]:
+    """The temporal network of the constraints posted so far, with each activity's interval."""
     stn = STN(horizon)
     intervals: dict[int, Interval] = {}
     edges: list[tuple[int, int, int | None, int | None, Hashable]] = []
     for aid in sorted(b.ids.values()):
         intervals[aid] = add_interval(stn, f"a{aid}", batch=edges)
     for c in b.constraints:
-        a = intervals[c.frm]
-        z = intervals[c.to] if c.to is not None else None
-        for u, v, lo, hi in relation_constraints(c.spec.type, c.spec.bounds, a, z, horizon=horizon):
-            edges.append((u, v, lo, hi, c.why))
+        edges.extend(_edges_of(c, intervals, horizon))
     stn.add_constraints(edges)
+    return stn, intervals
+
+
+def _bounds(
+    stn: STN, intervals: dict[int, Interval]
+) -> tuple[dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
+    """Exact bounds of every activity in the chosen network (shortest paths), and its
+    earliest schedule (start and end of each activity)."""
     bounds: dict[int, tuple[Bounds, Bounds]] = {}
     est: dict[int, tuple[int, int]] = {}
     for aid, iv in intervals.items():
@@ -422,16 +748,16 @@ def _bounds(
         eb = stn.bounds(iv.end)
         bounds[aid] = (sb, eb)
         est[aid] = (sb[0], eb[0])
-    return stn, intervals, bounds, est
+    return bounds, est
 
 
 def _activities(
     graph: Graph, m: Model, b: _Network, bounds: dict[int, tuple[Bounds, Bounds]]
-) -> tuple[tuple[PlanActivity, ...], int, tuple[str, ...]]:
+) -> tuple[tuple[PlanActivity, ...], Weight, tuple[str, ...]]:
     p = graph.problem
     dom = p.domain
     out: list[PlanActivity] = []
-    cost = 0
+    cost: Weight = 0
     moot: list[str] = []
     nid_of = {aid: nid for nid, aid in b.ids.items()}
     obligations = {ob.key: ob for ob in graph.obligations}
@@ -467,23 +793,7 @@ def _activities(
         sb, eb = bounds[aid]
         ex = node.existing
         if ex is not None:
-            out.append(
-                PlanActivity(
-                    aid,
-                    node.ref,
-                    node.role,
-                    ex.origin,
-                    sb,
-                    eb,
-                    new=False,
-                    status=ex.status.value,
-                    goal=ex.goal_key,
-                    operator=ex.operator,
-                    links=ex.links,
-                    ongoing=ex.ongoing,
-                    why=ex.why,
-                )
-            )
+            out.append(_existing_activity(node, ex, aid, sb, eb))
             continue
         k = m.chosen(nid) if node.needs_justification else None
         op_index = None
@@ -536,8 +846,9 @@ def _activities(
         node = graph.node(group[0])
         if any(m.present(n) for n in group) or node.goal is None or node.goal.parent is None:
             continue
+        # moot only when the plan's network entails that its context has ended
         parent = graph.by_existing.get(node.goal.parent)
-        if parent is None or not m.present(parent) or m.e(parent) < p.now:
+        if parent is None or not m.present(parent) or not b.may_hold(parent, bounds, p.now):
             moot.append(key)
     return tuple(out), cost, tuple(moot)
 

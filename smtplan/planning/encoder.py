@@ -12,17 +12,21 @@ The encoding states:
 * unification is ``Equals``; an expansion posts its operator's constraints, with ``Head`` and the
   requirement keys mapped to nodes; new robot behaviours start no earlier than ``now``;
 * existing activities keep their bounds and constraints; an ongoing reading lasts through the
-  horizon (or its expected end) unless a planned activity on its timeline ends it;
+  horizon (or exactly until its expected end) unless a planned activity on its timeline ends it;
 * a context hypothesis holds now or earlier, after the last inference on its variable;
 * one value at a time on every timeline (except shared ones), reusable resources within their
   capacity (pairs eagerly; larger critical sets lazily, see :mod:`smtplan.planning.search`);
 * hard norms forbid overlaps of new forbidden behaviours with the norm's context and scope;
   soft norms pay their weight for such an overlap;
+* a norm's conditions (its constraints between ``Context`` and ``Scope``) take part in the
+  guard of each of its instances: a pair that breaks them makes no period;
 * an obligation is *due* (a literal of its own) exactly when its context and scope triggers are
-  present, overlap, and their common period is still to come (it ends after ``now``, and
-  starts before the end of the norm's enabled period); an alternative is planned only while it
-  is due, under the norm's constraints; a due obligation without an alternative costs a goal
-  (a hard norm) or the norm's weight (a soft one).
+  present, overlap, meet the norm's conditions and their common period is still to come (it
+  ends after ``now`` and has a part in an enabled window of the norm); an alternative is
+  planned only while it is due, under the norm's constraints; a due obligation without an
+  alternative costs a goal (a hard norm whose triggers were observed or inferred), is
+  impossible (a hard norm triggered by what the plan adds) or costs the norm's weight (a soft
+  one).
 
 The objective is lexicographic (each group is a MaxSAT objective of Z3's ``Optimize``):
 keep committed inferences, adopt every inference that can be justified, plan as many goals as
@@ -43,7 +47,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-from smtplan.core.norms import NormMode
+from smtplan.core.norms import NormMode, Weight, scale
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
@@ -52,6 +56,7 @@ from smtplan.encode.smt import SmtProblem, SmtResult
 from smtplan.encode.terms import (
     FALSE,
     TRUE,
+    BoolConst,
     BoolTerm,
     BoolVar,
     Iff,
@@ -77,10 +82,12 @@ from smtplan.planning.unroll import (
     Obligation,
     ResolverKind,
     applies_while,
+    condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
     resolver_constraints,
 )
+from smtplan.planning.violations import windows_of
 from smtplan.temporal.stn import symbolic_differences
 
 __all__ = [
@@ -152,7 +159,7 @@ class NormInstance:
     context: int
     scope: int | None
     window: tuple[int, int | None]
-    weight: int | None
+    weight: Weight | None
     violation: BoolVar | None  # true when the overlap happens (soft norms)
 
 
@@ -162,12 +169,13 @@ class ObligationInstance:
     when it is due (see the module docstring)."""
 
     obligation: Obligation
-    weight: int | None
+    weight: Weight | None
     due: BoolVar
 
 
 #: a user of a resource: the node holding it, the amount, the literal of its resolver
-ResourceUser = tuple[int, int, BoolVar]
+#: (``TRUE`` for a behaviour already running)
+ResourceUser = tuple[int, int, BoolVar | BoolConst]
 
 
 @dataclass
@@ -219,7 +227,7 @@ class Encoding:
             return lit
         return TRUE if self.graph.is_alive(nid) else FALSE
 
-    def apart(self, members: Sequence[tuple[int, BoolVar]]) -> BoolTerm:
+    def apart(self, members: Sequence[tuple[int, BoolVar | BoolConst]]) -> BoolTerm:
         """Not all of these resource users (holder, literal) may overlap: some pair is apart."""
         seps: list[BoolTerm] = []
         for i, (a, _) in enumerate(members):
@@ -263,7 +271,9 @@ class Model:
     def e(self, nid: int) -> int:
         return self.res[self.enc.end(nid)]
 
-    def true(self, lit: BoolVar | None) -> bool:
+    def true(self, lit: BoolVar | BoolConst | None) -> bool:
+        if isinstance(lit, BoolConst):
+            return lit.value
         return lit is not None and self.res[lit]
 
 
@@ -319,8 +329,19 @@ class _Encoder:
             self.by_ref.setdefault(node.ref, []).append(node)
             self.by_var.setdefault(node.ref.variable, []).append(node)
         self._matched: dict[Pattern, list[ActivityRef]] = {}
+        # weights and costs are exact decimals; the solver's objective is in integers
+        dom = self.p.domain
+        self._scale = scale(
+            [n.weight for n in dom.norms]
+            + [w for _, w in self.p.settings.norm_weights]
+            + [c.cost for c in dom.costs]
+        )
 
     # -- helpers ---------------------------------------------------------------------------
+
+    def scaled(self, weight: Weight) -> int:
+        """A weight or cost as the integer the objective uses (all scaled alike)."""
+        return int(weight * self._scale)
 
     def s(self, nid: int) -> IntVar:
         return self.enc.points(nid)[0]
@@ -437,8 +458,9 @@ class _Encoder:
             self.hard(implies(guard, and_(*self.atoms(c.spec, a, b))), c.why)
 
     def _persistence(self) -> None:
-        """An ongoing reading lasts through the horizon or its expected end: its end is not the
-        planner's to choose."""
+        """An ongoing reading lasts through the horizon, or exactly until its expected end
+        while that is still to come: its end is not the planner's to choose (the next reading
+        says what really happened)."""
         for node in self.nodes:
             ex = node.existing
             if ex is None or not ex.ongoing:
@@ -463,7 +485,7 @@ class _Encoder:
                 if n.existing is None and n.ref.value != ex.ref.value
             ]
             e = self.e(node.nid)
-            options: list[BoolTerm] = [ge(e, end)]
+            options: list[BoolTerm] = [ge(e, end) if end == self.H else eq(e, end)]
             for c in cutters:
                 options.append(and_(self.enc.p(c), eq(e, self.s(c))))
             self.hard(implies(self.enc.p(node.nid), or_(*options)), why)
@@ -629,11 +651,11 @@ class _Encoder:
                     if (
                         a.existing is not None
                         and b.existing is not None
-                        and a.existing.status is Status.OBSERVED
-                        and b.existing.status is Status.OBSERVED
-                        and a.role is Role.SENSOR
+                        and a.existing.reading
+                        and b.existing.reading
                     ):
-                        # successive readings of one sensor are ordered by construction
+                        # successive readings of one sensor are ordered by construction (a
+                        # fact is not: it may contradict a reading, or another fact)
                         continue
                     self.enc.exclusive_pairs.append((a.nid, b.nid, why))
                     guard = and_(self.enc.p(a.nid), self.enc.p(b.nid))
@@ -643,12 +665,19 @@ class _Encoder:
     def _resources(self) -> None:
         """Reusable resources: single over-consumers are impossible, pairs are separated.
 
-        Pairs are encoded eagerly when there are few of them; otherwise (many optional users,
-        most of which no plan will use) conflicts are added lazily by the solve loop, like the
-        peaks of three or more users.
+        The users are the heads of the chosen expansions and the behaviours already running
+        (their operator's resources are in use until they end).  Pairs are encoded eagerly
+        when there are few of them; otherwise (many optional users, most of which no plan will
+        use) conflicts are added lazily by the solve loop, like the peaks of three or more
+        users.
         """
         dom = self.p.domain
         users: dict[str, list[ResourceUser]] = {}
+        for node in self.nodes:
+            ex = node.existing
+            if ex is not None and ex.status is Status.RUNNING and ex.operator is not None:
+                for use in dom.operators[ex.operator].resources:
+                    users.setdefault(use.resource, []).append((node.nid, use.amount, TRUE))
         for node in self.nodes:
             for k, res in enumerate(node.resolvers):
                 if res.kind not in (ResolverKind.EXPAND, ResolverKind.ACHIEVE) or res.op is None:
@@ -666,12 +695,14 @@ class _Encoder:
             if r is None:
                 continue
             why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
-            fitting = []
-            for holder, amount, lit in us:
+            fitting: list[ResourceUser] = []
+            for holder, amount, used in us:
+                if amount > r.capacity and used is TRUE:
+                    continue  # running already (the domain's capacity was lowered since)
                 if amount > r.capacity:
                     hnode = self.g.node(holder)
                     self.hard(
-                        not_(lit),
+                        not_(used),
                         Why(
                             "resource",
                             f"{hnode.ref} needs {amount} of {name}, more than its "
@@ -680,7 +711,7 @@ class _Encoder:
                         ),
                     )
                 else:
-                    fitting.append((holder, amount, lit))
+                    fitting.append((holder, amount, used))
             pairs = _conflicting_pairs(
                 fitting, r.capacity, None if self.explain else EAGER_RESOURCE_PAIRS
             )
@@ -694,7 +725,7 @@ class _Encoder:
 
     # -- norms -------------------------------------------------------------------------------
 
-    def _norm_weight(self, norm: SocialNorm) -> int | None:
+    def _norm_weight(self, norm: SocialNorm) -> Weight | None:
         """None for a hard norm under the current mode, else its weight."""
         mode = self.p.norms
         if mode is NormMode.HARD:
@@ -704,9 +735,15 @@ class _Encoder:
         return w
 
     def _windows(self, norm: SocialNorm) -> list[tuple[int, int | None]]:
-        if self.p.norm_windows is None:
-            return [(0, None)]
-        return [(w.start, w.end) for w in self.p.norm_windows if w.norm == norm.name]
+        return windows_of(norm.name, self.p.norm_windows)
+
+    def _conditions(self, norm: SocialNorm, c: int, sc: int | None) -> BoolTerm:
+        """Whether a context (and scope) meet the norm's conditions (see
+        :func:`~smtplan.planning.violations.conditions`)."""
+        atoms: list[BoolTerm] = []
+        for spec, x, y, _ in condition_constraints(norm, c, sc):
+            atoms.extend(self.atoms(spec, x, y))
+        return and_(*atoms)
 
     def _matching(self, pattern: Pattern) -> list[ActivityRef]:
         """The values of live nodes that match a norm pattern (once per pattern: the norms of
@@ -761,7 +798,7 @@ class _Encoder:
         c: Node,
         sc: Node | None,
         window: tuple[int, int | None],
-        weight: int | None,
+        weight: Weight | None,
     ) -> None:
         fid = f.nid
         guard = [self._real(f), self._real(c)]
@@ -777,6 +814,7 @@ class _Encoder:
         where = f" and {sc.ref} hold" if sc is not None else " holds"
         text = f"norm {norm.name} forbids {f.ref} while {c.ref}{where}"
         why = Why("norm", text, norm.pos)
+        guard.append(self._conditions(norm, c.nid, sc.nid if sc is not None else None))
         if weight is None:
             self.hard(implies(and_(*guard), not_(and_(*overlap))), why)
             lit = None
@@ -785,25 +823,34 @@ class _Encoder:
             self.smt.declare(lit)
             self.smt.add(implies(and_(*guard, *overlap), lit))
             if not self.explain:
-                self.smt.soft(not_(lit), weight, "cost")
+                self.smt.soft(not_(lit), self.scaled(weight), "cost")
         self.enc.norm_instances.append(
             NormInstance(norm, fid, c.nid, sc.nid if sc is not None else None, window, weight, lit)
         )
 
     def _obligations(self) -> None:
         for ob in self.g.obligations:
+            if not all(self.g.is_alive(t) for t in ob.triggers):
+                continue  # a trigger that can never be present: never due
             name = ob.norm.name
-            triggers = [ob.context] + ([ob.scope] if ob.scope is not None else [])
-            # the period in which the norm applies: both triggers hold and it is enabled; it is
-            # due if that period is not empty and ends after now
+            triggers = ob.triggers
+            # the period in which the norm applies: both triggers hold (and meet the norm's
+            # conditions); it is due if its part in an enabled window from now on is not empty
             period: list[BoolTerm] = [lt(self.s(x), self.e(y)) for x in triggers for y in triggers]
             period += [lt(self.now, self.e(y)) for y in triggers]
-            end = ob.window[1]
-            if end is not None:
-                period += [lt(self.s(x), end) for x in triggers]
+            period.append(self._conditions(ob.norm, ob.context, ob.scope))
+            enabled: list[BoolTerm] = []
+            for w0, w1 in ob.windows:
+                inside: list[BoolTerm] = []
+                if w1 is not None:
+                    inside += [lt(self.s(x), w1) for x in triggers]
+                if w0 > 0:
+                    inside += [lt(w0, self.e(x)) for x in triggers]
+                enabled.append(and_(*inside))
             due = _due_var(len(self.enc.obligations))
             self.smt.declare(due)
-            self.smt.add(Iff(due, and_(*(self.enc.p(x) for x in triggers), *period)))
+            present = [self._real(self.g.node(x)) for x in triggers]
+            self.smt.add(Iff(due, and_(*present, *period, or_(*enabled))))
             why = Why(
                 "moot",
                 f"norm {name} only obliges while {applies_while(ob.norm)} (and it is enabled), "
@@ -816,7 +863,12 @@ class _Encoder:
                     self.hard(implies(lit, and_(*self.atoms(spec, x, y))), cwhy)
             # at most one alternative is planned per obligation
             self.smt.add(at_most_one(lits))
-            self.enc.obligations.append(ObligationInstance(ob, self._norm_weight(ob.norm), due))
+            weight = self._norm_weight(ob.norm)
+            if weight is None and ob.planned:
+                # a hard obligation of what the robot itself plans: met whenever it is due
+                # (entering and knocking are decided together)
+                self.hard(implies(due, or_(*lits)), ob.why)
+            self.enc.obligations.append(ObligationInstance(ob, weight, due))
 
     # -- objectives --------------------------------------------------------------------------
 
@@ -837,10 +889,12 @@ class _Encoder:
                 smt.soft(implies(and_(lit, live), enc.p(node.nid)), 1, "goals")
         for inst in enc.obligations:
             met = implies(inst.due, or_(*(enc.p(a) for a in inst.obligation.alternatives)))
+            if inst.weight is None and inst.obligation.planned:
+                continue  # hard (see _obligations)
             if inst.weight is None:
                 smt.soft(met, 1, "goals")
             else:
-                smt.soft(met, inst.weight, "cost")
+                smt.soft(met, self.scaled(inst.weight), "cost")
         dom = self.p.domain
         for node in g:
             if node.existing is not None:
@@ -848,7 +902,7 @@ class _Encoder:
             cost = dom.cost(node.ref)
             new = enc.new_lit.get(node.nid, enc.p(node.nid))
             if cost > 0:
-                smt.soft(not_(new), cost, "cost")
+                smt.soft(not_(new), self.scaled(cost), "cost")
         for node in g:
             if node.existing is not None:
                 continue

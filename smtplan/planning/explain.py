@@ -37,8 +37,8 @@ def missing_goals(graph: Graph, m: Model, built: Built) -> list[tuple[int, str]]
     for h in graph.nodes:
         if not m.present(h.nid) or h.existing is not None or not h.needs_justification:
             continue
-        if h.role is not Role.CONTEXT or m.e(h.nid) < p.now:
-            continue
+        if h.role is not Role.CONTEXT or not _may_hold(built, h.nid, p.now):
+            continue  # its context has ended in the plan's network: moot
         k = m.chosen(h.nid)
         if k is None or h.resolvers[k].kind is not ResolverKind.EXPAND:
             continue
@@ -58,6 +58,15 @@ def missing_goals(graph: Graph, m: Model, built: Built) -> list[tuple[int, str]]
     return out
 
 
+def _may_hold(built: Built, nid: int, t: int) -> bool:
+    """Whether a node of the plan may last until ``t`` in the plan's network."""
+    aid = built.ids.get(nid)
+    if aid is None:
+        return False
+    latest = built.bounds[aid][1][1]
+    return latest is None or latest >= t
+
+
 def unplanned(graph: Graph, m: Model, built: Built) -> tuple[Unplanned, ...]:
     """The goals the plan of ``m`` leaves unplanned, each with its reason (when the
     problem's settings ask for explanations)."""
@@ -73,20 +82,33 @@ def unplanned(graph: Graph, m: Model, built: Built) -> tuple[Unplanned, ...]:
         alternatives = _alternatives(graph, m, nid)
         reasons: list[str] = []
         causes: list[Why] = []
+        each: list[tuple[str, str]] = []
         for alt_nid, forced in alternatives:
             whys = explain_goal(graph, m, alt_nid, forced)
             causes.extend(whys)
             text = _reason_text(whys) if whys else "it conflicts with the rest of the plan"
+            each.append((str(graph.node(alt_nid).ref), text))
             if len(alternatives) > 1:
                 text = f"{graph.node(alt_nid).ref}: {text}"
             reasons.append(text)
         goal_ref = graph.node(alternatives[0][0]).ref if alternatives else node.ref
+        common = ""
         if node.obligation is not None:
             # the goal is the norm's: say so first, with the norm's line
             ob_why = graph.obligations[node.obligation].why
-            reasons.insert(0, str(ob_why))
+            common = str(ob_why)
+            reasons.insert(0, common)
             causes.insert(0, ob_why)
-        out.append(Unplanned(str(goal_ref), key, "; ".join(reasons), tuple(causes)))
+        out.append(
+            Unplanned(
+                str(goal_ref),
+                key,
+                "; ".join(reasons),
+                tuple(causes),
+                tuple(each) if len(each) > 1 else (),
+                common,
+            )
+        )
     return tuple(out)
 
 

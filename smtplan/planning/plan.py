@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
 
-from smtplan.core.norms import NormMode
+from smtplan.core.norms import NormMode, Weight, number_json, number_text
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
@@ -72,12 +72,34 @@ class PlanConstraint:
 
 @dataclass(frozen=True)
 class Unplanned:
-    """A goal with no plan now, and why (the blocking norms, requirements, constraints)."""
+    """A goal with no plan now, and why (the blocking norms, requirements, constraints).
+
+    ``reason`` is the whole explanation on one line; when the goal has several alternatives
+    (operators, or obliged values), ``alternatives`` gives each value with what blocks it
+    alone, and ``common`` what blocks them all (the norm of an obligation)."""
 
     goal: str
     key: str
     reason: str
     causes: tuple[Why, ...] = ()
+    alternatives: tuple[tuple[str, str], ...] = ()
+    common: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry of ``unplanned`` in the plan JSON."""
+        out: dict[str, Any] = {"goal": self.goal, "reason": self.reason}
+        if self.alternatives:
+            out["alternatives"] = [{"value": v, "reason": r} for v, r in self.alternatives]
+        return out
+
+    def to_text(self) -> list[str]:
+        """Its lines in the readable plan: one per alternative, each naming what blocks it."""
+        if not self.alternatives:
+            return [f"unplanned {self.goal}: {self.reason}"]
+        head = f"unplanned {self.goal}" + (f": {self.common}" if self.common else "")
+        return [head + ", and each way of planning it is blocked:"] + [
+            f"  {value}: {reason}" for value, reason in self.alternatives
+        ]
 
 
 class PlanStatus(StrEnum):
@@ -122,8 +144,8 @@ class Plan:
     activities: tuple[PlanActivity, ...] = ()
     constraints: tuple[PlanConstraint, ...] = ()
     violations: tuple[Violation, ...] = ()
-    cost_violations: int = 0
-    cost_behaviours: int = 0
+    cost_violations: Weight = 0
+    cost_behaviours: Weight = 0
     unplanned: tuple[Unplanned, ...] = ()
     explanation: tuple[str, ...] = ()
     outcome: Outcome = Outcome.OPTIMAL
@@ -140,8 +162,9 @@ class Plan:
 
     @property
     def optimal(self) -> bool:
-        """Whether the answer is proven (see :attr:`Outcome.proven`)."""
-        return self.outcome.proven
+        """Whether this is a plan proven optimal (a ``no-plan`` is proven too, but it is no
+        optimal plan: see :attr:`Outcome.proven`)."""
+        return self.outcome is Outcome.OPTIMAL
 
     def activity(self, aid: int) -> PlanActivity:
         for a in self.activities:
@@ -198,17 +221,24 @@ class Plan:
                 for c in self.constraints
             ],
             "violations": [v.to_json() for v in self.violations],
-            "cost": {"violations": self.cost_violations, "behaviours": self.cost_behaviours},
-            "unplanned": [{"goal": u.goal, "reason": u.reason} for u in self.unplanned],
+            "cost": {
+                "violations": number_json(self.cost_violations),
+                "behaviours": number_json(self.cost_behaviours),
+            },
+            "unplanned": [u.to_json() for u in self.unplanned],
             "explanation": list(self.explanation),
             "optimal": self.optimal,
+            "outcome": self.outcome.value,
         }
 
     def to_text(self) -> str:
         """A readable table: activities by timeline with their bounds and justifications."""
+        proof = "yes" if self.optimal else "not proven"
+        if self.outcome is Outcome.INCONSISTENT:
+            proof = "no (no plan exists)"
         lines = [
             f"status: {self.status}   now: {self.now} ms   norms: {self.norms.value}"
-            f"   optimal: {'yes' if self.optimal else 'not proven'}"
+            f"   optimal: {proof}"
         ]
         why_of: dict[int, list[str]] = {}
         for c in self.constraints:
@@ -234,15 +264,16 @@ class Plan:
             lines.append("\nviolations:")
             for v in self.violations:
                 lines.append(
-                    f"  {v.norm} (weight {v.weight}) activities "
+                    f"  {v.norm} (weight {_w(v.weight)}) activities "
                     f"{', '.join('#' + str(i) for i in v.activities)} for "
                     f"{v.duration_ms} ms"
                 )
         lines.append(
-            f"\ncost: violations {self.cost_violations}, behaviours {self.cost_behaviours}"
+            f"\ncost: violations {number_text(self.cost_violations)}, "
+            f"behaviours {number_text(self.cost_behaviours)}"
         )
         for u in self.unplanned:
-            lines.append(f"unplanned {u.goal}: {u.reason}")
+            lines.extend(u.to_text())
         for x in self.explanation:
             lines.append(f"explanation: {x}")
         return "\n".join(lines)
@@ -255,6 +286,10 @@ def _effective_bounds(spec: ConstraintSpec) -> tuple[tuple[int | None, int | Non
         return spec.bounds
     rel = RELATIONS.get(spec.type)
     return rel.defaults if rel is not None else ()
+
+
+def _w(v: Weight | None) -> str:
+    return "none" if v is None else number_text(v)
 
 
 def _b(v: int | None) -> str:

@@ -9,6 +9,7 @@ smaller and a long run's does not grow with its past.
 
 from __future__ import annotations
 
+from smtplan.planning.problem import Status
 from smtplan.planning.unroll import Graph, Node, Resolver, ResolverKind
 
 __all__ = ["prune"]
@@ -17,8 +18,9 @@ __all__ = ["prune"]
 def prune(graph: Graph) -> Graph:
     """Drop the candidates that can never be present, before encoding.
 
-    A node that needs justification is possible if one of its resolvers is; a unification is
-    possible if its target is, an expansion if all the new activities it requires are (goals
+    A node that needs justification is possible if one of its resolvers is (an alternative of
+    an obligation only if every trigger of the obligation is); a unification is possible if
+    its target is, an expansion if all the new activities it requires are (goals
     of context nodes may stay unplanned, so they do not count) and it uses no resource beyond
     its capacity.  This is the greatest fixpoint:
     start from "everything possible" and remove what has no possible resolver until nothing
@@ -56,6 +58,12 @@ def prune(graph: Graph) -> Graph:
                 possible[node.nid] = False
                 changed = True
                 continue
+            if node.obligation is not None and not all(
+                possible[t] for t in graph.obligations[node.obligation].triggers
+            ):
+                possible[node.nid] = False  # the obligation is never due
+                changed = True
+                continue
             if node.needs_justification and not any(res_ok(node, r) for r in node.resolvers):
                 possible[node.nid] = False
                 changed = True
@@ -88,10 +96,11 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
 
     An existing activity matters to the choices if a candidate may unify with it, lives on a
     timeline that has candidates (one value at a time), is a norm's context or scope, may be
-    retracted, is the parent of a goal or the last inference of its variable, or is tied by
-    constraints to one that matters.  The others (past readings, behaviours done for other
-    goals...) are facts whose bounds the temporal network alone computes, so a long run or a
-    large hospital does not grow the SMT problem.
+    retracted, is a running behaviour that holds a resource, may contradict another existing
+    activity (a fact on a timeline with other values), is the parent of a goal or the last
+    inference of its variable, or is tied by constraints to one that matters.  The others
+    (past readings, behaviours done for other goals...) are facts whose bounds the temporal
+    network alone computes, so a long run or a large hospital does not grow the SMT problem.
     """
     nodes, p = graph.nodes, graph.problem
     candidates = [n for n in nodes if n.existing is None and possible[n.nid]]
@@ -102,15 +111,33 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
         for k, r in enumerate(n.resolvers):
             if r.kind is ResolverKind.UNIFY and r.target is not None and (n.nid, k) not in dead:
                 relevant.add(r.target)
+    # existing activities that may contradict one another (a fact against a reading or
+    # another fact on one timeline) are kept apart by the encoding
+    values: dict[str, set[str]] = {}
+    unordered: set[str] = set()
+    for n in nodes:
+        if n.existing is not None:
+            values.setdefault(n.ref.variable, set()).add(n.ref.value)
+            if not n.existing.reading:
+                unordered.add(n.ref.variable)
+    clashing = {v for v in unordered if len(values[v]) > 1}
+    clashing -= p.settings.shared_timelines
     parents = {g.parent for g in p.goals if g.parent is not None}
     last = {i for _, i in p.last_inference}
     for n in nodes:
         ex = n.existing
         if ex is None:
             continue
+        running_user = (
+            ex.status is Status.RUNNING
+            and ex.operator is not None
+            and bool(p.domain.operators[ex.operator].resources)
+        )
         if (
             ex.retractable
+            or running_user
             or ex.ref.variable in variables
+            or ex.ref.variable in clashing
             or ex.ref in norm_refs
             or ex.id in parents
             or ex.id in last

@@ -8,7 +8,8 @@
 3. :func:`~smtplan.planning.encoder.encode` the rest as one SMT problem (difference logic and
    Booleans), so that Z3 chooses every resolver, inference and order at once;
 4. :func:`~smtplan.planning.search.search` it: the lexicographic optimum under the time limit,
-   then the earliest makespan;
+   then the earliest makespan, refusing models that assume what the plan's network does not
+   entail (:mod:`~smtplan.planning.entail`: a context ended, an obligation not due);
 5. :func:`~smtplan.planning.build.build` the chosen network and its exact bounds;
 6. :mod:`~smtplan.planning.explain` the goals it leaves unplanned, or why there is no plan.
 """
@@ -17,11 +18,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from fractions import Fraction
 
+from smtplan.core.norms import exact
 from smtplan.core.why import Why
 from smtplan.planning import explain
-from smtplan.planning.build import Builder, Built
+from smtplan.planning.build import Builder, Built, known
 from smtplan.planning.encoder import Encoding, encode
+from smtplan.planning.entail import refine
 from smtplan.planning.plan import Outcome, Plan, PlanStatus, Unplanned
 from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
@@ -50,7 +54,9 @@ def plan(problem: Problem) -> Plan:
     enc = encode(graph)
     builder = Builder(graph)
     try:
-        found = search(enc, problem.settings.timeout_ms, builder.makespan)
+        found = search(
+            enc, problem.settings.timeout_ms, builder.makespan, refine(enc, builder.build)
+        )
         if found.model is None:
             return _no_model(graph, found, time.perf_counter() - t0)
         built = builder.build(found.model)
@@ -87,8 +93,8 @@ def _plan(
         activities=built.activities,
         constraints=built.constraints,
         violations=built.violations,
-        cost_violations=sum(v.weight or 0 for v in built.violations),
-        cost_behaviours=built.behaviour_cost,
+        cost_violations=exact(sum((v.cost for v in built.violations), Fraction(0))),
+        cost_behaviours=exact(built.behaviour_cost),
         unplanned=unplanned,
         outcome=found.outcome,
         retracted=built.retracted,
@@ -101,8 +107,9 @@ def _plan(
 
 
 def _no_model(graph: Graph, found: Found, seconds: float) -> Plan:
-    """The answer when the search kept no model: the time limit expired first, or the hard
-    part is inconsistent (explained by an unsat core)."""
+    """The answer when the search kept no model: the time limit expired first (the answer
+    keeps what is known: the existing activities), or the hard part is inconsistent
+    (explained by an unsat core)."""
     p = graph.problem
     if found.outcome is Outcome.INCONSISTENT:
         whys = explain.inconsistency(graph)
@@ -114,15 +121,21 @@ def _no_model(graph: Graph, found: Found, seconds: float) -> Plan:
         Unplanned(str(graph.node(group[0]).ref), key, reason)
         for key, group in graph.goal_groups.items()
     )
+    # what is known stays in the answer: the observations and commitments
+    kept = known(graph)
     return Plan(
         status=PlanStatus.PARTIAL if unplanned else PlanStatus.PLAN,
         now=p.now,
         horizon=p.horizon,
         norms=p.norms,
+        activities=kept.activities if kept is not None else (),
+        constraints=kept.constraints if kept is not None else (),
         unplanned=unplanned,
         outcome=Outcome.TIMEOUT,
         solve_seconds=seconds,
         explanation=(reason,),
+        network=kept.network if kept is not None else None,
+        intervals=kept.intervals if kept is not None else {},
     )
 
 

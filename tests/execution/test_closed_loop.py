@@ -259,7 +259,9 @@ def test_a_goal_posted_on_the_quiet_retry_tick_is_planned(tmp_path: Path) -> Non
     inf = first(r, "inference", "Ctx::Late")
     assert inf["t"] == 11000  # the quiet retry after the reading at 10000
     assert first(r, "goal", "R::Beep")["t"] == 11000
-    assert first(r, "dispatch", "R::Beep")["t"] == 12000  # planned at the next tick
+    # planned with the inference (the plan may not take the context as ended: its network
+    # lets it go on), so dispatched at once; it was left to the next tick's plan
+    assert first(r, "dispatch", "R::Beep")["t"] == 11000
     assert r.summary["dispatched"] == ["R::Beep"]
     assert r.summary["goals"] == {f"{inf['id']}/r2": "achieved"}
 
@@ -344,8 +346,77 @@ def test_the_live_network_stays_bounded_over_a_long_run(tmp_path: Path) -> None:
         stop=sample,
     )
     assert r.summary["dispatched"].count("R::Beep") >= 25
-    assert len(r.executive.records) > 150  # the history keeps everything
+    # the history keeps everything: 90 readings, and for each of the 30 b's one Late (one
+    # inference per episode: its evidence is not used again) and one beep
+    assert len(r.executive.records) == 90 + 30 + 30
+    assert len(events(r, "inference")) == 30
     half = len(sizes) // 2
     for k in range(3):  # live activities, constraints among them, not yet frozen
         early, late = max(s[k] for s in sizes[:half]), max(s[k] for s in sizes[half:])
         assert late <= early <= 20, (k, early, late)
+
+
+def test_one_context_one_inference_until_its_evidence_ends(tmp_path: Path) -> None:
+    # the committed inference is handed back with an open end, and "a new inference starts
+    # after the last one" let the same reading justify it again, 1 ms later, at each replan
+    (tmp_path / "blink.ddl").write_text(
+        "(Domain Blink)\n(Sensor S (Values s t))\n(ContextVariable C (Values c))\n"
+        "(Operator (Head C::c) (RequiredState req1 S::s) (Constraint During(Head,req1)))\n",
+        encoding="utf-8",
+    )
+    text = (
+        'domain = "blink.ddl"\nhorizon = 100000\nend = 40000\n'
+        '[[sensor]]\nname = "S"\nreadings = [[0, "s"], [5000, "t"], [20000, "s"]]\n'
+    )
+    r = run_text(tmp_path, text)
+    # one inference per reading of S::s: the second rests on new evidence
+    assert [e["t"] for e in events(r, "inference")] == [1000, 21000]
+
+
+TIDY = """(Domain Toys)
+(Actuator Robot (Values Tidy))
+(PlanningOperator
+  (Head Robot::Tidy)
+  (AchievedState eff1 Toys::Away)
+  (Constraint Duration[2000,2000](Head))
+  (Constraint Meets(Head,eff1)))
+"""
+
+
+def test_a_goal_met_by_a_behaviours_effect_is_achieved_once(tmp_path: Path) -> None:
+    # regression: a goal on a value that only an effect gives (Toys::Away) was never marked
+    # achieved, and the behaviour was dispatched again at every tick (21 times in 20 s)
+    (tmp_path / "d.ddl").write_text(TIDY, encoding="utf-8")
+    text = 'domain = "d.ddl"\nhorizon = 60000\nend = 20000\n[[goal]]\nactivity = "Toys::Away"\n'
+    r = run_text(tmp_path, text)
+    assert r.summary["dispatched"] == ["Robot::Tidy"]
+    assert r.summary["goals"] == {"goal0": "achieved"}
+    assert first(r, "goal", "Toys::Away")["status"] == "posted"
+    (done,) = [e for e in events(r, "goal") if e["status"] == "achieved"]
+    assert (done["t"], done["activity"]) == (2000, "Toys::Away")
+
+
+ARMS = """(Domain Arms)
+(Resource Arms 1)
+(Actuator Robot (Values Tidy))
+(Actuator Arm2 (Values Lift))
+(PlanningOperator (Head Robot::Tidy) (AchievedState eff1 Toys::Away) (RequiredResource Arms(1))
+  (Constraint Duration[3000,3000](Head)) (Constraint Meets(Head,eff1)))
+(Operator (Head Arm2::Lift) (RequiredResource Arms(1)) (Constraint Duration[3000,3000](Head)))
+"""
+
+
+def test_a_running_behaviour_keeps_its_resource_and_its_goal_when_replanning(
+    tmp_path: Path,
+) -> None:
+    # regression: a replan while Tidy ran dispatched another Tidy (two Arms(1) users at once),
+    # and later the goal posted at 1 s starved behind Tidy's endless re-dispatches
+    (tmp_path / "d.ddl").write_text(ARMS, encoding="utf-8")
+    text = (
+        'domain = "d.ddl"\nhorizon = 60000\nend = 20000\n[[goal]]\nactivity = "Toys::Away"\n'
+        '[[goal]]\nactivity = "Arm2::Lift"\nat = 1000\n'
+    )
+    r = run_text(tmp_path, text)
+    spans = [(e["activity"], e["t"]) for e in events(r, "dispatch")]
+    assert spans == [("Robot::Tidy", 0), ("Arm2::Lift", 3000)]
+    assert r.summary["goals"] == {"goal0": "achieved", "goal1": "achieved"}

@@ -89,7 +89,11 @@ def test_inconsistent_observations_give_no_plan(tmp_path: Path) -> None:
     assert p.status == "no-plan"
     text = " ".join(p.explanation)
     assert "Release[10,10] on fact Tool::Saw" in text and "Deadline[5,5] on fact Tool::Saw" in text
-    assert p.to_json()["status"] == "no-plan"
+    data = p.to_json()
+    assert data["status"] == "no-plan"
+    # proven, but no optimal plan: a no-plan reported "optimal": true
+    assert data["optimal"] is False and data["outcome"] == "inconsistent"
+    assert "optimal: no (no plan exists)" in p.to_text()
 
 
 def _many_robots(tmp_path: Path, timeout_ms: int) -> Path:
@@ -171,6 +175,7 @@ def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
         "unplanned",
         "explanation",
         "optimal",
+        "outcome",
     }
     assert (data["status"], data["now"], data["norms"]) == ("partial", 0, "hard")
     (shoot,), (up,) = ids(p, "Cam::Shoot"), ids(p, "Arm::Up")
@@ -207,4 +212,29 @@ def test_plan_json_is_the_design_contract(tmp_path: Path) -> None:
     assert data["unplanned"] == [{"goal": "Big::Crane", "reason": p.unplanned[0].reason}]
     assert "needs 7 of power, more than its capacity 5" in data["unplanned"][0]["reason"]
     assert data["explanation"] == [] and data["optimal"] is True
+    assert data["outcome"] == "optimal"
     json.dumps(data)  # plain JSON
+
+
+def test_a_fact_that_contradicts_a_reading_is_an_inconsistency(tmp_path: Path) -> None:
+    # observed/observed pairs were never kept apart and the fact was passive: the plan had the
+    # door open and closed at once
+    (tmp_path / "door.ddl").write_text(
+        "(Domain Door)\n(Sensor Door (Values Open Closed))\n", encoding="utf-8"
+    )
+    text = (
+        'domain = "door.ddl"\nhorizon = 100000\n'
+        '[[sensor]]\nname = "Door"\nreadings = [[0, "Open"]]\n'
+        '[[fact]]\nactivity = "Door::Closed"\n'
+        'constraints = ["Release[1000,1000]", "Deadline[2000,2000]"]\n'
+    )
+    p = plan_text(tmp_path, text, 3000)
+    assert p.status == "no-plan" and p.activities == ()
+    assert set(p.explanation) == {
+        "one value at a time on Door",
+        "Release[1000,1000] on fact Door::Closed (scenario.toml:8)",
+        "reading Door::Open at 0 ms (scenario.toml:5)",
+    }
+    # before the fact and after it, the door may be open: no contradiction
+    text = text.replace('[[0, "Open"]]', '[[0, "Open"], [1000, "Closed"], [2000, "Open"]]')
+    assert plan_text(tmp_path, text, 3000).status == "plan"

@@ -119,7 +119,7 @@ SCENARIOS = [
         "CR in a key",
         '"a\\rb" = 1\n',
         "3:1: unknown key 'a\\rb' in the scenario (known: description, domain, end, executor, "
-        "fact, goal, horizon, name, norms, planner, seed, sensor, sim, tick)",
+        "fact, goal, horizon, name, norms, planner, ros, seed, sensor, sim, tick)",
     ),
     # a U+2028 in a comment shifted every later line by one (str.splitlines)
     (
