@@ -172,6 +172,7 @@ def run_scenario(
             table,
             seed=world_seed if world_seed is not None else scenario.seed,
             domain=scenario.domain,
+            scenario=scenario.path,
         )
         executor = world.executor
         source = world.sensors

@@ -5,11 +5,15 @@ stepped after every physics step (:meth:`Behaviour.step`) until it returns an ou
 ended (:meth:`Behaviour.end`) when it finishes or is cancelled.  None reports success before
 ``min_end`` (the dispatch time plus the message's ``min_duration_ms``).
 
-- ``move_to(room)``: drive to the room's robot spot (or the message's target); succeed on
-  arrival; fail when no path exists or when the robot makes no progress for the world's
-  ``stuck_timeout_ms`` (blocked by an obstacle, pinned by a child).
+- ``move_to(room)`` or ``move_to(place)``: drive to the room's robot spot, or to the place (or
+  to the message's target); succeed on arrival; fail when no path exists or when the robot
+  makes no progress for the world's ``stuck_timeout_ms`` (blocked by an obstacle, pinned by a
+  child).
 - ``say(message, loudness)``: a sound lasting ``max(min_duration_ms, duration_ms)``.
-- ``display(message)``: turn to the nearest awake child and show the message as long.
+- ``display(message)``: turn to the nearest awake person and show the message as long.
+- ``knock(room)``: fail at once unless the robot stands outside the room within ``reach`` of
+  one of its doors; else knock (a short sound in the room) for ``duration_ms`` (1 s).
+- ``wait``: do nothing in the world for ``max(min_duration_ms, duration_ms)``.
 - ``escort(room, child)``: fail at once unless the child has reacted to the come message;
   drive to him until within ``join_distance``, then lead him to the room's robot spot,
   stopping while he is more than ``wait_distance`` behind; succeed when robot and child are
@@ -46,10 +50,12 @@ __all__ = [
     "ChildOps",
     "Display",
     "Escort",
+    "Knock",
     "MoveTo",
     "Outcome",
     "RunningBehaviours",
     "Say",
+    "Wait",
     "WorldOps",
     "make_behaviour",
 ]
@@ -91,7 +97,8 @@ class WorldOps(Protocol):
     def nearest_room(self, p: Point) -> str: ...
     def room_of(self, body: str) -> str: ...
     def line_of_sight(self, a: Point, b: Point) -> bool: ...
-    def nearest_awake_child(self) -> Point: ...
+    def nearest_awake_child(self) -> Point | None: ...
+    def knock(self, activity_id: int, room: str, loudness: float, now: int) -> None: ...
     def emit(self, events: Collection[Event]) -> None: ...
     def start_sound(
         self, activity_id: int, message: str, loudness: float, now: int, until: int
@@ -278,7 +285,8 @@ class Display(Behaviour):
         w = self.world
         me = w.robot.position
         p = w.nearest_awake_child()
-        w.robot.face(math.atan2(p[1] - me[1], p[0] - me[0]))
+        if p is not None:  # in a world without people the screen stays as it is
+            w.robot.face(math.atan2(p[1] - me[1], p[0] - me[0]))
 
     def end(self, now: int) -> None:
         self.world.hide(self.activity_id)
@@ -396,11 +404,58 @@ class Escort(Behaviour):
         w.emit(w.child.release(now, w.room_of(w.child.name)))
 
 
+class Knock(Behaviour):
+    """Knock at a door of a room from outside it (a short sound in the room)."""
+
+    def refuse(self, now: int) -> Outcome | None:
+        w = self.world
+        room = self.spec.room
+        assert room is not None
+        if w.room_of(ROBOT) == room:
+            return _fail(f"the robot is already inside {room}")
+        me = w.robot.position
+        nearest = min(math.dist(me, d.at) for d in w.config.doors_of(room))
+        if nearest > self.spec.reach:
+            return _fail(
+                f"not at a door of {room}: the nearest is {nearest:.2f} m away "
+                f"(reach {self.spec.reach:g} m)"
+            )
+        return None
+
+    def begin(self, now: int) -> Outcome | None:
+        assert self.spec.room is not None
+        self.until = max(self.min_end, now + (self.spec.duration_ms or 1000))
+        self.world.knock(self.activity_id, self.spec.room, self.spec.loudness, now)
+        return None
+
+    def step(self, now: int) -> Outcome | None:
+        return _ok() if now >= self.until else None
+
+    def end(self, now: int) -> None:
+        return None
+
+
+class Wait(Behaviour):
+    """Do nothing in the world for a while (a behaviour with no physical effect)."""
+
+    def begin(self, now: int) -> Outcome | None:
+        self.until = max(self.min_end, now + (self.spec.duration_ms or 0))
+        return None
+
+    def step(self, now: int) -> Outcome | None:
+        return _ok() if now >= self.until else None
+
+    def end(self, now: int) -> None:
+        return None
+
+
 _KINDS: dict[str, type[Behaviour]] = {
     "display": Display,
     "escort": Escort,
+    "knock": Knock,
     "move_to": MoveTo,
     "say": Say,
+    "wait": Wait,
 }
 
 
@@ -411,12 +466,14 @@ def make_behaviour(
     return _KINDS[spec.action](world, activity_id, spec, min_end, target)
 
 
-#: what a broken action's immediate failure says
+#: what a broken action's immediate failure says (by the part that broke)
 _BROKEN = {
     "display": "screen broken",
-    "say": "speaker broken",
-    "move_to": "base broken",
     "escort": "base broken",
+    "knock": "arm broken",
+    "move_to": "base broken",
+    "say": "speaker broken",
+    "wait": "robot broken",
 }
 
 
@@ -446,8 +503,10 @@ class RunningBehaviours:
         spec = self.binding.action(behaviour)
         if spec is None or spec.action not in ("move_to", "escort"):
             return None
-        assert spec.room is not None
         config = self.world.config
+        if spec.place is not None:
+            return config.place(spec.place)
+        assert spec.room is not None
         return config.place(config.room(spec.room).robot_spot)
 
     def start(self, message: DispatchMessage, now: int) -> bool:

@@ -2,10 +2,11 @@
 
 A world file's ``[behaviours]`` table maps each behaviour of the domain (``Var::Value``) to one
 of the world's :data:`ACTIONS` with its parameters, and its ``[sensors]`` table says what each
-sensor reads (:data:`SENSOR_KINDS`: the room a body is in, whether a child is asleep).
-:func:`check_against_domain` checks the binding against a domain before a run, so that a
-behaviour without an action or a sensor reading a value the domain does not know is reported
-at the world-file entry, not as a failure in the middle of a run.
+sensor reads (:data:`SENSOR_KINDS`: the room a body is in, whether the resident is asleep or
+disturbed).  :func:`check_against_domain` checks the binding against a domain before a run, so
+that a behaviour without an action or a sensor reading a value the domain does not know is
+reported where it can be fixed, not as a failure in the middle of a run: at the world file's
+entry when the world file is the user's, in the scenario when it is the built-in world.
 """
 
 from __future__ import annotations
@@ -31,20 +32,34 @@ __all__ = [
 ACTIONS: dict[str, tuple[str, ...]] = {
     "display": ("message", "duration_ms"),
     "escort": ("room", "child"),
-    "move_to": ("room",),
+    "knock": ("room", "loudness", "duration_ms", "reach"),
+    "move_to": ("room", "place"),
     "say": ("message", "loudness", "duration_ms"),
+    "wait": ("duration_ms",),
 }
 
 #: the kinds of sensor the world can read, with the keys each one accepts
 SENSOR_KINDS: dict[str, tuple[str, ...]] = {
     "asleep": ("body", "asleep", "awake", "optional"),
+    "disturbed": ("body", "calm", "disturbed", "optional"),
     "room_of": ("body", "optional"),
+}
+
+#: the values a resident's sensor reads by default, (resting, disturbed), by kind
+RESIDENT_VALUES: dict[str, tuple[str, str]] = {
+    "asleep": ("Sleeping", "None"),
+    "disturbed": ("Calm", "Disturbed"),
 }
 
 
 @dataclass(frozen=True)
 class ActionSpec:
-    """The world action a domain behaviour maps to, with its parameters."""
+    """The world action a domain behaviour maps to, with its parameters.
+
+    ``room`` is where ``move_to`` and ``escort`` go (its robot spot) and whose door ``knock``
+    knocks at; ``place`` a named place ``move_to`` goes to instead; ``reach`` how close to the
+    door the robot must be to knock (metres).
+    """
 
     action: str
     room: str | None = None
@@ -52,21 +67,25 @@ class ActionSpec:
     loudness: float = 0.0
     duration_ms: int | None = None
     child: str | None = None
+    place: str | None = None
+    reach: float = 1.0
     pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
 class WorldSensor:
-    """A sensor read from the world: the room a body is in, or whether a child is asleep.
+    """A sensor read from the world: the room a body is in, or the resident's state.
 
-    An ``optional`` sensor is reported only when the domain declares it.
+    For the kinds ``asleep`` and ``disturbed``, ``resting`` is the value read while the
+    resident rests and ``disturbed`` the one read once he has been woken or disturbed.  An
+    ``optional`` sensor is reported only when the domain declares it.
     """
 
     name: str
     kind: str
     body: str
-    asleep: str = "Sleeping"
-    awake: str = "None"
+    resting: str = "Sleeping"
+    disturbed: str = "None"
     optional: bool = False
     pos: SourcePos | None = field(default=None, compare=False, repr=False)
 
@@ -89,7 +108,11 @@ class Binding:
 
 
 def check_against_domain(
-    binding: Binding, domain: Domain, *, rooms: Sequence[str]
+    binding: Binding,
+    domain: Domain,
+    *,
+    rooms: Sequence[str],
+    builtin: SourcePos | None = None,
 ) -> tuple[WorldSensor, ...]:
     """Check that the world speaks the domain's values; return the sensors to report.
 
@@ -98,35 +121,74 @@ def check_against_domain(
     of a ``room_of`` sensor).  The sensors reported are those the domain declares as sensors
     (world sensors it does not declare, optional or not, stay silent).
 
+    Parameters
+    ----------
+    binding:
+        The world file's behaviours and sensors.
+    domain:
+        The domain of the run.
+    rooms:
+        The world's rooms.
+    builtin:
+        Where the scenario that runs the built-in world is (its ``[sim]`` table): the world
+        file is then not the user's, so a mismatch is placed there and says to write one.
+
     Raises
     ------
     WorldError
-        Placed at the world-file entry that does not fit the domain.
+        For a mismatch, saying what to add.
     """
     # a missing action would only show up as a FAILED dispatch mid-run: say it up front
-    for var in domain.variables:
-        if var.role is not Role.ACTUATOR:
-            continue
-        for value in domain.values_of(var.name):
-            if binding.action(ActivityRef(var.name, value)) is None:
-                raise WorldError(
-                    f"the domain's behaviour {var.name}::{value} has no world action in "
-                    f"[behaviours]",
-                    binding.pos,
-                )
+    missing = [
+        f"{var.name}::{value}"
+        for var in domain.variables
+        if var.role is Role.ACTUATOR
+        for value in domain.values_of(var.name)
+        if binding.action(ActivityRef(var.name, value)) is None
+    ]
+    if missing:
+        some = "behaviour" if len(missing) == 1 else "behaviours"
+        entry = f'"{missing[0]}" = {{action = "...", ...}}'
+        actions = ", ".join(sorted(ACTIONS))
+        if builtin is not None:
+            raise WorldError(
+                f"the built-in hospital world has no world action for the domain's {some} "
+                f"{', '.join(missing)}: write a world file for this domain with an entry such "
+                f"as {entry} in its [behaviours] (actions: {actions}; docs/world.md), and name "
+                'it in this scenario\'s [sim] table: world = "my_world.toml"',
+                builtin,
+            )
+        one = len(missing) == 1
+        raise WorldError(
+            f"the domain's {some} {', '.join(missing)} {'has' if one else 'have'} no world "
+            f"action: add {'it' if one else 'each'} to [behaviours], such as {entry} "
+            f"(actions: {actions})",
+            binding.pos,
+        )
     reported: list[WorldSensor] = []
     for spec in binding.sensors:
         if domain.role(spec.name) is not Role.SENSOR:
             continue
-        produced = list(rooms) if spec.kind == "room_of" else [spec.asleep, spec.awake]
+        produced = list(rooms) if spec.kind == "room_of" else [spec.resting, spec.disturbed]
         allowed = domain.values_of(spec.name)
         # a room the domain does not name would be a reading the planner cannot use
         for value in produced:
-            if allowed and value not in allowed:
+            if not allowed or value in allowed:
+                continue
+            if builtin is not None:
                 raise WorldError(
-                    f"sensor {spec.name} can read {value!r}, which is not one of the domain's "
-                    f"values ({', '.join(allowed)})",
-                    spec.pos,
+                    f"the built-in hospital world's sensor {spec.name} reads {value!r}, which is "
+                    f"not one of the domain's values ({', '.join(allowed)}): write a world file "
+                    "for this domain (docs/world.md) and name it in this scenario's [sim] "
+                    'table: world = "my_world.toml"',
+                    builtin,
                 )
+            what = "name a room" if spec.kind == "room_of" else "set its values"
+            raise WorldError(
+                f"sensor {spec.name} can read {value!r}, which is not one of the domain's "
+                f"values ({', '.join(allowed)}): {what} as the domain does, or add the value "
+                "to the domain's declaration",
+                spec.pos,
+            )
         reported.append(spec)
     return tuple(reported)

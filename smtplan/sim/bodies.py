@@ -12,9 +12,9 @@ The controller drives like a differential-drive robot: it turns to face its next
 turning on the spot when the waypoint is more than 30 degrees off.
 
 :class:`Bodies` is the world's physics: the space with the building's walls, the robot and the
-two children in it, and the room each body is in.  That room is sticky: it changes once the
-body is ``room_hysteresis`` metres inside another room, so a child standing on a threshold
-does not make a sensor flicker.
+people the world has in it, and the room each body is in.  That room is sticky: it changes
+once the body is ``room_hysteresis`` metres inside another room, so a child standing on a
+threshold does not make a sensor flicker.
 """
 
 from __future__ import annotations
@@ -259,7 +259,7 @@ class Mover:
 
 
 class Bodies:
-    """The world's physics: the space and its walls, the robot, Tom and John, and their rooms.
+    """The world's physics: the space and its walls, the robot and the people, and their rooms.
 
     Parameters
     ----------
@@ -284,26 +284,28 @@ class Bodies:
             max_speed=rp.max_speed,
             turn_rate=rp.turn_rate,
         )
-        tom = Mover(
-            space,
-            radius=tp.radius,
-            mass=tp.mass,
-            position=config.place(tp.start),
-            angle=0.0,
-            max_speed=max(tp.walk_speed, tp.play_speed),
-            turn_rate=4.0,
-        )
-        john = Mover(
-            space,
-            radius=jp.radius,
-            mass=jp.mass,
-            position=config.place(jp.bed),
-            angle=0.0,
-            max_speed=0.5,
-            turn_rate=2.0,
-        )
-        #: the bodies by name, in recording order (the robot, Tom, John)
-        self.movers: dict[str, Mover] = {ROBOT: self.robot, tp.name: tom, jp.name: john}
+        #: the bodies by name, in recording order (the robot, Tom, John; those the world has)
+        self.movers: dict[str, Mover] = {ROBOT: self.robot}
+        if tp is not None:
+            self.movers[tp.name] = Mover(
+                space,
+                radius=tp.radius,
+                mass=tp.mass,
+                position=config.place(tp.start),
+                angle=0.0,
+                max_speed=max(tp.walk_speed, tp.play_speed),
+                turn_rate=4.0,
+            )
+        if jp is not None:
+            self.movers[jp.name] = Mover(
+                space,
+                radius=jp.radius,
+                mass=jp.mass,
+                position=config.place(jp.bed),
+                angle=0.0,
+                max_speed=0.5,
+                turn_rate=2.0,
+            )
         self._rooms: dict[str, str] = {
             name: config.nearest_room(m.position).name for name, m in self.movers.items()
         }

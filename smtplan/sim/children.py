@@ -1,4 +1,7 @@
-"""The children: Tom, who plays until he is told to come, and John, who sleeps.
+"""The people: Tom, who plays until he is told to come, and John, who rests until disturbed.
+
+In the hospital they are two children; in another world the same two parts (the *follower*
+and the *resident*) are played by whoever its file names (``[tom]``, ``[john]``).
 
 Both are seeded and stochastic through an injected ``numpy.random.Generator``; neither keeps
 global state.
@@ -14,8 +17,10 @@ leads is what a hospital robot would do).  When the escort ends with him in the 
 seat he walks to the seat and stays; if it ends elsewhere he waits where he is.  If he is
 never told he keeps playing.
 
-John sleeps in his bed.  A sound made in his room wakes him with probability
-``wake_probability x loudness`` (one draw per sound); at ``wakes_at`` he wakes by himself.
+John sleeps in his bed (or, as a resident elsewhere, works at his desk).  A sound made in
+his room wakes him with probability ``wake_probability x loudness`` (one draw per sound); at
+``wakes_at`` he wakes by himself.  With ``entry_disturbs`` the robot coming into his room
+disturbs him, unless it knocked at a door of the room at most ``knock_ms`` before.
 """
 
 from __future__ import annotations
@@ -294,6 +299,17 @@ class John:
                 }
             ]
         return []
+
+    def robot_entered(self, now: int, last_knock: int | None) -> list[Event]:
+        """The robot came into his room at ``now``; ``last_knock`` is when it last knocked at
+        a door of the room (None: never).  Unannounced, it may disturb him."""
+        if not (self.asleep and self.params.entry_disturbs):
+            return []
+        announced = last_knock is not None and now - last_knock <= self.params.knock_ms
+        if announced:
+            return [{"t": now, "type": "entered_announced", "body": self.name}]
+        self.asleep = False
+        return [{"t": now, "type": "disturbed", "body": self.name, "cause": "entry"}]
 
     def step(self, now: int) -> list[Event]:
         """Wake by himself when his time comes (or when a sound's wake-up takes effect)."""

@@ -3,9 +3,11 @@
 A :class:`WorldConfig` is a whole world as its file describes it (:mod:`smtplan.sim.worldfile`
 reads and checks one): the building (rooms as simple polygons named as the domain's values,
 doors between them, extra walls), named places and areas, furniture drawn on the map, the
-parameters of the robot and the two children, the world's own settings (step, sampling, the
-stuck bound, ...) and the binding of a domain to its actions and sensors
-(:mod:`smtplan.sim.binding`).
+parameters of the robot and of the people (each optional: the *follower*, ``[tom]``, whom the
+robot tells to come and escorts, and the *resident*, ``[john]``, who rests in a room and can be
+disturbed: woken by a sound, or interrupted by the robot coming in without knocking), the
+world's own settings (step, sampling, the stuck bound, ...) and the binding of a domain to its
+actions and sensors (:mod:`smtplan.sim.binding`).
 
 Walls are not written out: every edge of every room is a wall, except the gaps that the doors
 cut into it (:attr:`WorldConfig.wall_segments`), so a door lies on an edge of both its rooms.
@@ -121,7 +123,8 @@ class RobotParams:
 
 @dataclass(frozen=True)
 class TomParams:
-    """The child of interest: where he plays, how he reacts, where he waits and sits."""
+    """The follower (Tom in the hospital): where he plays, how he reacts to the come message,
+    where he waits for the robot and where he sits once escorted."""
 
     name: str = "Tom"
     radius: float = 0.15
@@ -141,7 +144,13 @@ class TomParams:
 
 @dataclass(frozen=True)
 class JohnParams:
-    """The roommate who sleeps in his bed; ``wakes_at`` (ms) makes him wake by himself."""
+    """The resident (John in the hospital), who rests at a place until he is disturbed.
+
+    He rests (sleeps, works) at ``bed``.  A sound in his room disturbs him with probability
+    ``wake_probability`` times its loudness; with ``entry_disturbs`` the robot coming into his
+    room disturbs him too, unless it knocked at a door of the room within ``knock_ms`` before;
+    at ``wakes_at`` (ms) he stops resting by himself.
+    """
 
     name: str = "John"
     radius: float = 0.15
@@ -153,6 +162,10 @@ class JohnParams:
     predict_wake: bool = True
     #: how long a sound takes to wake him (ms)
     wake_delay_ms: int = 500
+    #: whether the robot entering his room unannounced disturbs him
+    entry_disturbs: bool = False
+    #: how long a knock at a door of his room announces the robot (ms)
+    knock_ms: int = 10000
 
 
 @dataclass(frozen=True)
@@ -174,6 +187,7 @@ class EscortParams:
 class WorldConfig:
     """A whole world, as read from its file (and changed by a scenario's ``[sim]`` settings).
 
+    ``tom`` and ``john`` are the follower and the resident, None in a world without them;
     ``broken`` names the world actions that fail at once (a dead screen).
     """
 
@@ -186,8 +200,8 @@ class WorldConfig:
     walls: tuple[Wall, ...] = ()
     furniture: tuple[Furniture, ...] = ()
     robot: RobotParams = RobotParams()
-    tom: TomParams = TomParams()
-    john: JohnParams = JohnParams()
+    tom: TomParams | None = TomParams()
+    john: JohnParams | None = JohnParams()
     escort: EscortParams = EscortParams()
     dt_ms: int = 20
     record_period_ms: int = 200
@@ -244,9 +258,14 @@ class WorldConfig:
         return tuple(name for name, _ in self.places)
 
     @property
-    def body_names(self) -> tuple[str, str, str]:
-        """Names of the robot's and the children's bodies, in recording order."""
-        return (ROBOT, self.tom.name, self.john.name)
+    def body_names(self) -> tuple[str, ...]:
+        """Names of the robot's and the people's bodies, in recording order."""
+        people = (p.name for p in (self.tom, self.john) if p is not None)
+        return (ROBOT, *people)
+
+    def doors_of(self, room: str) -> tuple[Door, ...]:
+        """Return the doors of a room, in file order."""
+        return tuple(d for d in self.doors if room in d.rooms)
 
     @cached_property
     def door_gaps(self) -> tuple[tuple[Point, Point], ...]:

@@ -1,9 +1,11 @@
-"""What the children hear and see of the robot, and what the world's sensors read.
+"""What the people hear and see of the robot, and what the world's sensors read.
 
 A sound is *heard* by Tom while he is in the robot's room; the screen is *seen* by Tom when he
 is within ``view_distance`` of the robot, inside the ``view_angle`` cone of its front and not
 behind a wall.  A sound made in John's room may wake him (:class:`~smtplan.sim.children.John`);
-a sound elsewhere never does.
+a sound elsewhere never does.  A knock is a sound in the room behind the door the robot knocks
+at; the room each knock was for is remembered, so that when the robot then comes into John's
+room he can tell whether it was announced.  Either person may be missing from a world.
 
 The world's sensors (:class:`WorldSensors`) report changes only, each stamped with the time it
 happened: the executive wants events, not samples.
@@ -38,12 +40,19 @@ class Perception:
     bodies:
         Where everybody is.
     tom, john:
-        The children.
+        The follower and the resident (None: the world has no such person).
     emit:
         Records world events.
     """
 
-    def __init__(self, config: WorldConfig, bodies: Bodies, tom: Tom, john: John, emit: Emit):
+    def __init__(
+        self,
+        config: WorldConfig,
+        bodies: Bodies,
+        tom: Tom | None,
+        john: John | None,
+        emit: Emit,
+    ):
         self.config = config
         self.bodies = bodies
         self.tom = tom
@@ -51,18 +60,25 @@ class Perception:
         self.emit = emit
         self._sounds: dict[int, str] = {}  # activity id -> message, while it sounds
         self._screen: tuple[int, str] | None = None
+        self._knocked: dict[str, int] = {}  # room -> when the robot last knocked at its door
+        self._robot_room = bodies.room_of(ROBOT)
+
+    def resync(self) -> None:
+        """Take the robot's room as it is now (it was put there, it did not come in)."""
+        self._robot_room = self.bodies.room_of(ROBOT)
 
     def line_of_sight(self, a: Point, b: Point) -> bool:
         """Tell whether no wall lies between ``a`` and ``b``."""
         return not any(geo.segments_cross(a, b, p, q) for p, q in self.config.wall_segments)
 
-    def nearest_awake_child(self) -> Tom | John:
-        """Return the nearest child who is awake (the nearest child if none is)."""
+    def nearest_awake_child(self) -> Tom | John | None:
+        """Return the nearest person who is awake (the nearest one if none is; None if the
+        world has nobody)."""
         me = self.bodies.robot.position
-        children: list[Tom | John] = [self.tom, self.john]
+        people: list[Tom | John] = [c for c in (self.tom, self.john) if c is not None]
         # a sleeping child reads no screen: turn to him only if nobody else is there
-        awake = [c for c in children if c is self.tom or not self.john.asleep] or children
-        return min(awake, key=lambda c: math.dist(me, c.position))
+        awake = [c for c in people if isinstance(c, Tom) or not c.asleep] or people
+        return min(awake, key=lambda c: math.dist(me, c.position)) if awake else None
 
     def screen_visible(self, body: str) -> bool:
         """Tell whether the robot's front (its screen) can be read from ``body`` now."""
@@ -94,9 +110,26 @@ class Perception:
             ]
         )
         # one wake draw per sound, where it starts: a sound elsewhere never reaches John
-        if room == self.bodies.room_of(self.john.name):
+        if self.john is not None and room == self.bodies.room_of(self.john.name):
             self.emit(self.john.hear(now, loudness, message, activity_id))
         self.perceive(now)  # Tom may hear it at once, not a step later
+
+    def knock(self, activity_id: int, room: str, loudness: float, now: int) -> None:
+        """Knock at a door of ``room`` (the knock behaviour): a short sound in that room."""
+        self._knocked[room] = now
+        self.emit(
+            [
+                {
+                    "t": now,
+                    "type": "knock",
+                    "room": room,
+                    "loudness": loudness,
+                    "activity_id": activity_id,
+                }
+            ]
+        )
+        if self.john is not None and room == self.bodies.room_of(self.john.name):
+            self.emit(self.john.hear(now, loudness, "knock", activity_id))
 
     def stop_sound(self, activity_id: int) -> None:
         """End a sound (its behaviour ended)."""
@@ -123,8 +156,17 @@ class Perception:
             self._screen = None
 
     def perceive(self, now: int) -> None:
-        """Tell Tom the come message if he hears or sees it now."""
+        """Tell Tom the come message if he hears or sees it now, and John that the robot
+        came into his room."""
+        room = self.bodies.room_of(ROBOT)
+        if room != self._robot_room:
+            self._robot_room = room
+            john = self.john
+            if john is not None and room == self.bodies.room_of(john.name):
+                self.emit(john.robot_entered(now, self._knocked.get(room)))
         tom = self.tom
+        if tom is None:
+            return
         come = tom.params.come_message
         heard = self.bodies.room_of(ROBOT) == self.bodies.room_of(tom.name)
         if heard and come in self._sounds.values():
@@ -134,7 +176,7 @@ class Perception:
 
 
 class WorldSensors:
-    """The sensors a world reports: the room of a body, whether John is asleep.
+    """The sensors a world reports: the room of a body, whether John rests.
 
     Parameters
     ----------
@@ -143,10 +185,10 @@ class WorldSensors:
     bodies:
         Where everybody is.
     john:
-        The child who sleeps.
+        The resident (None: a world without one has no sensor of his state).
     """
 
-    def __init__(self, specs: tuple[WorldSensor, ...], bodies: Bodies, john: John) -> None:
+    def __init__(self, specs: tuple[WorldSensor, ...], bodies: Bodies, john: John | None) -> None:
         self.specs = specs
         self.bodies = bodies
         self.john = john
@@ -165,13 +207,15 @@ class WorldSensors:
             if spec.kind == "room_of":
                 value = self.bodies.room_of(spec.body)
             else:
-                value = spec.asleep if self.john.asleep else spec.awake
-                wakes_at = self.john.params.wakes_at
+                john = self.john
+                assert john is not None  # the world file's reader checked it
+                value = spec.resting if john.asleep else spec.disturbed
+                wakes_at = john.params.wakes_at
                 if (
-                    self.john.asleep
+                    john.asleep
                     and wakes_at is not None
                     and wakes_at > now
-                    and self.john.params.predict_wake
+                    and john.params.predict_wake
                 ):
                     expected_end = wakes_at  # a scenario may predict when he wakes
             if self._values.get(spec.name) != value:

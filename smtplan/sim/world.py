@@ -1,7 +1,9 @@
-"""The simulated hospital: a pymunk world that senses and acts for the closed-loop executive.
+"""The simulated world: a pymunk world that senses and acts for the closed-loop executive.
 
-:class:`SimWorld` is a thin facade over the world's parts: its bodies and their rooms
-(:class:`~smtplan.sim.bodies.Bodies`), the children (:mod:`smtplan.sim.children`), what they
+Its building, bodies and binding to a domain come from a world file (the built-in hospital by
+default, :mod:`smtplan.sim.worldfile`).  :class:`SimWorld` is a thin facade over the world's
+parts: its bodies and their rooms (:class:`~smtplan.sim.bodies.Bodies`), the people
+(:mod:`smtplan.sim.children`), what they
 perceive and what the sensors read (:mod:`smtplan.sim.perception`), the robot's running
 behaviours (:class:`~smtplan.sim.behaviours.RunningBehaviours`) and the record of events and
 trajectories (:class:`~smtplan.sim.recording.Recorder`).  It keeps a simulated clock in
@@ -29,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from smtplan.core.errors import SourcePos
+from smtplan.core.errors import SourcePos, WorldError
 from smtplan.core.refs import ActivityRef, Reading
 from smtplan.ddl.model import Domain
 from smtplan.execution.interfaces import DispatchMessage, Feedback
@@ -59,17 +61,20 @@ Event = dict[str, Any]
 
 
 class SimWorld:
-    """The hospital world: bodies, children, perception, behaviours, clock and recording.
+    """A simulated world: bodies, people, perception, behaviours, clock and recording.
 
     Parameters
     ----------
     config:
         The world (see :func:`~smtplan.sim.worldfile.load_world_config`).
     seed:
-        Seeds the world's only random generator, from which the children's are spawned.
+        Seeds the world's only random generator, from which the people's are spawned.
     domain:
         When given, the world is checked against it and reports exactly the sensors it
         declares; without it, every sensor of the world file that is not ``optional``.
+    builtin:
+        Where the scenario asks for this world when it is the built-in one: a misfit with
+        ``domain`` is placed there (the user cannot edit the package's world file).
 
     Raises
     ------
@@ -77,34 +82,47 @@ class SimWorld:
         If the world does not fit ``domain`` or a door's waypoints fall outside its rooms.
     """
 
-    def __init__(self, config: WorldConfig, *, seed: int, domain: Domain | None = None) -> None:
+    def __init__(
+        self,
+        config: WorldConfig,
+        *,
+        seed: int,
+        domain: Domain | None = None,
+        builtin: SourcePos | None = None,
+    ) -> None:
         self.config = config
         self.seed = seed
         self.now = 0
         self.steps = 0
         self._dt = config.dt_ms / 1000.0
-        # one generator from the seed; each child gets an independent stream spawned from it,
-        # so what John draws never shifts where Tom plays
+        # one generator from the seed; each person gets an independent stream spawned from
+        # it, so what John draws never shifts where Tom plays (and a world without Tom draws
+        # for John what the hospital's John draws)
         rng = np.random.default_rng(seed)
         tom_rng, john_rng = rng.spawn(2)
         self._bodies = Bodies(config)
         self.robot = self._bodies.robot
         tp, jp = config.tom, config.john
         self._robot_nav = NavMap(config, config.robot.radius + _NAV_MARGIN)
-        self.tom = Tom(
-            tp,
-            config,
-            self._bodies.mover(tp.name),
-            NavMap(config, tp.radius + _NAV_MARGIN),
-            tom_rng,
-        )
-        self.john = John(jp, self._bodies.mover(jp.name), john_rng)
+        #: the follower and the resident (None where the world has no such person)
+        self.tom: Tom | None = None
+        self.john: John | None = None
+        if tp is not None:
+            self.tom = Tom(
+                tp,
+                config,
+                self._bodies.mover(tp.name),
+                NavMap(config, tp.radius + _NAV_MARGIN),
+                tom_rng,
+            )
+        if jp is not None:
+            self.john = John(jp, self._bodies.mover(jp.name), john_rng)
         self._recorder = Recorder()
         self._perception = Perception(
             config, self._bodies, self.tom, self.john, self._recorder.emit
         )
         reported = (
-            check_against_domain(config.binding, domain, rooms=config.room_names)
+            check_against_domain(config.binding, domain, rooms=config.room_names, builtin=builtin)
             if domain is not None
             else tuple(s for s in config.binding.sensors if not s.optional)
         )
@@ -124,6 +142,7 @@ class SimWorld:
         settings: Iterable[SimSetting] = (),
         domain: Domain | None = None,
         path_pos: SourcePos | None = None,
+        scenario_pos: SourcePos | None = None,
     ) -> SimWorld:
         """Read a world file (None: the default hospital) and build the world.
 
@@ -139,6 +158,9 @@ class SimWorld:
             The domain the world must speak (see the class).
         path_pos:
             Where ``path`` is written, to place a missing file.
+        scenario_pos:
+            Where the scenario asks for the default world, to place its misfit with the
+            domain (see the class's ``builtin``).
 
         Raises
         ------
@@ -146,13 +168,32 @@ class SimWorld:
             For any mistake in the world file, the settings or the fit with the domain.
         """
         config = load_world_config(path, settings=settings, path_pos=path_pos)
-        return cls(config, seed=seed, domain=domain)
+        return cls(config, seed=seed, domain=domain, builtin=scenario_pos if path is None else None)
 
     @classmethod
-    def from_table(cls, table: SimTable, *, seed: int, domain: Domain | None = None) -> SimWorld:
-        """Build the world a scenario's ``[sim]`` table describes, with ``seed``."""
+    def from_table(
+        cls,
+        table: SimTable,
+        *,
+        seed: int,
+        domain: Domain | None = None,
+        scenario: str | None = None,
+    ) -> SimWorld:
+        """Build the world a scenario's ``[sim]`` table describes, with ``seed``.
+
+        ``scenario`` is the scenario file's path: a misfit of the built-in world with the
+        domain is placed at its ``[sim]`` table, or at its first line when it has none.
+        """
+        where = table.pos
+        if where is None and scenario is not None:
+            where = SourcePos(scenario, 1, 1)
         return cls.load(
-            table.world, seed=seed, settings=table.settings, domain=domain, path_pos=table.world_pos
+            table.world,
+            seed=seed,
+            settings=table.settings,
+            domain=domain,
+            path_pos=table.world_pos,
+            scenario_pos=where,
         )
 
     # -- the clock -----------------------------------------------------------------------
@@ -183,11 +224,13 @@ class SimWorld:
         self.now += self.config.dt_ms
         self.steps += 1
         now = self.now
-        self.emit(self.john.step(now))
+        if self.john is not None:
+            self.emit(self.john.step(now))
         # behaviours finish before perception, so a sound that ends now is not heard now
         self._behaviours.step(now)
         self._perception.perceive(now)
-        self.emit(self.tom.step(now))
+        if self.tom is not None:
+            self.emit(self.tom.step(now))
         self._sensing.read(now)
         # sample on the period's multiples: the same times for every seed and tick length
         if now % self.config.record_period_ms == 0:
@@ -196,7 +239,7 @@ class SimWorld:
     # -- bodies and rooms ----------------------------------------------------------------
 
     def position(self, body: str) -> Point:
-        """Return the position (metres) of ``robot``, Tom or John."""
+        """Return the position (metres) of a body (``robot``, or a person by name)."""
         return self._bodies.mover(body).position
 
     def angle(self, body: str) -> float:
@@ -220,13 +263,22 @@ class SimWorld:
             If ``position`` is outside every room.
         """
         self._bodies.teleport(body, position, angle)
+        self._perception.resync()
         self._sensing.read(self.now)
 
     # -- what behaviours see and do (WorldOps) -------------------------------------------
 
     @property
     def child(self) -> Tom:
-        """The child the robot talks to and escorts."""
+        """The follower, whom the robot tells to come and escorts.
+
+        Raises
+        ------
+        WorldError
+            In a world without one (the world file's reader refuses an escort there).
+        """
+        if self.tom is None:
+            raise WorldError("this world has no follower ([tom])")
         return self.tom
 
     def robot_path(self, goal: Point) -> list[Point] | None:
@@ -241,9 +293,11 @@ class SimWorld:
         """Tell whether no wall lies between ``a`` and ``b``."""
         return self._perception.line_of_sight(a, b)
 
-    def nearest_awake_child(self) -> Point:
-        """Return where the nearest child who is awake is (the nearest child if none is)."""
-        return self._perception.nearest_awake_child().position
+    def nearest_awake_child(self) -> Point | None:
+        """Return where the nearest person who is awake is (the nearest one if none is; None
+        in a world without people)."""
+        person = self._perception.nearest_awake_child()
+        return person.position if person is not None else None
 
     def screen_visible(self, body: str) -> bool:
         """Tell whether the robot's front (its screen) can be read from ``body`` now."""
@@ -258,6 +312,10 @@ class SimWorld:
     def stop_sound(self, activity_id: int) -> None:
         """End a sound (its behaviour ended)."""
         self._perception.stop_sound(activity_id)
+
+    def knock(self, activity_id: int, room: str, loudness: float, now: int) -> None:
+        """Knock at a door of ``room`` (called by the knock behaviour)."""
+        self._perception.knock(activity_id, room, loudness, now)
 
     def show(self, activity_id: int, message: str, now: int) -> None:
         """Show a message on the robot's screen (called by the display behaviour)."""
@@ -339,8 +397,8 @@ class SimWorld:
                 name: {"x": round(x, 4), "y": round(y, 4), "angle": round(a, 4), "room": room}
                 for name, (x, y, a, room) in self._bodies.states().items()
             },
-            "tom": self.tom.state.value,
-            "john_asleep": self.john.asleep,
+            "tom": self.tom.state.value if self.tom is not None else None,
+            "john_asleep": self.john.asleep if self.john is not None else None,
             "events": self._recorder.counts(),
         }
 

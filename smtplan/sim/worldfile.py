@@ -3,9 +3,10 @@
 A world file lays out the building (``[[room]]`` polygons named as the domain's values,
 ``[[door]]`` between rooms, extra ``[[wall]]`` obstacles that the navigation map does not know
 about: a blocked doorway, a closed-off area), names ``[places]`` and ``[areas]``, draws
-``[[furniture]]``, sets the bodies' parameters (``[robot]``, ``[tom]``, ``[john]``, ``[escort]``)
-and the world's own settings (``[world]``), and binds the domain's behaviours and sensors to
-world actions and readings (``[behaviours]``, ``[sensors]``, see :mod:`smtplan.sim.binding`).
+``[[furniture]]``, sets the bodies' parameters (``[robot]``, ``[escort]``, and the people the
+world has, ``[world] people``: the follower ``[tom]`` and the resident ``[john]``) and the
+world's own settings (``[world]``), and binds the domain's behaviours and sensors to world
+actions and readings (``[behaviours]``, ``[sensors]``, see :mod:`smtplan.sim.binding`).
 The default file, ``smtplan/data/hospital_world.toml``, is the paper's PEIS home (§4.2):
 bedroom, corridor and schoolroom in a row.
 
@@ -30,7 +31,14 @@ from smtplan.core.refs import ActivityRef
 from smtplan.core.toml import TomlPath, TomlReader, TomlTable, load_toml
 from smtplan.core.words import echo, suggest
 from smtplan.scenario.simtable import SimSetting
-from smtplan.sim.binding import ACTIONS, SENSOR_KINDS, ActionSpec, Binding, WorldSensor
+from smtplan.sim.binding import (
+    ACTIONS,
+    RESIDENT_VALUES,
+    SENSOR_KINDS,
+    ActionSpec,
+    Binding,
+    WorldSensor,
+)
 from smtplan.sim.geometry import Point
 from smtplan.sim.layout import (
     ROBOT,
@@ -46,7 +54,7 @@ from smtplan.sim.layout import (
     room_containing,
 )
 
-__all__ = ["apply_settings", "default_world_path", "load_world_config"]
+__all__ = ["PEOPLE", "apply_settings", "default_world_path", "load_world_config"]
 
 _TOP_KEYS = (
     "world",
@@ -65,6 +73,8 @@ _TOP_KEYS = (
 )
 _WORLD_INTEGERS = ("dt_ms", "record_period_ms", "stuck_timeout_ms")
 _WORLD_NUMBERS = ("stuck_progress", "wall_thickness", "room_hysteresis", "door_approach")
+#: the people a world may have, by the table that describes each: the follower, the resident
+PEOPLE = ("tom", "john")
 
 
 def default_world_path() -> Path:
@@ -120,7 +130,8 @@ def _read(r: TomlReader) -> WorldConfig:
     root = r.root
     root.keys(_TOP_KEYS)
     world = root.table("world")
-    world.keys((*_WORLD_INTEGERS, *_WORLD_NUMBERS))
+    world.keys((*_WORLD_INTEGERS, *_WORLD_NUMBERS, "people"))
+    people = _read_people(root)
     settings: dict[str, Any] = {}
     for key in _WORLD_INTEGERS:
         if key in world:
@@ -157,13 +168,19 @@ def _read(r: TomlReader) -> WorldConfig:
     walls = _read_walls(root)
     furniture = _read_furniture(root, rooms)
     robot = RobotParams(**_params(root, "robot", RobotParams(), place_names))
-    tom = TomParams(
-        **_params(root, "tom", TomParams(), place_names, play_area={n for n, _ in areas})
+    tom = (
+        TomParams(**_params(root, "tom", TomParams(), place_names, play_area={n for n, _ in areas}))
+        if "tom" in people
+        else None
     )
-    john = JohnParams(**_params(root, "john", JohnParams(), place_names))
-    names = [ROBOT, tom.name, john.name]
-    if len(set(names)) < 3:
-        raise r.error(["john", "name"], f"the bodies need three different names, got {names}")
+    john = (
+        JohnParams(**_params(root, "john", JohnParams(), place_names)) if "john" in people else None
+    )
+    names = [ROBOT, *(p.name for p in (tom, john) if p is not None)]
+    if len(set(names)) < len(names):
+        last = "john" if john is not None else "tom"
+        count = {2: "two", 3: "three"}[len(names)]
+        raise r.error([last, "name"], f"the bodies need {count} different names, got {names}")
     escort = EscortParams(**_params(root, "escort", EscortParams(), set()))
     config = WorldConfig(
         source=r.src.path,
@@ -181,8 +198,37 @@ def _read(r: TomlReader) -> WorldConfig:
     )
     behaviours = _read_behaviours(root, config, room_names)
     sensors = _read_sensors(root, config)
+    config = replace(config, binding=Binding(behaviours, sensors, r.pos(["behaviours"])))
     _check_clearance(r, config)
-    return replace(config, binding=Binding(behaviours, sensors, r.pos(["behaviours"])))
+    return config
+
+
+def _read_people(root: TomlTable) -> tuple[str, ...]:
+    """Read ``[world] people``: which of the follower (``tom``) and the resident (``john``)
+    the world has (default: both); a table describing a person the world lacks is an error."""
+    world = root.table("world")
+    if "people" not in world:
+        return PEOPLE
+    r = world.reader
+    path = world.at("people")
+    names = r.strings(world.get("people"), path)
+    for name in names:
+        if name not in PEOPLE:
+            raise r.error(
+                path,
+                f"unknown person {echo(name)} in 'world.people'{suggest(name, PEOPLE)} "
+                f"(people: {', '.join(PEOPLE)})",
+            )
+    if len(set(names)) < len(names):
+        raise r.error(path, f"'world.people' names a person twice: {echo(list(names))}")
+    for name in PEOPLE:
+        if name not in names and name in root:
+            raise root.error(
+                f"[{name}] describes a person this world does not have: add {name!r} to "
+                "[world] people, or remove the table",
+                name,
+            )
+    return tuple(names)
 
 
 def _polygon(r: TomlReader, value: object, path: TomlPath, what: str) -> tuple[Point, ...]:
@@ -491,32 +537,68 @@ def _read_action(
             raise r.error(path, f"action '{action}' of {ref} needs '{key}'")
         return entry.get(key)
 
-    pos = r.pos(path)
-    if action in ("move_to", "escort"):
+    def room_key() -> str:
         room = need("room")
         if room not in rooms:
             raise r.error(path, f"unknown room {echo(room)} for {ref} (rooms: {', '.join(rooms)})")
-        child = None
-        if action == "escort":
-            child = entry.get("child", config.tom.name)
-            if child != config.tom.name:
-                raise r.error(
-                    path,
-                    f"{ref} escorts {echo(child)}, but only {config.tom.name} follows the robot",
-                )
-        return ActionSpec(action, room=room, child=child, pos=pos)
-    message = r.string(need("message"), path, nonempty=True, name=f"the message of {ref}")
-    duration = None
-    if "duration_ms" in entry:
-        duration = r.integer(
+        return str(room)
+
+    def duration() -> int | None:
+        if "duration_ms" not in entry:
+            return None
+        return r.integer(
             entry.get("duration_ms"), path, minimum=1, unit="ms", name=f"'duration_ms' of {ref}"
         )
-    loudness = 0.0
-    if action == "say":
-        loudness = r.number(
-            entry.get("loudness", 1.0), path, unit_interval=True, name=f"'loudness' of {ref}"
+
+    def loudness(default: float) -> float:
+        return r.number(
+            entry.get("loudness", default), path, unit_interval=True, name=f"'loudness' of {ref}"
         )
-    return ActionSpec(action, message=message, loudness=loudness, duration_ms=duration, pos=pos)
+
+    pos = r.pos(path)
+    if action == "move_to":
+        if ("room" in entry) == ("place" in entry):
+            raise r.error(path, f"action 'move_to' of {ref} needs either 'room' or 'place'")
+        if "place" in entry:
+            place = _place_ref(r, path, entry.get("place"), config.place_names)
+            return ActionSpec(action, place=place, pos=pos)
+        return ActionSpec(action, room=room_key(), pos=pos)
+    if action == "escort":
+        room = room_key()
+        if config.tom is None:
+            raise r.error(
+                path, f"{ref} escorts a follower, but this world has none (see [world] people)"
+            )
+        child = entry.get("child", config.tom.name)
+        if child != config.tom.name:
+            raise r.error(
+                path,
+                f"{ref} escorts {echo(child)}, but only {config.tom.name} follows the robot",
+            )
+        return ActionSpec(action, room=room, child=str(child), pos=pos)
+    if action == "knock":
+        room = room_key()
+        if not config.doors_of(room):
+            raise r.error(path, f"{ref} knocks at a door of {room}, which has none")
+        reach = r.number(entry.get("reach", 1.0), path, positive=True, name=f"'reach' of {ref}")
+        return ActionSpec(
+            action,
+            room=room,
+            loudness=loudness(0.3),
+            duration_ms=duration(),
+            reach=reach,
+            pos=pos,
+        )
+    if action == "wait":
+        return ActionSpec(action, duration_ms=duration(), pos=pos)
+    message = r.string(need("message"), path, nonempty=True, name=f"the message of {ref}")
+    return ActionSpec(
+        action,
+        message=message,
+        loudness=loudness(1.0) if action == "say" else 0.0,
+        duration_ms=duration(),
+        pos=pos,
+    )
 
 
 def _read_sensors(root: TomlTable, config: WorldConfig) -> tuple[WorldSensor, ...]:
@@ -540,16 +622,31 @@ def _read_sensors(root: TomlTable, config: WorldConfig) -> tuple[WorldSensor, ..
             entry.get("optional", False), path, name=f"'optional' of sensor {name}"
         )
         pos = r.pos(path)
-        if kind == "asleep":
-            # only John has a sleep state; Tom and the robot are always awake
-            if body != config.john.name:
-                raise r.error(path, f"sensor {name}: only {config.john.name} sleeps, not {body}")
-            asleep, awake = entry.get("asleep", "Sleeping"), entry.get("awake", "None")
-            if not (isinstance(asleep, str) and isinstance(awake, str) and asleep and awake):
-                raise r.error(path, f"sensor {name}: 'asleep' and 'awake' must be values (strings)")
-            if asleep == awake:
-                raise r.error(path, f"sensor {name}: 'asleep' and 'awake' are both {asleep!r}")
-            out.append(WorldSensor(name, kind, body, asleep, awake, optional, pos))
+        if kind in RESIDENT_VALUES:
+            # only the resident rests; the follower and the robot are never disturbed
+            resident = config.john.name if config.john is not None else None
+            if body != resident:
+                does = "sleeps" if kind == "asleep" else "can be disturbed"
+                who = f"only {resident} {does}" if resident else "this world has no resident"
+                raise r.error(path, f"sensor {name}: {who}, not {body}")
+            resting_key, disturbed_key = SENSOR_KINDS[kind][1:3]
+            default = RESIDENT_VALUES[kind]
+            resting = entry.get(resting_key, default[0])
+            disturbed = entry.get(disturbed_key, default[1])
+            if not (
+                isinstance(resting, str) and isinstance(disturbed, str) and resting and disturbed
+            ):
+                raise r.error(
+                    path,
+                    f"sensor {name}: '{resting_key}' and '{disturbed_key}' must be values "
+                    "(strings)",
+                )
+            if resting == disturbed:
+                raise r.error(
+                    path,
+                    f"sensor {name}: '{resting_key}' and '{disturbed_key}' are both {resting!r}",
+                )
+            out.append(WorldSensor(name, kind, body, resting, disturbed, optional, pos))
         else:
             out.append(WorldSensor(name, kind, body, optional=optional, pos=pos))
     return tuple(out)
@@ -566,16 +663,26 @@ def _check_clearance(r: TomlReader, config: WorldConfig) -> None:
                 f"door {door.name} is {_fmt(door.width)} m wide, too narrow for the robot "
                 f"(it needs {_fmt(need)} m)",
             )
+    clear = config.robot.radius + config.wall_thickness / 2
     for i, room in enumerate(config.rooms):
         spot = config.place(room.robot_spot)
-        if (
-            geo.boundary_distance(spot, room.polygon)
-            < config.robot.radius + config.wall_thickness / 2
-        ):
+        if geo.boundary_distance(spot, room.polygon) < clear:
             raise r.error(
                 ["room", i, "robot_spot"],
                 f"robot spot '{room.robot_spot}' is closer to a wall of '{room.name}' than the "
                 f"robot's radius",
+            )
+    # a place the robot drives to must leave it room, as a robot spot does
+    for key, spec in config.binding.behaviours:
+        if spec.place is None:
+            continue
+        p = config.place(spec.place)
+        room = config.nearest_room(p)
+        if geo.boundary_distance(p, room.polygon) < clear:
+            raise r.error(
+                ["behaviours", key],
+                f"place '{spec.place}' of {key} is closer to a wall of '{room.name}' than the "
+                "robot's radius",
             )
 
 
@@ -614,30 +721,43 @@ def _broken(config: WorldConfig, s: SimSetting) -> WorldConfig:
     return replace(config, broken=frozenset(str(name) for name in s.value))
 
 
+def _resident(config: WorldConfig, s: SimSetting) -> JohnParams:
+    if config.john is None:
+        raise WorldError(f"'sim.{s.key}': this world has no resident ([john])", s.pos)
+    return config.john
+
+
+def _follower(config: WorldConfig, s: SimSetting) -> TomParams:
+    if config.tom is None:
+        raise WorldError(f"'sim.{s.key}': this world has no follower ([tom])", s.pos)
+    return config.tom
+
+
 def _wake_probability(config: WorldConfig, s: SimSetting) -> WorldConfig:
     assert isinstance(s.value, float)
-    return replace(config, john=replace(config.john, wake_probability=s.value))
+    return replace(config, john=replace(_resident(config, s), wake_probability=s.value))
 
 
 def _john_wakes_at(config: WorldConfig, s: SimSetting) -> WorldConfig:
     assert isinstance(s.value, int)
-    return replace(config, john=replace(config.john, wakes_at=s.value))
+    return replace(config, john=replace(_resident(config, s), wakes_at=s.value))
 
 
 def _predict_wake(config: WorldConfig, s: SimSetting) -> WorldConfig:
     assert isinstance(s.value, bool)
-    return replace(config, john=replace(config.john, predict_wake=s.value))
+    return replace(config, john=replace(_resident(config, s), predict_wake=s.value))
 
 
 def _tom_reaction(config: WorldConfig, s: SimSetting) -> WorldConfig:
     assert isinstance(s.value, tuple)
     lo, hi = s.value
     assert isinstance(lo, int) and isinstance(hi, int)
-    return replace(config, tom=replace(config.tom, reaction_ms=(lo, hi)))
+    return replace(config, tom=replace(_follower(config, s), reaction_ms=(lo, hi)))
 
 
 def _tom_start(config: WorldConfig, s: SimSetting) -> WorldConfig:
     assert isinstance(s.value, str)
+    tom = _follower(config, s)
     places = config.place_names
     if s.value not in places:
         raise WorldError(
@@ -645,7 +765,7 @@ def _tom_start(config: WorldConfig, s: SimSetting) -> WorldConfig:
             f"(places: {', '.join(sorted(places))})",
             s.pos,
         )
-    return replace(config, tom=replace(config.tom, start=s.value))
+    return replace(config, tom=replace(tom, start=s.value))
 
 
 #: how each world setting of ``[sim]`` changes a world (every key of the scenario's schema)

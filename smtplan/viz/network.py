@@ -7,8 +7,9 @@ activities: the network's Allen constraints, solid and labelled with their relat
 red when the state-variable scheduler or a norm posted them), and the requirement links of
 operators that carry no temporal relation, dashed.  A requirement link that also carries an
 Allen constraint is drawn once, as the constraint.  :func:`network_caption` says in words
-exactly what is drawn.  :func:`network_from_plan` extracts the data, :func:`plot_network` draws
-it; plotting never solves.
+exactly what is drawn (the figure's caption, written beside the image, not into it).
+:func:`network_from_plan` extracts the data, :func:`plot_network` draws it; plotting never
+solves.
 """
 
 from __future__ import annotations
@@ -153,8 +154,10 @@ def network_from_plan(
     return NetworkData(title, nodes, tuple(edges), plan.now, plan.horizon)
 
 
-def network_caption(data: NetworkData, width: int = 96) -> str:
-    """What the drawn network holds, in words: every edge and what the bounds mean."""
+def network_caption(data: NetworkData, width: int | None = None) -> str:
+    """What the drawn network holds, in words: every edge and what the bounds mean.
+
+    One sentence a line, each wrapped to ``width`` characters when given."""
     name = {n.id: n.label for n in data.nodes}
     layer = {n.id: _LAYER.get(n.role, 1) for n in data.nodes}
     # the behaviours' edges first, then down the layers
@@ -182,7 +185,7 @@ def network_caption(data: NetworkData, width: int = 96) -> str:
     if data.horizon is not None:
         bounds += f" (the horizon is {fmt_seconds(data.horizon)} s)"
     parts.append(bounds + ".")
-    return "\n".join(textwrap.fill(p, width) for p in parts)
+    return "\n".join(textwrap.fill(p, width) if width else p for p in parts)
 
 
 def _layout(data: NetworkData) -> dict[int, tuple[float, float]]:
@@ -213,6 +216,12 @@ _STYLES: dict[EdgeKind, tuple[Literal["-", ":", "--"], str]] = {
     EdgeKind.ORDERING: (":", "#c0392b"),
     EdgeKind.REQUIRES: ("--", "#7f8c8d"),
 }
+_ROLE_NAMES = {
+    Role.SENSOR: "sensor reading",
+    Role.CONTEXT: "inferred context",
+    Role.ACTUATOR: "robot behaviour",
+    Role.UNDECLARED: "undeclared variable",
+}
 _LEGEND = {
     EdgeKind.CONSTRAINT: "Allen constraint R(A, B): A → B",
     EdgeKind.ORDERING: "scheduler / norm ordering R(A, B): A → B",
@@ -220,24 +229,27 @@ _LEGEND = {
 }
 
 
-def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = None) -> Any:
-    """Draw the network on ``ax`` (or a new 7 in figure with its caption, saved to ``path``)."""
-    import matplotlib
+def plot_network(
+    data: NetworkData, ax: Any = None, path: str | Path | None = None, *, caption: str | None = None
+) -> Any:
+    """Draw the network on ``ax``, or on a new figure 7 in wide with its legend.
 
-    if ax is None:
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    With ``path`` the new figure is saved (PNG, PDF and SVG,
+    :func:`~smtplan.viz.save.save_figure`) with ``caption`` beside it; ``data.title``, when not
+    empty, is its title.
+    """
     from matplotlib.patches import FancyArrowPatch
 
     own = ax is None
-    caption = network_caption(data)
     if own:
-        lines = caption.count("\n") + 1
-        width, graph_in, legend_in = 7.0, 4.3, 0.7
-        caption_in = 0.2 + 0.17 * lines
-        height = graph_in + legend_in + caption_in + (0.35 if data.title else 0.1)
-        fig = plt.figure(figsize=(width, height), dpi=150)
-        bottom = (legend_in + caption_in) / height
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        width, graph_in, legend_in = 7.0, 4.3, 0.75
+        height = graph_in + legend_in + (0.35 if data.title else 0.1)
+        fig = Figure(figsize=(width, height), dpi=150)
+        FigureCanvasAgg(fig)
+        bottom = legend_in / height
         ax = fig.add_axes((0.01, bottom, 0.98, graph_in / height))
     else:
         fig = ax.figure
@@ -304,11 +316,10 @@ def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = No
         from matplotlib.patches import Patch
 
         kinds = [k for k in _STYLES if any(e.kind is k for e in data.edges)]
-        handles: list[Any] = [
-            Patch(facecolor=ROLE_COLOURS[r], edgecolor="#333333")
-            for r in (Role.SENSOR, Role.CONTEXT, Role.ACTUATOR)
-        ]
-        labels = ["sensor reading", "inferred context", "robot behaviour"]
+        # the legend of what is drawn: the roles of its nodes, the kinds of its edges
+        roles = [r for r in _ROLE_NAMES if any(n.role is r for n in data.nodes)]
+        handles: list[Any] = [Patch(facecolor=ROLE_COLOURS[r], edgecolor="#333333") for r in roles]
+        labels = [_ROLE_NAMES[r] for r in roles]
         for k in kinds:
             ls, colour = _STYLES[k]
             handles.append(Line2D([0], [0], color=colour, linestyle=ls, linewidth=1.2))
@@ -322,8 +333,8 @@ def plot_network(data: NetworkData, ax: Any = None, path: str | Path | None = No
             fontsize=FONT,
             frameon=False,
         )
-        fig.text(0.02, 0.12 / fig.get_figheight(), caption, fontsize=FONT, va="bottom")
         if path is not None:
-            fig.savefig(path)
-            plt.close(fig)
+            from smtplan.viz.save import save_figure
+
+            save_figure(fig, path, caption=caption)
     return ax

@@ -14,8 +14,12 @@ and a ``Time`` row for now.  This one keeps the layout and improves it:
 * norm violations, at the times they happened, on a ``Violations`` row and hatched in red over
   the behaviour that broke the norm;
 * a ``now`` line and a ``Time`` row (past grey, future yellow);
-* readable at print size: 7 in wide, 9 pt text, labels placed where they fit and never on top
-  of each other, a legend for every style.
+* readable at print size: 7 in wide, 9 pt text, an axis that ends on a labelled tick, a legend
+  of exactly the styles drawn, and every label placed where it can be read (:class:`_Placer`):
+  inside its bar, else beside it, else in the free lane above it, else as a number inside or
+  above the bar with the label in a key under the axis.  A label never covers another label or
+  another bar of its row and never crosses the now line, so what happened is labelled in the
+  past and what is planned in the future.
 
 Data and drawing are apart: :func:`timeline_from_run` (a run's
 :class:`~smtplan.execution.runrecord.RunRecord`: the windows and violation times the executive
@@ -28,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
@@ -41,8 +46,10 @@ from smtplan.planning.problem import Origin
 from smtplan.planning.violations import Violation
 
 __all__ = [
+    "HEIGHT",
     "Bar",
     "NormSpan",
+    "Placement",
     "PlannedWindow",
     "TimelineData",
     "plot_timeline",
@@ -191,20 +198,42 @@ def _windowed(bar: Bar, w: PlannedWindow | None) -> Bar:
     )
 
 
+def _pending_delay(record: RunRecord) -> int:
+    """How far the steps not started yet are drawn later than their recorded earliest start.
+
+    Their bounds are those of the last plan: when time has passed since without a new plan
+    (a move takes longer than its minimum), the earliest of them may lie before now, where no
+    step can start any more.  They are drawn as the rest of that plan, one block shifted to
+    start no earlier than now, so their order (after the steps still running) is kept.
+    """
+    starts = [
+        rec.start[0]
+        for rec in record.activities
+        if rec.status is _S.PLANNED and rec.start[0] is not None
+    ]
+    return max(0, record.now - min(starts)) if starts else 0
+
+
 def timeline_from_run(record: RunRecord, title: str = "") -> TimelineData:
     """The timeline of a closed-loop run so far: every recorded activity at its known times,
-    behaviours with their windows when first planned, the violations at their times."""
+    behaviours with their windows when first planned, the violations at their times.
+
+    A step not started yet is drawn from its earliest start, or from now when that has
+    passed (:func:`_pending_delay`)."""
     now, horizon = record.now, record.horizon
+    delay = _pending_delay(record)
     bars: list[Bar] = []
     for rec in record.activities:
         if rec.status is _S.RETRACTED:
             continue
         s = rec.start[0] if rec.start[0] is not None else 0
         if rec.status is _S.PLANNED:
-            e = rec.end[0] if rec.end[0] is not None else s
+            e = (rec.end[0] if rec.end[0] is not None else s) + delay
+            s += delay
             flex_end = rec.end[1]
             if flex_end is not None and flex_end >= horizon:
                 flex_end = None
+            lst = rec.start[1] if rec.start[1] is not None and rec.start[1] > s else None
             bar = Bar(
                 rec.ref.variable,
                 rec.ref.value,
@@ -212,7 +241,7 @@ def timeline_from_run(record: RunRecord, title: str = "") -> TimelineData:
                 s,
                 e,
                 _S.PLANNED,
-                rec.start[1],
+                lst,
                 flex_end,
                 rec.id,
             )
@@ -281,6 +310,21 @@ def timeline_from_plan(plan: Plan, domain: Domain, title: str = "") -> TimelineD
 
 # -- drawing --------------------------------------------------------------------------------------
 
+#: a bar's height, in rows: the rest of a row is the lane above the bar, where labels that fit
+#: neither in nor beside their bar are written
+HEIGHT = 0.56
+#: a row's height in inches (a 9 pt label fits in a bar and in the lane above it)
+ROW_IN = 0.38
+
+
+class Placement(StrEnum):
+    """Where a label was written."""
+
+    INSIDE = "inside"  # in its bar
+    BESIDE = "beside"  # right or left of it, in its row
+    ABOVE = "above"  # in the lane above its bar
+    NUMBERED = "numbered"  # a number at the bar; the label is in the key
+
 
 @dataclass
 class _Label:
@@ -292,10 +336,17 @@ class _Label:
     inside_only: bool = False
     #: shorter texts to try when ``text`` fits nowhere
     shorter: tuple[str, ...] = ()
+    #: try the lane above before the sides (failed attempts: see :func:`_groups`)
+    above_first: bool = False
 
 
 def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
-    """One label per bar, but one for each run of consecutive failed attempts of one value."""
+    """One label per bar, but one for each run of consecutive failed attempts of one value.
+
+    Failed attempts are short and, in one run, followed at once by what replaced them, in
+    another by nothing: their label goes above them first, so that it stands in the same place
+    in every figure.
+    """
     out: list[_Label] = []
     run: list[Bar] = []
 
@@ -312,6 +363,7 @@ def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
                 run[0].start / scale,
                 FAILED,
                 shorter=(f"{value}{times}",),
+                above_first=True,
             )
         )
         run.clear()
@@ -331,22 +383,36 @@ def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
     return out
 
 
-class _Placer:
-    """Puts labels inside their bar, else right of it, else left of it, only where they touch
-    no other bar of the row and no other label; a label that fits nowhere is left out."""
+#: a candidate place for a label: its left and right end (data units) and the lane's y
+_Spot = tuple[float, float, float]
 
-    def __init__(self, ax: Any, xmax: float) -> None:
+
+class _Placer:
+    """Places the labels of each row (see the module docstring) and, at :meth:`finish`, numbers
+    those that fit nowhere, in reading order, for the key.
+
+    Every label keeps to its bar's side of the now line, covers no other bar of its row in the
+    row's lane and no other label; one in the lane above its bar overlaps the bar and, where
+    it reaches over other bars of the row, is centred over its own.
+    """
+
+    def __init__(self, ax: Any, xmax: float, now: float) -> None:
         from matplotlib import patheffects
         from matplotlib.font_manager import FontProperties
 
         self.ax = ax
         self.xmax = xmax
+        self.now = now
         self.renderer = _renderer(ax.figure)
         x0, x1 = ax.transData.transform([(0.0, 0.0), (1.0, 0.0)])[:, 0]
         self.px_per_unit = max(x1 - x0, 1e-9)
         self.font = FontProperties(size=FONT)
         self.pad = self.width("n") * 0.6
+        #: numbered labels, in reading order: (number, label); filled by :meth:`finish`
+        self.keyed: list[tuple[str, str]] = []
+        #: labels that fit nowhere, not even as a number
         self.skipped: list[str] = []
+        self._numbered: list[tuple[_Label, _Spot]] = []
         # a thin white halo keeps a label readable where the now line or a tick crosses it
         self.halo = [patheffects.withStroke(linewidth=2.2, foreground="white")]
 
@@ -357,56 +423,164 @@ class _Placer:
     def place(
         self, y: float, labels: Sequence[_Label], obstacles: Sequence[tuple[float, float]]
     ) -> None:
-        taken: list[tuple[float, float]] = []
+        """Place the labels of the row at ``y``; ``obstacles`` are the row's bars."""
+        taken: dict[float, list[tuple[float, float]]] = {y: [], y + 0.5: []}
+        rest: list[_Label] = []
+        # labels that fit in their bar first: they cannot get in anybody's way
         for lab in labels:
             spot, text = None, lab.text
             for text in (lab.text, *lab.shorter):
-                spot = self._spot(lab, self.width(text), obstacles, taken)
+                spot = self._inside(lab, self.width(text), y)
                 if spot is not None:
                     break
+            if spot is not None:
+                taken[y].append(spot[:2])
+                self._draw(lab, text, spot, Placement.INSIDE)
+            elif not lab.inside_only:
+                rest.append(lab)
+        # then those with the least room before the end of their side of the now line (a bar
+        # that ends at now has only the space before it); what fits nowhere gets a number
+        rest.sort(key=lambda lab: self._region(lab)[1] - lab.x1)
+        for lab in rest:
+            found = self._outside(lab, y, obstacles, taken)
+            if found is not None:
+                spot, text, where = found
+                taken[spot[2]].append(spot[:2])
+                self._draw(lab, text, spot, where)
+                continue
+            # numbers are given at the end, in reading order: keep room for two digits
+            w = self.width("0" if len(self._numbered) < 9 else "00")
+            inside = self._inside(lab, w, y)
+            spots = [
+                *([inside] if inside is not None else []),
+                *self._above(lab, w, y, obstacles, taken[y + 0.5]),
+                *self._beside(lab, w, y),
+            ]
+            spot = self._first_free(spots, lab, obstacles, taken, y)
             if spot is None:
                 self.skipped.append(lab.text)
                 continue
-            taken.append(spot)
-            inside = lab.x0 <= spot[0] and spot[1] <= lab.x1
-            self.ax.text(
-                spot[0],
-                y,
-                text,
-                va="center",
-                ha="left",
-                fontsize=FONT,
-                color=lab.colour,
-                zorder=6,
-                path_effects=None if inside else self.halo,
-            )
+            taken[spot[2]].append(spot[:2])
+            self._numbered.append((lab, spot))
 
-    def _spot(
+    def finish(self) -> None:
+        """Number the labels that fit nowhere, top row first, in time order."""
+        order = sorted(self._numbered, key=lambda ls: (-round(ls[1][2]), ls[0].x0))
+        for k, (lab, spot) in enumerate(order, start=1):
+            self.keyed.append((str(k), lab.text))
+            self._draw(lab, str(k), spot, Placement.NUMBERED)
+        self._numbered = []
+
+    def _outside(
+        self,
+        lab: _Label,
+        y: float,
+        obstacles: Sequence[tuple[float, float]],
+        taken: dict[float, list[tuple[float, float]]],
+    ) -> tuple[_Spot, str, Placement] | None:
+        """The first free place beside the bar or above it (in the label's order), trying
+        the full text everywhere before a shorter one."""
+        order = (
+            (Placement.ABOVE, Placement.BESIDE)
+            if lab.above_first
+            else (Placement.BESIDE, Placement.ABOVE)
+        )
+        for text in (lab.text, *lab.shorter):
+            w = self.width(text)
+            for where in order:
+                spots = (
+                    self._above(lab, w, y, obstacles, taken[y + 0.5])
+                    if where is Placement.ABOVE
+                    else self._beside(lab, w, y)
+                )
+                spot = self._first_free(spots, lab, obstacles, taken, y)
+                if spot is not None:
+                    return spot, text, where
+        return None
+
+    def _region(self, lab: _Label) -> tuple[float, float]:
+        """The stretch of the axis a label may cover: its bar's side of the now line."""
+        gap = self.pad / 2
+        if lab.x0 < self.now - 1e-9:
+            return (0.0, self.now - gap)
+        return (self.now + gap, self.xmax)
+
+    def _inside(self, lab: _Label, w: float, y: float) -> _Spot | None:
+        if lab.x1 - lab.inner >= w + 2 * self.pad:
+            return (lab.inner + self.pad, lab.inner + self.pad + w, y)
+        return None
+
+    def _beside(self, lab: _Label, w: float, y: float) -> list[_Spot]:
+        pad = self.pad
+        return [(lab.x1 + pad, lab.x1 + pad + w, y), (lab.x0 - pad - w, lab.x0 - pad, y)]
+
+    def _above(
         self,
         lab: _Label,
         w: float,
+        y: float,
         obstacles: Sequence[tuple[float, float]],
         taken: Sequence[tuple[float, float]],
-    ) -> tuple[float, float] | None:
+    ) -> list[_Spot]:
+        """Places in the lane above the bar: from its start, centred, to its end, against the
+        edge of its side of the now line, and next to each label already in the lane."""
+        lo, hi = self._region(lab)
         pad = self.pad
+        centre = (lab.x0 + lab.x1) / 2
+        starts = [lab.x0, centre - w / 2, lab.x1 - w, hi - w, lo]
+        for t0, t1 in taken:
+            starts += [t1 + pad, t0 - pad - w]
+        others = [(o0, o1) for o0, o1 in obstacles if o1 <= lab.x0 + 1e-9 or o0 >= lab.x1 - 1e-9]
+        out: list[_Spot] = []
+        for a in starts:
+            spot = (a, a + w, y + 0.5)
+            if a >= lab.x1 or a + w <= lab.x0 or spot in out:
+                continue
+            over_others = any(a < o1 and o0 < a + w for o0, o1 in others)
+            if over_others and not lab.x0 <= a + w / 2 <= lab.x1:
+                continue  # it would read as the label of the bar it stands over
+            out.append(spot)
+        return out
 
-        def free(a: float, b: float) -> bool:
-            if a < 0 or b > self.xmax:
-                return False
-            for o0, o1 in obstacles:
+    def _first_free(
+        self,
+        spots: Sequence[_Spot],
+        lab: _Label,
+        obstacles: Sequence[tuple[float, float]],
+        taken: dict[float, list[tuple[float, float]]],
+        y: float,
+    ) -> _Spot | None:
+        lo, hi = self._region(lab)
+        pad = self.pad
+        for a, b, lane in spots:
+            if a < max(lo, 0.0) - 1e-9 or b > min(hi, self.xmax) + 1e-9:
+                continue
+            if lane == y and any(
                 # the bars it labels may be under it; no other bar
-                outside = o1 <= lab.x0 + 1e-9 or o0 >= lab.x1 - 1e-9
-                if outside and a < o1 and o0 < b:
-                    return False
-            return all(not (a < t1 + pad and t0 - pad < b) for t0, t1 in taken)
+                (o1 <= lab.x0 + 1e-9 or o0 >= lab.x1 - 1e-9) and a < o1 and o0 < b
+                for o0, o1 in obstacles
+            ):
+                continue
+            if any(a < t1 + pad and t0 - pad < b for t0, t1 in taken[lane]):
+                continue
+            return (a, b, lane)
+        return None
 
-        spots = []
-        if lab.x1 - lab.inner >= w + 2 * pad:
-            spots.append((lab.inner + pad, lab.inner + pad + w))
-        if not lab.inside_only:
-            spots.append((lab.x1 + pad, lab.x1 + pad + w))
-            spots.append((lab.x0 - pad - w, lab.x0 - pad))
-        return next((sp for sp in spots if free(*sp)), None)
+    def _draw(self, lab: _Label, text: str, spot: _Spot, where: Placement) -> None:
+        a, _, lane = spot
+        self.ax.text(
+            a,
+            lane,
+            text,
+            va="center",
+            ha="left",
+            fontsize=FONT,
+            color=lab.colour,
+            fontweight="bold" if where is Placement.NUMBERED else "normal",
+            zorder=6,
+            path_effects=None if where is Placement.INSIDE else self.halo,
+            gid=f"label:{where.value}:{lab.text}",
+        )
 
 
 def _renderer(fig: Any) -> Any:
@@ -420,37 +594,32 @@ def _violation_labels(violations: Sequence[NormSpan], scale: float) -> list[_Lab
     for v in sorted(violations, key=lambda v: v.start):
         paid = f", cost {v.weight}" if v.weight is not None and v.mode is NormMode.SOFT else ""
         text = f"{v.norm} ({fmt_seconds(v.end - v.start)} s{paid})"
-        out.append(_Label(text, v.start / scale, v.end / scale, v.start / scale, "#7b1d12"))
+        out.append(
+            _Label(
+                text,
+                v.start / scale,
+                v.end / scale,
+                v.start / scale,
+                "#7b1d12",
+                shorter=(v.norm,),
+            )
+        )
     return out
 
 
-def _xmax(ax: Any, data: TimelineData, scale: float) -> float:
-    """The right end of the axis: a little after the last time, and far enough for the label
-    of each row's last bar to fit inside it or right of it (labels beside a bar that ends at
-    now are written in the future part of the axis)."""
-    from matplotlib.font_manager import FontProperties
+def _ticks(data: TimelineData, scale: float) -> list[float]:
+    """The time axis' ticks: round values, the last one a little after the last time shown
+    (the axis ends on it)."""
+    from matplotlib.ticker import MaxNLocator
 
-    t_end = max(data.t_max, data.now, 1) / scale
-    renderer = _renderer(ax.figure)
-    axis_px = max(ax.get_window_extent(renderer).width, 1.0)
-    font = FontProperties(size=FONT)
-
-    def px(text: str) -> float:
-        return renderer.get_text_width_height_descent(text, font, ismath=False)[0]
-
-    pad = 1.2 * px("n")
-    lasts = [_groups(data.on(var), scale)[-1:] for var in data.rows]
-    lasts.append(_violation_labels(data.violations, scale)[-1:])
-    xmax = 1.05 * t_end
-    for _ in range(3):
-        need = 1.05 * t_end
-        for lab in (labs[0] for labs in lasts if labs):
-            w = px(lab.text) + pad
-            if (lab.x1 - lab.inner) * axis_px / xmax >= w:
-                continue  # it fits inside
-            need = max(need, lab.x1 / max(1.0 - w / axis_px, 0.5))
-        xmax = min(need, 1.5 * t_end)
-    return xmax
+    t_end = max(data.t_max, data.now, 1) / scale * 1.04
+    out: list[float] = []
+    for t in MaxNLocator(nbins=10, steps=[1, 2, 2.5, 5, 10]).tick_values(0.0, t_end):
+        if t >= 0:
+            out.append(float(t))
+        if t >= t_end:
+            break
+    return out
 
 
 def fmt_seconds(ms: int | None) -> str:
@@ -461,42 +630,53 @@ def fmt_seconds(ms: int | None) -> str:
     return f"{s:.1f}".removesuffix(".0") if abs(s) < 10 else f"{s:.0f}"
 
 
-def plot_timeline(
-    data: TimelineData, ax: Any = None, path: str | Path | None = None, *, width: float = 7.0
-) -> Any:
-    """Draw ``data`` on ``ax`` (or a new figure ``width`` inches wide, saved to ``path``)."""
-    import matplotlib
+class _Styles:
+    """The styles a figure draws, collected as it draws them, for its legend."""
 
-    if ax is None:
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    def __init__(self) -> None:
+        self.used: set[str] = set()
+        self.beyond = False
+
+    def add(self, name: str) -> None:
+        self.used.add(name)
+
+
+def plot_timeline(
+    data: TimelineData,
+    ax: Any = None,
+    path: str | Path | None = None,
+    *,
+    width: float = 7.0,
+    caption: str | None = None,
+) -> Any:
+    """Draw ``data`` on ``ax``, or on a new figure ``width`` inches wide.
+
+    A new figure gets the legend of what it draws and, when some labels are numbered, their
+    key under the axis; with ``path`` it is saved (PNG, PDF and SVG, see
+    :func:`~smtplan.viz.save.save_figure`, with ``caption`` beside it).  On a given ``ax`` the
+    key is written above the axis.  ``data.title``, when not empty, is the axis' title.
+    """
     from matplotlib.patches import Rectangle
 
     rows = [*data.rows, VIOLATIONS_ROW]
     n = len(rows) + 1  # and the Time row
     own = ax is None
+    # fixed margins in inches: labels are measured before the figure gets its final height
+    left_in, right_in, axis_in, margin_in = 1.3, 0.2, 0.45, 0.08
+    top_in = 0.4 if data.title else 0.12
     if own:
-        # fixed margins in inches, so that labels can be measured before saving
-        row_in, left_in, right_in = 0.34, 1.3, 0.2
-        top_in = 0.42 if data.title else 0.15
-        axis_in, legend_in = 0.45, 0.78
-        fig_h = top_in + n * row_in + axis_in + legend_in
-        fig = plt.figure(figsize=(width, fig_h), dpi=150)
-        ax = fig.add_axes(
-            (
-                left_in / width,
-                (axis_in + legend_in) / fig_h,
-                1 - (left_in + right_in) / width,
-                n * row_in / fig_h,
-            )
-        )
+        fig = _figure(width, top_in + n * ROW_IN + axis_in + 1.5)
+        ax = fig.add_axes((0, 0, 1, 1))
+        _place_axes(ax, width, left_in, right_in, axis_in + 1.5, n * ROW_IN)
     else:
         fig = ax.figure
     scale = 1000.0  # draw in seconds
-    xmax = _xmax(ax, data, scale)
-    height = 0.62
+    ticks = _ticks(data, scale)
+    xmax = ticks[-1]
+    height = HEIGHT
     ax.set_xlim(0, xmax)
-    ax.set_ylim(-0.6, n - 0.4)
+    ax.set_xticks(ticks)
+    ax.set_ylim(-height / 2 - 0.12, n - height / 2)
     ax.set_yticks(range(n))
     ax.set_yticklabels(["Time", *reversed(rows)], fontsize=FONT)
     ax.tick_params(axis="x", labelsize=FONT)
@@ -505,7 +685,8 @@ def plot_timeline(
         ax.set_title(data.title, fontsize=10)
     ax.grid(axis="x", color="#dddddd", linewidth=0.5)
     ax.set_axisbelow(True)
-    placer = _Placer(ax, xmax)
+    styles = _Styles()
+    placer = _Placer(ax, xmax, data.now / scale)
     span_of: dict[str, list[Bar]] = {}  # a behaviour's label -> its bars, to hatch violations
     for i, var in enumerate(data.rows):
         y = n - 1 - i
@@ -516,55 +697,16 @@ def plot_timeline(
         for b in bars:
             span_of.setdefault(b.label, []).append(b)
             if b.planned_at is not None and b.plan_start is not None:
-                _window(ax, b, y, height, xmax, ROLE_TINTS[role], dark, scale)
+                styles.add("window")
+                styles.beyond |= _window(ax, b, y, height, xmax, ROLE_TINTS[role], dark, scale)
         for b in bars:
-            x0, x1 = b.start / scale, b.end / scale
-            w = max(x1 - x0, 0.002 * xmax)
-            if b.status is _S.PLANNED:
-                ax.add_patch(
-                    Rectangle(
-                        (x0, y - height / 2),
-                        w,
-                        height,
-                        facecolor=colour,
-                        edgecolor="#555555",
-                        hatch="//",
-                        linewidth=0.8,
-                        zorder=2,
-                    )
-                )
-                continue
-            failed = b.status is _S.FAILED
-            ax.add_patch(
-                Rectangle(
-                    (x0, y - height / 2),
-                    w,
-                    height,
-                    facecolor=colour,
-                    edgecolor=FAILED if failed else "#333333",
-                    linewidth=1.6 if failed else 0.7,
-                    zorder=2,
-                )
-            )
-            if b.flex_start is not None and b.flex_start > b.start:
-                # the start is only known to lie in [start, flex_start]
-                ax.add_patch(
-                    Rectangle(
-                        (x0, y - height / 2),
-                        (b.flex_start - b.start) / scale,
-                        height,
-                        facecolor="white",
-                        alpha=0.55,
-                        edgecolor="#333333",
-                        hatch="..",
-                        linewidth=0.0,
-                        zorder=3,
-                    )
-                )
+            styles.add(role.value)
+            _bar(ax, b, y, height, xmax, colour, scale, styles)
         placer.place(y, _groups(bars, scale), [(b.start / scale, b.end / scale) for b in bars])
     # the violations: their own row, and hatched over the behaviour that broke the norm
     yv = 1
     for v in data.violations:
+        styles.add("violation")
         x0, x1 = v.start / scale, v.end / scale
         ax.add_patch(
             Rectangle(
@@ -622,33 +764,142 @@ def plot_timeline(
             zorder=2,
         )
     )
+    if xmax > t_now:
+        ax.add_patch(
+            Rectangle(
+                (t_now, -height / 2),
+                xmax - t_now,
+                height,
+                facecolor=ROLE_COLOURS[Role.CONTEXT],
+                edgecolor="#333333",
+                linewidth=0.7,
+                zorder=2,
+            )
+        )
+        placer.place(0, [_Label("Future", t_now, xmax, t_now, inside_only=True)], [])
+    ax.axvline(t_now, color=NOW, linewidth=1.1, linestyle="--", zorder=5)
+    styles.add("now")
+    placer.finish()
+    if not own:
+        if placer.keyed:
+            ax.text(
+                0.0,
+                1.01,
+                _key_text(placer.keyed),
+                transform=ax.transAxes,
+                va="bottom",
+                ha="left",
+                fontsize=FONT,
+                gid="label-key",
+            )
+        return ax
+    # the key and the legend under the axis, measured, then the figure's height fitted to them
+    renderer = _renderer(fig)
+    key_in = 0.0
+    if placer.keyed:
+        key = fig.text(
+            left_in,
+            margin_in,
+            _key_lines(placer.keyed, width - left_in - right_in, fig),
+            transform=fig.dpi_scale_trans,
+            va="bottom",
+            ha="left",
+            fontsize=FONT,
+            gid="label-key",
+        )
+        key_in = key.get_window_extent(renderer).height / fig.dpi + 0.08
+    legend = _legend(fig, styles, width / 2, margin_in + key_in)
+    legend_in = legend.get_window_extent(renderer).height / fig.dpi
+    bottom_in = margin_in + key_in + legend_in + axis_in
+    fig.set_size_inches(width, bottom_in + n * ROW_IN + top_in)
+    _place_axes(ax, width, left_in, right_in, bottom_in, n * ROW_IN)
+    if path is not None:
+        from smtplan.viz.save import save_figure
+
+        save_figure(fig, path, caption=caption)
+    return ax
+
+
+def _figure(width: float, height: float) -> Any:
+    """A figure of its own (no pyplot: no global registry, no backend switch)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width, height), dpi=150)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _place_axes(
+    ax: Any, width: float, left: float, right: float, bottom: float, height: float
+) -> None:
+    """Put the axes at margins given in inches."""
+    fig_h = ax.figure.get_figheight()
+    ax.set_position((left / width, bottom / fig_h, 1 - (left + right) / width, height / fig_h))
+
+
+def _bar(
+    ax: Any, b: Bar, y: float, height: float, xmax: float, colour: str, scale: float, styles: Any
+) -> None:
+    """One activity's bar: hatched when planned, outlined red when failed, dotted over the part
+    of its start that is only known within bounds."""
+    from matplotlib.patches import Rectangle
+
+    x0, x1 = b.start / scale, b.end / scale
+    w = max(x1 - x0, 0.002 * xmax)
+    if b.status is _S.PLANNED:
+        styles.add("planned")
+        ax.add_patch(
+            Rectangle(
+                (x0, y - height / 2),
+                w,
+                height,
+                facecolor=colour,
+                edgecolor="#555555",
+                hatch="//",
+                linewidth=0.8,
+                zorder=2,
+            )
+        )
+        return
+    failed = b.status is _S.FAILED
+    if failed:
+        styles.add("failed")
     ax.add_patch(
         Rectangle(
-            (t_now, -height / 2),
-            xmax - t_now,
+            (x0, y - height / 2),
+            w,
             height,
-            facecolor=ROLE_COLOURS[Role.CONTEXT],
-            edgecolor="#333333",
-            linewidth=0.7,
+            facecolor=colour,
+            edgecolor=FAILED if failed else "#333333",
+            linewidth=1.6 if failed else 0.7,
             zorder=2,
         )
     )
-    placer.place(0, [_Label("Future", t_now, xmax, t_now, inside_only=True)], [])
-    ax.axvline(t_now, color=NOW, linewidth=1.1, linestyle="--", zorder=5)
-    if own:
-        _legend(fig)
-        if path is not None:
-            fig.savefig(path)
-            plt.close(fig)
-    return ax
+    if b.flex_start is not None and b.flex_start > b.start:
+        styles.add("flex")
+        # the start is only known to lie in [start, flex_start]
+        ax.add_patch(
+            Rectangle(
+                (x0, y - height / 2),
+                (b.flex_start - b.start) / scale,
+                height,
+                facecolor="white",
+                alpha=0.55,
+                edgecolor="#333333",
+                hatch="..",
+                linewidth=0.0,
+                zorder=3,
+            )
+        )
 
 
 def _window(
     ax: Any, b: Bar, y: float, height: float, xmax: float, tint: str, dark: str, scale: float
-) -> None:
+) -> bool:
     """A behaviour's planned window, behind its bar: a light band from the earliest start to
     the latest end when it was first planned, a tick at the earliest start, ``>`` at the
-    right edge when the latest end lies beyond the axis."""
+    right edge when the latest end lies beyond the axis.  Returns whether it does."""
     from matplotlib.patches import Rectangle
 
     lo = (b.plan_start or 0) / scale
@@ -678,44 +929,70 @@ def _window(
         )
     else:
         ax.plot([hi, hi], [y - height / 2, y + height / 2], color=dark, linewidth=1.2, zorder=1.5)
+    return beyond
 
 
-def _legend(fig: Any) -> None:
-    """Every style of the figure, in three columns under the axis."""
+def _key_text(keyed: Sequence[tuple[str, str]]) -> str:
+    return "   ".join(f"{number} {text}" for number, text in keyed)
+
+
+def _key_lines(keyed: Sequence[tuple[str, str]], width_in: float, fig: Any) -> str:
+    """The key of the numbered labels, broken into lines that fit ``width_in`` inches."""
+    from matplotlib.font_manager import FontProperties
+
+    renderer = _renderer(fig)
+    font = FontProperties(size=FONT)
+
+    def inches(text: str) -> float:
+        return renderer.get_text_width_height_descent(text, font, ismath=False)[0] / fig.dpi
+
+    lines: list[str] = []
+    for number, text in keyed:
+        entry = f"{number} {text}"
+        if lines and inches(f"{lines[-1]}   {entry}") <= width_in:
+            lines[-1] = f"{lines[-1]}   {entry}"
+        else:
+            lines.append(entry)
+    return "\n".join(lines)
+
+
+def _legend(fig: Any, styles: _Styles, x_in: float, y_in: float) -> Any:
+    """The legend of the styles drawn, in three columns, its bottom ``y_in`` inches up."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     green = ROLE_COLOURS[Role.ACTUATOR]
-    handles = [
-        Patch(facecolor=ROLE_COLOURS[Role.SENSOR], edgecolor="#333333"),
-        Patch(facecolor=ROLE_COLOURS[Role.CONTEXT], edgecolor="#333333"),
-        Patch(facecolor=green, edgecolor="#333333"),
-        Patch(facecolor="white", edgecolor="#333333", hatch="..", linewidth=0.7),
-        Patch(facecolor=ROLE_TINTS[Role.ACTUATOR], edgecolor="none"),
-        Patch(facecolor=green, edgecolor="#555555", hatch="//"),
-        Patch(facecolor=green, edgecolor=FAILED, linewidth=1.6),
-        Patch(facecolor=VIOLATION, edgecolor="#7b1d12"),
-        Line2D([0], [0], color=NOW, linestyle="--", linewidth=1.1),
-    ]
-    labels = [
-        "sensor reading",
-        "inferred context",
-        "robot behaviour",
-        "start known only within bounds",
-        "window when first planned: earliest\nstart to latest end (▸ beyond axis)",
-        "planned, not started yet",
-        "failed",
-        "norm violated",
-        "now",
-    ]
-    fig.legend(
-        handles,
-        labels,
+    window = "window when first planned: earliest\nstart to latest end"
+    entries: list[tuple[str, Any, str]] = [
+        ("sensor", Patch(facecolor=ROLE_COLOURS[Role.SENSOR], edgecolor="#333333"),
+         "sensor reading"),
+        ("context", Patch(facecolor=ROLE_COLOURS[Role.CONTEXT], edgecolor="#333333"),
+         "inferred context"),
+        ("actuator", Patch(facecolor=green, edgecolor="#333333"), "robot behaviour"),
+        ("undeclared", Patch(facecolor=ROLE_COLOURS[Role.UNDECLARED], edgecolor="#333333"),
+         "undeclared variable"),
+        ("flex", Patch(facecolor="white", edgecolor="#333333", hatch="..", linewidth=0.7),
+         "start known only within bounds"),
+        ("window", Patch(facecolor=ROLE_TINTS[Role.ACTUATOR], edgecolor="none"),
+         window + (" (▸ beyond axis)" if styles.beyond else "")),
+        ("planned", Patch(facecolor=green, edgecolor="#555555", hatch="//"),
+         "planned, not started yet"),
+        ("failed", Patch(facecolor=green, edgecolor=FAILED, linewidth=1.6), "failed"),
+        ("violation", Patch(facecolor=VIOLATION, edgecolor="#7b1d12"), "norm violated"),
+        ("now", Line2D([0], [0], color=NOW, linestyle="--", linewidth=1.1), "now"),
+    ]  # fmt: skip
+    drawn = [(handle, label) for name, handle, label in entries if name in styles.used]
+    return fig.legend(
+        [h for h, _ in drawn],
+        [label for _, label in drawn],
         loc="lower center",
-        bbox_to_anchor=(0.5, 0.0),
+        bbox_to_anchor=(x_in, y_in),
+        bbox_transform=fig.dpi_scale_trans,
         ncol=3,
         fontsize=FONT,
         frameon=False,
         handlelength=1.8,
         columnspacing=1.4,
+        borderaxespad=0.0,
+        borderpad=0.0,
     )

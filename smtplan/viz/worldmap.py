@@ -1,4 +1,4 @@
-"""Draw the simulated hospital: rooms, walls, doors, furniture, places, bodies, trajectories.
+"""Draw a simulated world: rooms, walls, doors, furniture, places, bodies, trajectories.
 
 The map is the counterpart of the paper's Figure 2 (the PEIS home with its three rooms) and
 the background of trial animations.  It only reads data: a world file's
@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 
     from smtplan.sim.world import SimWorld
 
-__all__ = ["BODY_COLOURS", "draw_world", "render_world"]
+__all__ = ["BODY_COLOURS", "draw_bodies", "draw_world", "render_world"]
 
 #: colours of the bodies and their trajectories (the robot, then the children by role)
 BODY_COLOURS = {"robot": "#1f5fa8", "tom": "#c8102e", "john": "#3a8a3a"}
@@ -45,6 +45,7 @@ def draw_world(
     show_bodies: bool = True,
     title: str | None = None,
     marker_legend: bool = False,
+    legend: bool = True,
 ) -> Axes:
     """Draw the building, its furniture and bodies, and optionally recorded trajectories.
 
@@ -66,6 +67,8 @@ def draw_world(
         An optional title.
     marker_legend:
         Also explain the start and end markers of the trajectories in the legend.
+    legend:
+        Draw the legend of the trajectories, under the map.
 
     Returns
     -------
@@ -174,12 +177,15 @@ def draw_world(
                 color="#777777",
                 zorder=2,
             )
+        # a place's name goes up and right of its cross, or past a body drawn on it
+        poses = _body_poses(config_or_world) if show_bodies else {}
         for name, (x, y) in config.places:
             ax.plot([x], [y], marker="+", color="#666666", markersize=5, zorder=4)
+            anchor, offset = _place_label((x, y), poses.values())
             ax.annotate(
                 name,
-                (x, y),
-                xytext=(3, 3),
+                anchor,
+                xytext=offset,
                 textcoords="offset points",
                 fontsize=6,
                 color="#666666",
@@ -219,16 +225,7 @@ def draw_world(
                 linewidth=1.2,
                 zorder=8,
             )
-            ax.annotate(
-                name,
-                (x, y),
-                xytext=(0, -14),
-                textcoords="offset points",
-                ha="center",
-                fontsize=7,
-                color=colour,
-                zorder=8,
-            )
+            _body_name(ax, name, (x, y), colour)
 
     # metres on both axes, with a margin so the outer walls are not clipped
     (x0, y0), (x1, y1) = _bounds(config)
@@ -239,9 +236,9 @@ def draw_world(
     ax.set_ylabel("y (m)")
     if title:
         ax.set_title(title)
-    if trajectories is not None:
+    if trajectories is not None and legend:
         handles, labels = ax.get_legend_handles_labels()
-        if marker_legend:
+        if marker_legend and handles:
             from matplotlib.lines import Line2D
 
             for marker, text in (("o", "start of a path"), ("s", "end of a path")):
@@ -249,8 +246,59 @@ def draw_world(
                     Line2D([0], [0], marker=marker, color="#555555", linestyle="none", ms=5)
                 )
                 labels.append(text)
-        ax.legend(handles, labels, loc="lower right", fontsize=7, framealpha=0.8)
+        if handles:
+            # under the map, where it covers nothing
+            ax.legend(
+                handles,
+                labels,
+                loc="upper center",
+                bbox_to_anchor=(0.5, -0.16),
+                ncol=len(handles),
+                fontsize=9,
+                frameon=False,
+            )
     return ax
+
+
+def draw_bodies(
+    config: WorldConfig, ax: Axes, positions: Mapping[str, Point], *, size: float = 9.0
+) -> None:
+    """Mark where each body is (a dot in its colour) and name it, e.g. on an animation frame."""
+    colours = _body_colours(config)
+    for name, (x, y) in positions.items():
+        colour = colours.get(name, "#444444")
+        ax.plot([x], [y], "o", color=colour, markersize=size, zorder=7)
+        _body_name(ax, name, (x, y), colour)
+
+
+def _body_name(ax: Axes, name: str, p: Point, colour: str) -> None:
+    """A body's name under it, on a white halo so that paths and furniture do not hide it."""
+    from matplotlib import patheffects
+
+    ax.annotate(
+        name,
+        p,
+        xytext=(0, -9),
+        textcoords="offset points",
+        ha="center",
+        va="top",
+        fontsize=7,
+        color=colour,
+        zorder=8,
+        path_effects=[patheffects.withStroke(linewidth=2.0, foreground="white")],
+    )
+
+
+def _place_label(
+    p: Point, bodies: Iterable[tuple[float, float, float, float]]
+) -> tuple[Point, tuple[float, float]]:
+    """Where a place's name goes: up and right of its cross, or, when a body is drawn on the
+    place, right of the body (in data units, past its radius) so the body does not cover it.
+    Returns the anchor and the offset in points."""
+    for bx, by, _angle, r in bodies:
+        if math.dist(p, (bx, by)) < r + 0.1:
+            return (bx + r + 0.04, by + 0.04), (0.0, 0.0)
+    return p, (3.0, 3.0)
 
 
 def render_world(
@@ -260,24 +308,28 @@ def render_world(
     trajectories: Trajectories | None = None,
     size: tuple[float, float] | None = None,
     dpi: int = 100,
+    caption: str | None = None,
     **options: Any,
 ) -> Path:
-    """Draw the world (see :func:`draw_world`) into an image file.
+    """Draw the world (see :func:`draw_world`) into image files (PNG, PDF, SVG).
 
     ``size`` is the figure's size in inches (by default proportional to the building), so
-    the image is ``size x dpi`` pixels.
+    the PNG is ``size x dpi`` pixels; ``caption`` is written beside it
+    (:func:`~smtplan.viz.save.save_figure`).  Returns the PNG's path.
     """
     # a bare Figure needs no pyplot, no backend switch and no global figure registry
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+
+    from smtplan.viz.save import save_figure
 
     config = config_or_world if isinstance(config_or_world, WorldConfig) else config_or_world.config
     fig = Figure(figsize=size or _figsize(config), dpi=dpi)
+    FigureCanvasAgg(fig)
     ax = fig.subplots()
     draw_world(config_or_world, ax, trajectories=trajectories, **options)
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=dpi)
-    return out
+    return save_figure(fig, Path(path), caption=caption, dpi=dpi)
 
 
 def _bounds(config: WorldConfig) -> tuple[Point, Point]:
@@ -295,12 +347,13 @@ def _figsize(config: WorldConfig) -> tuple[float, float]:
 
 
 def _body_colours(config: WorldConfig) -> dict[str, str]:
-    """Return the colour of each body by its name in this world."""
-    return {
-        ROBOT: BODY_COLOURS["robot"],
-        config.tom.name: BODY_COLOURS["tom"],
-        config.john.name: BODY_COLOURS["john"],
-    }
+    """Return the colour of each body by its name in this world (the people by their part)."""
+    out = {ROBOT: BODY_COLOURS["robot"]}
+    if config.tom is not None:
+        out[config.tom.name] = BODY_COLOURS["tom"]
+    if config.john is not None:
+        out[config.john.name] = BODY_COLOURS["john"]
+    return out
 
 
 def _body_poses(
@@ -309,12 +362,15 @@ def _body_poses(
     """Return ``{body: (x, y, angle, radius)}``: now for a world, at the start for a file."""
     if isinstance(config_or_world, WorldConfig):
         c = config_or_world
-        robot = (*c.place(c.robot.start), math.radians(c.robot.heading), c.robot.radius)
-        tom = (*c.place(c.tom.start), 0.0, c.tom.radius)
-        john = (*c.place(c.john.bed), 0.0, c.john.radius)
-        return {ROBOT: robot, c.tom.name: tom, c.john.name: john}
+        out = {ROBOT: (*c.place(c.robot.start), math.radians(c.robot.heading), c.robot.radius)}
+        if c.tom is not None:
+            out[c.tom.name] = (*c.place(c.tom.start), 0.0, c.tom.radius)
+        if c.john is not None:
+            out[c.john.name] = (*c.place(c.john.bed), 0.0, c.john.radius)
+        return out
     c = config_or_world.config
-    radii = {ROBOT: c.robot.radius, c.tom.name: c.tom.radius, c.john.name: c.john.radius}
+    radii = {ROBOT: c.robot.radius}
+    radii.update({p.name: p.radius for p in (c.tom, c.john) if p is not None})
     return {
         name: (x, y, angle, radii[name])
         for name, (x, y, angle, _room) in config_or_world.bodies().items()

@@ -19,7 +19,7 @@ from smtplan.app.experiments.figures import timeline_from_json
 from smtplan.app.experiments.runner import ExperimentConfig, run_experiments
 from smtplan.app.paper import EXPECTED, INTERACTION
 from smtplan.viz.network import NetworkData
-from smtplan.viz.timeline import TimelineData
+from smtplan.viz.timeline import TimelineData, fmt_seconds
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -76,8 +76,8 @@ def experiment(tmp_path_factory: pytest.TempPathFactory) -> ExperimentConfig:
             DRAWN[Path(path).name] = (data, drawn)
         return drawn
 
-    def spy_network(data: NetworkData, ax: Any = None, path: Any = None) -> Any:
-        drawn = real_network(data, ax, path)
+    def spy_network(data: NetworkData, ax: Any = None, path: Any = None, **kw: Any) -> Any:
+        drawn = real_network(data, ax, path, **kw)
         DRAWN[Path(path).name] = (data, drawn)
         return drawn
 
@@ -99,6 +99,11 @@ def test_every_result_file_and_figure_is_written(experiment: ExperimentConfig) -
         path = experiment.figures / name
         assert path.stat().st_size > 1000, name
         sizes[name] = _gif_size(path) if name.endswith(".gif") else _png_size(path)
+        # every figure also as vector graphics, and (but the study's) its caption beside it
+        for ext in ("png", "pdf", "svg"):
+            assert path.with_suffix(f".{ext}").stat().st_size > 1000, (name, ext)
+        if name != "study.png":
+            assert path.with_suffix(".md").read_text().strip(), name
     w, h = sizes["fig3_trial1_timeline.png"]
     assert w == 1050 and 600 < h < 900  # 7 in wide at 150 dpi: printable at 6.5 in
     assert sizes["fig1_network.png"][0] == 1050
@@ -126,7 +131,14 @@ def test_timeline_figures_are_drawn_from_the_right_networks(experiment: Experime
 def test_fig3_and_fig4_are_drawn_from_trial_1_and_trial_2(experiment: ExperimentConfig) -> None:
     fig3, _ = DRAWN["fig3_trial1_timeline.png"]
     fig4, _ = DRAWN["fig4_trial2_timeline.png"]
-    assert fig3.title.startswith("Figure 3") and fig4.title.startswith("Figure 4")
+    # no title in the images: the captions, beside them, say which figure is which
+    assert fig3.title == "" and fig4.title == ""
+    fig3_md = (experiment.figures / "fig3_trial1_timeline.md").read_text()
+    assert fig3_md.startswith("The paper's Figure 3: the time-lines of trial 1")
+    # its sensor times are the simulated world's, and the caption says so
+    school = next(b for b in fig3.on("ChildLocation") if b.value == "School")
+    assert f"School from {fmt_seconds(school.start)} s" in fig3_md
+    assert "School at 45 s" in fig3_md and "not the times the scenario file scripts" in fig3_md
     assert fig3.values("RobotInteraction") == ("FollowMe", "Welcome")
     assert fig4.values("RobotInteraction") == ("DisplayFollowMe", "Welcome")
     assert fig3.values("OtherChild") == ("None",) and fig4.values("OtherChild") == ("Sleeping",)
@@ -182,10 +194,10 @@ def test_failed_attempts_share_one_label(experiment: ExperimentConfig) -> None:
 
 def test_fig1_caption_is_the_drawn_network(experiment: ExperimentConfig) -> None:
     data, ax = DRAWN["fig1_network.png"]
-    assert "while" not in data.title and "During" not in data.title
-    caption = " ".join(ax.figure.texts[-1].get_text().split())
+    assert data.title == "" and not ax.figure.texts  # the caption is beside the image
+    caption = (experiment.figures / "fig1_network.md").read_text()
     assert "After(RobotInteraction::FollowMe, RobotMoveTo::Bedroom)" in caption
-    assert "During" not in caption
+    assert "During(" not in caption
 
 
 def test_the_results_table_agrees_with_the_runs(experiment: ExperimentConfig) -> None:

@@ -47,7 +47,36 @@ def test_every_behaviour_of_the_domain_needs_an_action() -> None:
     with pytest.raises(WorldError) as info:
         check_against_domain(small(), go, rooms=ROOMS)
     assert str(info.value) == (
-        "w.toml:3:1: the domain's behaviour Go::Away has no world action in [behaviours]"
+        "w.toml:3:1: the domain's behaviour Go::Away has no world action: add it to "
+        '[behaviours], such as "Go::Away" = {action = "...", ...} (actions: display, escort, '
+        "knock, move_to, say, wait)"
+    )
+
+
+def test_every_missing_behaviour_is_named_at_once() -> None:
+    go = Domain("D", variables=(Variable("Go", Role.ACTUATOR, ("Home", "Away", "Out")),))
+    with pytest.raises(WorldError, match=r"behaviours Go::Away, Go::Out have no world action: "):
+        check_against_domain(small(), go, rooms=ROOMS)
+
+
+def test_the_built_in_world_places_a_misfit_in_the_scenario(hospital: WorldConfig) -> None:
+    dance = Variable("Dance", Role.ACTUATOR, ("Waltz",))
+    scenario = SourcePos("shop.toml", 12, 1)
+    with pytest.raises(WorldError) as info:
+        SimWorld(hospital, seed=0, domain=domain(dance=dance), builtin=scenario)
+    assert str(info.value) == (
+        "shop.toml:12:1: the built-in hospital world has no world action for the domain's "
+        "behaviour Dance::Waltz: write a world file for this domain with an entry such as "
+        '"Dance::Waltz" = {action = "...", ...} in its [behaviours] (actions: display, escort, '
+        "knock, move_to, say, wait; docs/world.md), and name it in this scenario's [sim] "
+        'table: world = "my_world.toml"'
+    )
+    narrow = Domain("D", variables=(Variable("ChildLocation", Role.SENSOR, ("Shop", "Bedroom")),))
+    with pytest.raises(WorldError) as info:
+        SimWorld(hospital, seed=0, domain=narrow, builtin=scenario)
+    assert str(info.value).startswith(
+        "shop.toml:12:1: the built-in hospital world's sensor ChildLocation reads 'Corridor', "
+        "which is not one of the domain's values (Shop, Bedroom): write a world file"
     )
 
 
@@ -85,7 +114,8 @@ def test_a_sleep_sensor_reads_its_two_values() -> None:
         check_against_domain(small(sleep=sleep), d, rooms=ROOMS)
     assert str(info.value) == (
         "w.toml:3:1: sensor Sleep can read 'Up', which is not one of the domain's values "
-        "(Zzz, Awake)"
+        "(Zzz, Awake): set its values as the domain does, or add the value to the domain's "
+        "declaration"
     )
 
 
@@ -104,9 +134,9 @@ def test_a_domain_behaviour_without_world_action_is_an_error(hospital: WorldConf
     dance = Variable("Dance", Role.ACTUATOR, ("Waltz",))
     with pytest.raises(WorldError) as info:
         check_against_domain(hospital.binding, domain(dance=dance), rooms=hospital.room_names)
-    assert str(info.value) == (
+    assert str(info.value).startswith(
         f"{default_world_path()}:{line_of('[behaviours]')}:1: the domain's behaviour "
-        "Dance::Waltz has no world action in [behaviours]"
+        "Dance::Waltz has no world action: add it to [behaviours]"
     )
 
 
@@ -116,5 +146,6 @@ def test_a_sensor_value_outside_the_domain_is_an_error(hospital: WorldConfig) ->
         SimWorld(hospital, seed=0, domain=narrow)
     assert str(info.value) == (
         f"{default_world_path()}:{line_of('ChildLocation =')}:1: sensor ChildLocation can read "
-        "'Corridor', which is not one of the domain's values (Bedroom, School)"
+        "'Corridor', which is not one of the domain's values (Bedroom, School): name a room as "
+        "the domain does, or add the value to the domain's declaration"
     )

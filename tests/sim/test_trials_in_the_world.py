@@ -80,7 +80,8 @@ def test_the_live_view_draws_world_and_timeline() -> None:
         ('world = "nowhere.toml"', "no such world file: {dir}/nowhere.toml"),
         (
             'broken = ["screen"]',
-            "unknown action 'screen' in 'sim.broken' (actions: display, escort, move_to, say)",
+            "unknown action 'screen' in 'sim.broken' (actions: display, escort, knock, move_to, "
+            "say, wait)",
         ),
         ('seed = "one"', "'sim.seed' must be an integer, got 'one'"),
     ],

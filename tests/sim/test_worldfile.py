@@ -143,8 +143,8 @@ BAD_WORLDS = [
     (
         '{action = "move_to", room = "School"}',
         '{action = "dance", room = "School"}',
-        "30:1: unknown action 'dance' for RobotMoveTo::School (actions: display, escort, move_to, "
-        "say)",
+        "30:1: unknown action 'dance' for RobotMoveTo::School (actions: display, escort, knock, "
+        "move_to, say, wait)",
     ),
     (
         '{action = "move_to", room = "School"}',
@@ -155,7 +155,7 @@ BAD_WORLDS = [
         '{action = "move_to", room = "School"}',
         '{action = "move_to", room = "School", speed = 2}',
         "30:63: unknown key 'speed' in action 'move_to' of RobotMoveTo::School (known: action, "
-        "room)",
+        "place, room)",
     ),
     (
         '{action = "move_to", room = "School"}',
@@ -185,7 +185,8 @@ BAD_WORLDS = [
     (
         '{kind = "room_of", body = "Tom"}',
         '{kind = "colour_of", body = "Tom"}',
-        "33:1: unknown kind 'colour_of' for sensor ChildLocation (kinds: asleep, room_of)",
+        "33:1: unknown kind 'colour_of' for sensor ChildLocation (kinds: asleep, disturbed, "
+        "room_of)",
     ),
     (
         '{kind = "room_of", body = "Tom"}',
@@ -210,8 +211,8 @@ BAD_WORLDS = [
     (
         "[places]",
         "[world]\nfoo = 1\n\n[places]",
-        "18:1: unknown key 'foo' in [world] (known: door_approach, dt_ms, record_period_ms, "
-        "room_hysteresis, stuck_progress, stuck_timeout_ms, wall_thickness)",
+        "18:1: unknown key 'foo' in [world] (known: door_approach, dt_ms, people, "
+        "record_period_ms, room_hysteresis, stuck_progress, stuck_timeout_ms, wall_thickness)",
     ),
     (
         "[places]",
@@ -359,7 +360,8 @@ BAD_WORLDS = [
     (
         '{action = "move_to", room = "School"}',
         '{room = "School"}',
-        "30:1: no action for RobotMoveTo::School (actions: display, escort, move_to, say)",
+        "30:1: no action for RobotMoveTo::School (actions: display, escort, knock, move_to, "
+        "say, wait)",
     ),
     (
         '{action = "move_to", room = "School"}',
@@ -379,7 +381,7 @@ BAD_WORLDS = [
     (
         '{action = "move_to", room = "School"}',
         '{action = "move_to"}',
-        "30:1: action 'move_to' of RobotMoveTo::School needs 'room'",
+        "30:1: action 'move_to' of RobotMoveTo::School needs either 'room' or 'place'",
     ),
     (
         '"RobotMoveTo::School" =',
@@ -389,7 +391,7 @@ BAD_WORLDS = [
     (
         '{kind = "room_of", body = "Tom"}',
         '{body = "Tom"}',
-        "33:1: no kind for sensor ChildLocation (kinds: asleep, room_of)",
+        "33:1: no kind for sensor ChildLocation (kinds: asleep, disturbed, room_of)",
     ),
     ('{kind = "room_of", body = "Tom"}', "5", "33:1: sensor ChildLocation must be a table, got 5"),
     (
@@ -522,13 +524,14 @@ def test_settings_apply_in_order_and_leave_the_rest(hospital: WorldConfig) -> No
         (
             "broken",
             ("screen",),
-            "unknown action 'screen' in 'sim.broken' (actions: display, escort, move_to, say)",
+            "unknown action 'screen' in 'sim.broken' (actions: display, escort, knock, move_to, "
+            "say, wait)",
         ),
         (
             "broken",
             ("dispaly",),
             "unknown action 'dispaly' in 'sim.broken'; did you mean 'display'? "
-            "(actions: display, escort, move_to, say)",
+            "(actions: display, escort, knock, move_to, say, wait)",
         ),
         (
             "tom_start",

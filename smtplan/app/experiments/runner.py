@@ -124,6 +124,9 @@ def catalogue(cfg: ExperimentConfig) -> list[TrialSpec]:
                         group="paper",
                         label=f"Trial {n} ({dom}.ddl, {mode} norms)",
                         keep_trajectory=(dom == "hospital" and mode == cfg.modes[0]),
+                        frame_ms=cfg.gif_step_ms
+                        if dom == "hospital" and mode == cfg.modes[0]
+                        else 0,
                     )
                 )
     for mode in ("hard", "soft"):
@@ -430,43 +433,50 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
     (cfg.results / "results.md").write_text("\n".join(md))
     if cfg.results == cfg.root / "experiments" / "results":
         _update_readme(cfg.root / "README.md", "\n".join(md[4:]).replace("## ", "### "))
-    # figures
+    # figures (each as PNG, PDF and SVG with its caption beside it, see figures.py)
     first = cfg.modes[0]
     t1, t2 = by_name[f"trial1-hospital-{first}"], by_name[f"trial2-hospital-{first}"]
+    lead1 = "The paper's Figure 3: the time-lines of trial 1 (nobody sleeps),"
+    lead2 = "The paper's Figure 4: the time-lines of trial 2 (John sleeps),"
     written = [
-        _fig1(cfg),
-        F.world_figure(
-            t1,
-            cfg.figures / "fig2_world.png",
-            "Trial 1 in the simulated hospital: the robot's and Tom's paths",
+        F.figure1(
+            cfg.root / "experiments" / "trials" / "trial1.toml", cfg.figures / "fig1_network.png"
         ),
-        F.save_timeline(
-            t1,
-            cfg.figures / "fig3_trial1_timeline.png",
-            "Figure 3: time-lines of trial 1 (nobody sleeps: FollowMe)",
+        F.world_figure(t1, cfg.figures / "fig2_world.png", F.world_caption(t1)),
+        F.timeline_figure(
+            t1, cfg.figures / "fig3_trial1_timeline.png", F.timeline_caption(t1, lead1)
         ),
-        F.save_timeline(
-            t2,
-            cfg.figures / "fig4_trial2_timeline.png",
-            "Figure 4: time-lines of trial 2 (John sleeps: DisplayFollowMe)",
+        F.timeline_figure(
+            t2, cfg.figures / "fig4_trial2_timeline.png", F.timeline_caption(t2, lead2)
         ),
     ]
     for r in beyond:
         written.append(
-            F.save_timeline(
-                r, cfg.figures / f"timeline_{r['trial']['name']}.png", r["trial"]["label"]
+            F.timeline_figure(
+                r,
+                cfg.figures / f"timeline_{r['trial']['name']}.png",
+                F.timeline_caption(r, f"{r['trial']['label']}:"),
             )
         )
     if sweep:
-        written.append(F.plot_weight_sweep(sweep, cfg.figures / "weight_sweep.png"))
+        written.append(
+            F.plot_weight_sweep(
+                sweep, cfg.figures / "weight_sweep.png", F.weight_sweep_caption(sweep)
+            )
+        )
     if studied:
         written.append(F.plot_study(studied, cfg.figures / "study.png"))
-    written.append(
-        F.animate_trial(t1, cfg.figures / "trial1.gif", "Trial 1", step_ms=cfg.gif_step_ms)
-    )
-    written.append(
-        F.animate_trial(t2, cfg.figures / "trial2.gif", "Trial 2", step_ms=cfg.gif_step_ms)
-    )
+    for n, t in ((1, t1), (2, t2)):
+        written.append(
+            F.animate_trial(
+                t,
+                cfg.figures / f"trial{n}.gif",
+                step_ms=cfg.gif_step_ms,
+                caption=F.animation_caption(t, f"Trial {n}", cfg.gif_step_ms),
+            )
+        )
+    if cfg.figures == cfg.root / "figures":
+        F.update_readme_figures(cfg.root / "README.md", written)
     index = {
         "runs": len(records),
         "seconds": round(time.monotonic() - started, 1),
@@ -496,29 +506,3 @@ def _update_readme(readme: Path, tables: str) -> None:
     head, rest = text.split(start, 1)
     _, tail = rest.split(end, 1)
     readme.write_text(f"{head}{start}\n{tables.strip()}\n{end}{tail}", encoding="utf-8")
-
-
-def _fig1(cfg: ExperimentConfig) -> Path:
-    """Figure 1: the network the planner builds in trial 1 once the robot has a plan.
-
-    The caption under the graph is made from the drawn network (``network_caption``): the
-    paper's Figure 1 also has the robot speak *during* the child's stay in the bedroom, but
-    ``hospital.ddl`` (the paper's operators) relates FollowMe to that stay only through its
-    requirement SkippingSchool, so no such constraint is drawn or claimed.
-    """
-    from smtplan.planning.snapshot import problem_at
-    from smtplan.planning.solve import plan
-    from smtplan.scenario.loader import load_scenario
-    from smtplan.viz.network import network_from_plan, plot_network
-
-    scenario = load_scenario(cfg.root / "experiments" / "trials" / "trial1.toml")
-    p = plan(problem_at(scenario, 2000))
-    path = cfg.figures / "fig1_network.png"
-    plot_network(
-        network_from_plan(
-            p,
-            "Figure 1: the constraint network the planner builds in trial 1 at 2 s",
-        ),
-        path=path,
-    )
-    return path

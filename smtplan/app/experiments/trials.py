@@ -6,8 +6,10 @@ simulated hospital, stops once the episode is over (every goal met or dropped, n
 do, Tom in the school) or at the scenario's end, and returns a JSON-ready record: the outcome
 (which interaction behaviour informed Tom, whether he reached the school and when, whether the
 robot woke John), the norm violations, the replans and planning latencies, and the data the
-figures are drawn from (the timeline, from the run's record: each behaviour's window as it
-was first planned and each violation's times, and, when asked, the trajectories).
+figures are drawn from: the timeline, from the run's record (each behaviour's window as it
+was first planned and each violation's times), the readings the scenario file scripts (which
+``--sim`` does not replay: the world reports its own), and, when asked, the trajectories and
+the timeline as it was recorded every ``frame_ms`` of the run (an animation's frames).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from smtplan.app.experiments.figures import timeline_json
 from smtplan.app.paper import INTERACTIONS
 from smtplan.app.run import run_scenario
 from smtplan.core.norms import NormMode
+from smtplan.core.refs import ActivityRef
 from smtplan.execution.executive import Executive
 from smtplan.execution.records import GoalStatus
 from smtplan.scenario.loader import load_scenario
@@ -45,6 +48,8 @@ class TrialSpec:
     label: str = ""
     keep_trajectory: bool = False
     end: int | None = None
+    #: keep the timeline as recorded every this many ms of the run (0: none), for animations
+    frame_ms: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -85,6 +90,13 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
             settings=replace(scenario.settings, norm_weights=weights),
         )
     norms = NormMode(spec.norms) if spec.norms else None
+    frames: list[dict[str, Any]] = []
+
+    def stop(ex: Executive) -> bool:
+        if spec.frame_ms and ex.now % spec.frame_ms == 0:
+            frames.append(timeline_to_json(ex, ""))
+        return episode_over(ex)
+
     t0 = time.perf_counter()
     result = run_scenario(
         scenario,
@@ -94,7 +106,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         seed=spec.seed,
         sim_overrides=spec.sim or None,
         timeline=False,
-        stop=episode_over,
+        stop=stop,
         end=spec.end,
         status_stream=_Null(),
     )
@@ -109,10 +121,15 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
     woken = [e for e in events if e["type"] == "john_woke" and e.get("cause") == "sound"]
     solve_ms = [1000 * x for x in ex.solve_seconds]
     tom_room = world.room_of("Tom") if world is not None else None
+    world_file = scenario.sim.world if scenario.sim is not None else None
     record: dict[str, Any] = {
         "trial": spec.to_json(),
         "scenario": scenario.name,
+        "description": scenario.description,
         "domain": scenario.domain.name,
+        "world_file": Path(world_file).resolve().relative_to(root.resolve()).as_posix()
+        if world_file is not None
+        else None,
         "norms": (norms or scenario.norms).value,
         "interaction": interaction,
         "dispatched": list(ex.dispatched),
@@ -126,6 +143,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         "violations": len(ex.violations),
         "violation_ms": sum(v.duration_ms for v in ex.violations),
         "violation_weight": sum(v.weight or 0 for v in ex.violations),
+        "behaviour_cost": sum(scenario.domain.cost(ActivityRef.parse(a)) for a in ex.succeeded),
         "replans": ex.replans,
         "solves": ex.solves,
         "plan_ms_median": round(statistics.median(solve_ms), 3) if solve_ms else 0.0,
@@ -136,7 +154,13 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         "wall_seconds": round(wall, 3),
         "explanations": list(ex.explanations),
         "timeline": timeline_to_json(ex, spec.label or scenario.name),
+        "scripted_readings": {
+            s.name: [[r.time, r.value] for r in s.readings] for s in scenario.sensors
+        },
     }
+    if frames:
+        end = record["timeline"]
+        record["frames"] = frames if frames[-1]["now"] == end["now"] else [*frames, end]
     if spec.keep_trajectory and world is not None:
         record["trajectory"] = [
             [s.t_ms, s.body, round(s.x, 3), round(s.y, 3)] for s in world.trajectory()
