@@ -338,6 +338,8 @@ class _Label:
     shorter: tuple[str, ...] = ()
     #: try the lane above before the sides (failed attempts: see :func:`_groups`)
     above_first: bool = False
+    #: the row it is on (set when placed)
+    row: str = ""
 
 
 def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
@@ -421,9 +423,18 @@ class _Placer:
         return w / self.px_per_unit
 
     def place(
-        self, y: float, labels: Sequence[_Label], obstacles: Sequence[tuple[float, float]]
+        self,
+        y: float,
+        labels: Sequence[_Label],
+        obstacles: Sequence[tuple[float, float]],
+        row: str = "",
     ) -> None:
-        """Place the labels of the row at ``y``; ``obstacles`` are the row's bars."""
+        """Place the labels of the row ``row`` at ``y``; ``obstacles`` are the row's bars.
+
+        Each label's artist gets the id ``label:<placement>:<row>:<label>`` (kept as the
+        element's id in SVG files, and how tests find it)."""
+        for lab in labels:
+            lab.row = row
         taken: dict[float, list[tuple[float, float]]] = {y: [], y + 0.5: []}
         rest: list[_Label] = []
         # labels that fit in their bar first: they cannot get in anybody's way
@@ -579,7 +590,7 @@ class _Placer:
             fontweight="bold" if where is Placement.NUMBERED else "normal",
             zorder=6,
             path_effects=None if where is Placement.INSIDE else self.halo,
-            gid=f"label:{where.value}:{lab.text}",
+            gid=f"label:{where.value}:{lab.row}:{lab.text}",
         )
 
 
@@ -702,7 +713,7 @@ def plot_timeline(
         for b in bars:
             styles.add(role.value)
             _bar(ax, b, y, height, xmax, colour, scale, styles)
-        placer.place(y, _groups(bars, scale), [(b.start / scale, b.end / scale) for b in bars])
+        placer.place(y, _groups(bars, scale), [(b.start / scale, b.end / scale) for b in bars], var)
     # the violations: their own row, and hatched over the behaviour that broke the norm
     yv = 1
     for v in data.violations:
@@ -739,6 +750,7 @@ def plot_timeline(
             yv,
             _violation_labels(data.violations, scale),
             [(v.start / scale, v.end / scale) for v in data.violations],
+            VIOLATIONS_ROW,
         )
     else:
         ax.text(
@@ -776,7 +788,7 @@ def plot_timeline(
                 zorder=2,
             )
         )
-        placer.place(0, [_Label("Future", t_now, xmax, t_now, inside_only=True)], [])
+        placer.place(0, [_Label("Future", t_now, xmax, t_now, inside_only=True)], [], "Time")
     ax.axvline(t_now, color=NOW, linewidth=1.1, linestyle="--", zorder=5)
     styles.add("now")
     placer.finish()

@@ -84,6 +84,15 @@ def draw_world(
     if ax is None:
         _, ax = plt.subplots(figsize=_figsize(config))
     colours = _body_colours(config)
+    # metres on both axes, with a margin so the outer walls are not clipped
+    (x0, y0), (x1, y1) = _bounds(config)
+    ax.set_xlim(x0 - 0.3, x1 + 0.3)
+    ax.set_ylim(y0 - 0.3, y1 + 0.3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if title:
+        ax.set_title(title)
 
     for i, room in enumerate(config.rooms):
         ax.add_patch(
@@ -133,7 +142,7 @@ def draw_world(
             item.name,
             ha="center",
             va="bottom",
-            fontsize=6,
+            fontsize=7,
             color="#4a3f30",
             zorder=2,
         )
@@ -173,24 +182,12 @@ def draw_world(
                 name,
                 ha="left",
                 va="top",
-                fontsize=6,
+                fontsize=8,
                 color="#777777",
                 zorder=2,
             )
-        # a place's name goes up and right of its cross, or past a body drawn on it
-        poses = _body_poses(config_or_world) if show_bodies else {}
-        for name, (x, y) in config.places:
+        for _name, (x, y) in config.places:
             ax.plot([x], [y], marker="+", color="#666666", markersize=5, zorder=4)
-            anchor, offset = _place_label((x, y), poses.values())
-            ax.annotate(
-                name,
-                anchor,
-                xytext=offset,
-                textcoords="offset points",
-                fontsize=6,
-                color="#666666",
-                zorder=4,
-            )
 
     if trajectories is not None:
         for body, points in _trajectory_lines(trajectories).items():
@@ -227,37 +224,27 @@ def draw_world(
             )
             _body_name(ax, name, (x, y), colour)
 
-    # metres on both axes, with a margin so the outer walls are not clipped
-    (x0, y0), (x1, y1) = _bounds(config)
-    ax.set_xlim(x0 - 0.3, x1 + 0.3)
-    ax.set_ylim(y0 - 0.3, y1 + 0.3)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    if title:
-        ax.set_title(title)
+    if show_places:
+        # named last, where they cover neither the other names nor the bodies
+        poses = _body_poses(config_or_world) if show_bodies else {}
+        _name_places(ax, config, poses.values())
     if trajectories is not None and legend:
-        handles, labels = ax.get_legend_handles_labels()
-        if marker_legend and handles:
-            from matplotlib.lines import Line2D
-
-            for marker, text in (("o", "start of a path"), ("s", "end of a path")):
-                handles.append(
-                    Line2D([0], [0], marker=marker, color="#555555", linestyle="none", ms=5)
-                )
-                labels.append(text)
+        handles, labels = _legend_entries(ax, marker_legend)
         if handles:
-            # under the map, where it covers nothing
-            ax.legend(
-                handles,
-                labels,
-                loc="upper center",
-                bbox_to_anchor=(0.5, -0.16),
-                ncol=len(handles),
-                fontsize=9,
-                frameon=False,
-            )
+            ax.legend(handles, labels, loc="lower right", fontsize=7, framealpha=0.8)
     return ax
+
+
+def _legend_entries(ax: Axes, marker_legend: bool) -> tuple[list[Any], list[str]]:
+    """The trajectories drawn (one per body) and, if asked, the start and end markers."""
+    from matplotlib.lines import Line2D
+
+    handles, labels = ax.get_legend_handles_labels()
+    if marker_legend and handles:
+        for marker, text in (("o", "start of a path"), ("s", "end of a path")):
+            handles.append(Line2D([0], [0], marker=marker, color="#555555", linestyle="none", ms=5))
+            labels.append(text)
+    return handles, labels
 
 
 def draw_bodies(
@@ -282,23 +269,83 @@ def _body_name(ax: Axes, name: str, p: Point, colour: str) -> None:
         textcoords="offset points",
         ha="center",
         va="top",
-        fontsize=7,
+        fontsize=8,
         color=colour,
         zorder=8,
         path_effects=[patheffects.withStroke(linewidth=2.0, foreground="white")],
     )
 
 
-def _place_label(
-    p: Point, bodies: Iterable[tuple[float, float, float, float]]
-) -> tuple[Point, tuple[float, float]]:
-    """Where a place's name goes: up and right of its cross, or, when a body is drawn on the
-    place, right of the body (in data units, past its radius) so the body does not cover it.
-    Returns the anchor and the offset in points."""
-    for bx, by, _angle, r in bodies:
-        if math.dist(p, (bx, by)) < r + 0.1:
-            return (bx + r + 0.04, by + 0.04), (0.0, 0.0)
-    return p, (3.0, 3.0)
+def _name_places(
+    ax: Axes, config: WorldConfig, bodies: Iterable[tuple[float, float, float, float]]
+) -> None:
+    """Name each place beside its cross, at the corner (up right, up left, down right, down
+    left; past a body drawn on the place) where the name covers least of the other names and
+    bodies and sticks out least from the place's room (no corner at all, where it can)."""
+    from matplotlib.transforms import Bbox
+
+    get = getattr(ax.figure.canvas, "get_renderer", None)
+    renderer = get() if get is not None else None
+    ax.apply_aspect()
+    poses = list(bodies)
+    px_per_pt = ax.figure.dpi / 72.0
+
+    def box_of(x0: float, y0: float, x1: float, y1: float) -> Any:
+        (a0, b0), (a1, b1) = ax.transData.transform([(x0, y0), (x1, y1)])
+        return Bbox([[a0, b0], [a1, b1]])
+
+    def area(box: Any) -> float:
+        return max(box.width, 0.0) * max(box.height, 0.0)
+
+    taken = [box_of(x - r, y - r, x + r, y + r) for x, y, _a, r in poses]
+    if renderer is not None:
+        taken += [t.get_window_extent(renderer) for t in ax.texts]
+    for name, (x, y) in config.places:
+        xs, ys = zip(*config.nearest_room((x, y)).polygon, strict=True)
+        room = box_of(min(xs), min(ys), max(xs), max(ys))
+        # a body standing on the place: the name starts past its radius
+        on = [r for bx, by, _a, r in poses if math.dist((x, y), (bx, by)) < r + 0.1]
+        gap = 3.0 + (max(on) * ax.transData.get_matrix()[0, 0] / px_per_pt if on else 0.0)
+        best: tuple[float, tuple[float, float, str, str]] | None = None
+        for corner in (
+            (gap, 2.0, "left", "bottom"),
+            (-gap, 2.0, "right", "bottom"),
+            (gap, -2.0, "left", "top"),
+            (-gap, -2.0, "right", "top"),
+        ):
+            text = _place_name(ax, name, (x, y), corner)
+            if renderer is None:
+                best = (0.0, corner)
+                text.remove()
+                break
+            box = text.get_window_extent(renderer)
+            text.remove()
+            outside = area(box) - area(Bbox.intersection(box, room) or Bbox([[0, 0], [0, 0]]))
+            covered = sum(area(Bbox.intersection(box, t) or Bbox([[0, 0], [0, 0]])) for t in taken)
+            score = outside + covered
+            if best is None or score < best[0] - 1e-9:
+                best = (score, corner)
+            if score == 0:
+                break
+        assert best is not None
+        text = _place_name(ax, name, (x, y), best[1])
+        if renderer is not None:
+            taken.append(text.get_window_extent(renderer))
+
+
+def _place_name(ax: Axes, name: str, p: Point, corner: tuple[float, float, str, str]) -> Any:
+    dx, dy, ha, va = corner
+    return ax.annotate(
+        name,
+        p,
+        xytext=(dx, dy),
+        textcoords="offset points",
+        ha=ha,
+        va=va,
+        fontsize=7,
+        color="#555555",
+        zorder=4,
+    )
 
 
 def render_world(
@@ -324,11 +371,20 @@ def render_world(
     from smtplan.viz.save import save_figure
 
     config = config_or_world if isinstance(config_or_world, WorldConfig) else config_or_world.config
-    fig = Figure(figsize=size or _figsize(config), dpi=dpi)
+    width, height = size or _figsize(config)
+    fig = Figure(figsize=(width, height), dpi=dpi)
     FigureCanvasAgg(fig)
     ax = fig.subplots()
-    draw_world(config_or_world, ax, trajectories=trajectories, **options)
-    fig.tight_layout()
+    marker_legend = bool(options.pop("marker_legend", False))
+    draw_world(config_or_world, ax, trajectories=trajectories, legend=False, **options)
+    handles, labels = _legend_entries(ax, marker_legend)
+    # the legend goes under the map, where it covers nothing
+    legend_in = 0.35 if handles else 0.0
+    if handles:
+        fig.legend(
+            handles, labels, loc="lower center", ncol=len(handles), fontsize=9, frameon=False
+        )
+    fig.tight_layout(rect=(0, legend_in / height, 1, 1))
     return save_figure(fig, Path(path), caption=caption, dpi=dpi)
 
 
@@ -340,9 +396,9 @@ def _bounds(config: WorldConfig) -> tuple[Point, Point]:
 
 
 def _figsize(config: WorldConfig) -> tuple[float, float]:
-    """Return a figure size (inches) with the building's aspect ratio, 9 inches wide."""
+    """Return a figure size (inches) with the building's aspect ratio, 7 inches wide."""
     (x0, y0), (x1, y1) = _bounds(config)
-    width = 9.0
+    width = 7.0
     return (width, max(2.5, width * (y1 - y0 + 0.6) / (x1 - x0 + 0.6) + 0.6))
 
 

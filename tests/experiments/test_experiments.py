@@ -19,7 +19,7 @@ from smtplan.app.experiments.figures import timeline_from_json
 from smtplan.app.experiments.runner import ExperimentConfig, run_experiments
 from smtplan.app.paper import EXPECTED, INTERACTION
 from smtplan.viz.network import NetworkData
-from smtplan.viz.timeline import TimelineData, fmt_seconds
+from smtplan.viz.timeline import TimelineData
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -137,7 +137,8 @@ def test_fig3_and_fig4_are_drawn_from_trial_1_and_trial_2(experiment: Experiment
     assert fig3_md.startswith("The paper's Figure 3: the time-lines of trial 1")
     # its sensor times are the simulated world's, and the caption says so
     school = next(b for b in fig3.on("ChildLocation") if b.value == "School")
-    assert f"School from {fmt_seconds(school.start)} s" in fig3_md
+    seconds = f"{school.start / 1000:.1f}".removesuffix(".0")
+    assert f"School from {seconds} s" in fig3_md
     assert "School at 45 s" in fig3_md and "not the times the scenario file scripts" in fig3_md
     assert fig3.values("RobotInteraction") == ("FollowMe", "Welcome")
     assert fig4.values("RobotInteraction") == ("DisplayFollowMe", "Welcome")

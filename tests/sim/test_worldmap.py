@@ -51,4 +51,7 @@ def test_draw_trajectories_from_a_csv(hospital: WorldConfig, tmp_path: Path) -> 
     csv = world.write_trajectory_csv(tmp_path / "trajectory.csv")
     out = render_world(tmp_path / "map.png", hospital, trajectories=csv, show_places=False)
     width, height = png_size(out)
-    assert width == 900 and 300 < height < 600
+    assert width == 700 and 250 < height < 500  # 7 in wide at 100 dpi: print size
+    # and as vector graphics beside it
+    assert out.with_suffix(".pdf").stat().st_size > 1000
+    assert out.with_suffix(".svg").stat().st_size > 1000

@@ -8,6 +8,7 @@ import io
 import json
 import struct
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -305,3 +306,149 @@ def test_roles_and_statuses_read_back_from_their_names() -> None:
     assert bar.role is Role.ACTUATOR and bar.status is RecordStatus.FAILED
     span = NormSpan("N", "R::Beep", 0, 1, 2, "soft")  # type: ignore[arg-type]
     assert span.mode is NormMode.SOFT
+
+
+# -- placing labels readably --------------------------------------------------------------------
+
+
+def _end_of_a_run(soft: bool) -> TimelineData:
+    """The end of a screen-broken run: short segments just before now, three failed displays
+    followed at once (soft norms) or much later (hard norms) by FollowMe, two violations."""
+    end = 36_000 if soft else 110_000
+    corridor, school = (22_000, 33_000) if soft else (96_320, 107_140)
+    follow = 17_000 if soft else 90_000
+    bars = (
+        Bar("ChildLocation", "Bedroom", "sensor", 0, corridor, "observed", id=0),
+        Bar("ChildLocation", "Corridor", "sensor", corridor, school, "observed", id=1),
+        Bar("ChildLocation", "School", "sensor", school, end, "observed", id=2),
+        Bar("ChildState", "SkippingSchool", "context", 1, corridor, "inferred", 1000, id=3),
+        Bar("ChildState", "Engaged", "context", corridor + 1, school, "inferred", corridor + 700,
+            id=4),
+        Bar("ChildState", "InTheSchool", "context", school + 1, end, "inferred", school + 900,
+            id=5),
+        *(
+            Bar("RobotInteraction", "DisplayFollowMe", "actuator", t, t + 1000, "failed", id=6 + i)
+            for i, t in enumerate((14000, 15000, 16000))
+        ),
+        Bar("RobotInteraction", "FollowMe", "actuator", follow, follow + 2000, "finished", id=9,
+            planned_at=follow, plan_start=follow, plan_end=follow + 2000, plan_latest_end=None),
+        Bar("RobotInteraction", "Welcome", "actuator", end - 2000, end, "finished", id=10,
+            planned_at=end - 3000, plan_start=end - 2000, plan_end=end, plan_latest_end=None),
+    )  # fmt: skip
+    violations = (
+        NormSpan("QuietNearSleepers", "RobotInteraction::FollowMe", follow, follow + 500, 10,
+                 "soft"),
+        NormSpan("QuietNearSleepers", "RobotInteraction::FollowMe", follow + 700, follow + 900,
+                 10, "soft"),
+    )  # fmt: skip
+    rows = ("ChildLocation", "ChildState", "RobotInteraction")
+    return TimelineData(
+        "", rows, ("sensor", "context", "actuator"), bars, end, end, violations, horizon=600_000
+    )
+
+
+@pytest.mark.parametrize("soft", [False, True])
+def test_every_segment_and_violation_is_labelled_readably(soft: bool) -> None:
+    from tests.viz.readable import assert_readable, labels
+
+    data = _end_of_a_run(soft)
+    ax = plot_timeline(data)
+    try:
+        assert_readable(data, ax)
+        # both violations labelled, though the second follows the first closely
+        assert len([d for d in labels(ax) if d.row == "Violations"]) == 2
+    finally:
+        plt.close(ax.figure)
+
+
+def test_failed_attempts_are_labelled_above_them_in_every_run() -> None:
+    from tests.viz.readable import labels
+
+    for soft in (False, True):
+        ax = plot_timeline(_end_of_a_run(soft))
+        try:
+            (failed,) = [d for d in labels(ax) if "DisplayFollowMe" in d.label]
+            assert failed.where == "above", soft
+            x, y = failed.artist.get_position()
+            assert y == pytest.approx(2.5)  # the lane above the RobotInteraction row (2)
+            assert x < 17.0  # it starts over the attempts
+        finally:
+            plt.close(ax.figure)
+
+
+def test_a_label_that_fits_nowhere_is_numbered_and_keyed() -> None:
+    from tests.viz.readable import key_text, labels
+
+    ax = plot_timeline(_end_of_a_run(soft=False))
+    try:
+        numbered = [d for d in labels(ax) if d.where == "numbered"]
+        assert numbered  # the short segments just before now in a 120 s axis
+        key = key_text(ax)
+        for k, d in enumerate(numbered, start=1):
+            assert d.artist.get_text() == str(k) and f"{k} {d.label}" in key
+    finally:
+        plt.close(ax.figure)
+
+
+def test_the_axis_ends_on_a_round_labelled_tick() -> None:
+    for now in (33_000, 36_000, 40_500, 110_000, 7_300):
+        data = replace(_data(), now=now, t_max=now)
+        ax = plot_timeline(data)
+        try:
+            ticks = list(ax.get_xticks())
+            assert ax.get_xlim()[1] == ticks[-1] >= now / 1000
+            step = ticks[1] - ticks[0]
+            assert step in (1, 2, 2.5, 5, 10, 20, 25, 50) and ticks[-1] % step == 0
+            assert ticks[-1] <= now / 1000 * 1.04 + step
+        finally:
+            plt.close(ax.figure)
+
+
+def test_the_legend_lists_only_what_is_drawn() -> None:
+    plain = TimelineData(
+        "",
+        ("S", "R"),
+        ("sensor", "actuator"),
+        (
+            Bar("S", "a", "sensor", 0, 5000, "observed", id=0),
+            Bar("R", "Beep", "actuator", 1000, 3000, "finished", id=1),
+        ),
+        5000,
+        5000,
+    )
+    ax = plot_timeline(plain)
+    try:
+        entries = [t.get_text() for t in ax.figure.legends[0].get_texts()]
+        assert entries == ["sensor reading", "robot behaviour", "now"]
+    finally:
+        plt.close(ax.figure)
+
+
+def test_a_step_not_started_is_drawn_no_earlier_than_now() -> None:
+    # the record at 12 s of trial 2: the move still runs (planned to end by 2.5 s), the display
+    # was planned at 1 s to start at 2.5 s and has not started
+    a = RecordedActivity
+    ref = ActivityRef.parse
+    record = RunRecord(
+        12_000,
+        600_000,
+        (
+            a(0, ref("RobotMoveTo::Bedroom"), Role.ACTUATOR, Origin.PLANNED, S.RUNNING,
+              (1000, 1000), (2500, 597_999), window=PlannedWindow(1000, 1000, 2500, 597_999)),
+            a(1, ref("RobotInteraction::DisplayFollowMe"), Role.ACTUATOR, Origin.PLANNED,
+              S.PLANNED, (2501, 598_000), (4501, 600_000),
+              window=PlannedWindow(1000, 2501, 4501, 600_000)),
+        ),
+        timelines=(("RobotMoveTo", Role.ACTUATOR), ("RobotInteraction", Role.ACTUATOR)),
+    )  # fmt: skip
+    data = timeline_from_run(record)
+    move, display = sorted(data.bars, key=lambda b: b.id)
+    assert (move.start, move.end) == (1000, 12_000)  # running: until now
+    assert (display.start, display.end) == (12_000, 14_000)  # from now, as long as planned
+    assert display.status is S.PLANNED and display.plan_start == 2501  # its window as planned
+    ax = plot_timeline(data)
+    try:
+        hatched = [p for p in ax.patches if p.get_hatch() == "//"]
+        assert [p.get_x() for p in hatched] == [12.0]
+    finally:
+        plt.close(ax.figure)

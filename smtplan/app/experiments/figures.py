@@ -18,7 +18,7 @@ moment: it is computed by the planner first and then drawn.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -113,7 +113,10 @@ def _world(record: dict[str, Any], root: Path | None = None) -> Any:
 
 
 def _s(ms: int | None) -> str:
-    return f"{fmt_seconds(ms)} s"
+    """Milliseconds as seconds with one decimal for captions (``20.4 s``, ``45 s``)."""
+    if ms is None:
+        return "∞"
+    return f"{ms / 1000:.1f}".removesuffix(".0") + " s"
 
 
 def _short(ref: str) -> str:
@@ -143,17 +146,19 @@ def _scripted(record: dict[str, Any]) -> str:
 def _behaviours(record: dict[str, Any]) -> str:
     """The dispatched behaviours in order, consecutive failed attempts counted."""
     failed = list(record.get("failed", []))
-    out: list[str] = []
+    runs: list[list[Any]] = []  # [value, failed, count]
     for ref in record["dispatched"]:
-        text = _short(ref)
-        if ref in failed:
+        lost = ref in failed
+        if lost:
             failed.remove(ref)
-            text += " (failed)"
-        if out and out[-1].split(" ×")[0] == text:
-            count = int(out[-1].split(" ×")[1]) + 1 if " ×" in out[-1] else 2
-            out[-1] = f"{text} ×{count}"
+        if runs and runs[-1][:2] == [_short(ref), lost]:
+            runs[-1][2] += 1
         else:
-            out.append(text)
+            runs.append([_short(ref), lost, 1])
+    out = [
+        f"{value}{f' ×{n}' if n > 1 else ''}{' (failed)' if lost else ''}"
+        for value, lost, n in runs
+    ]
     return ", ".join(out) if out else "none"
 
 
@@ -176,10 +181,10 @@ def timeline_caption(record: dict[str, Any], lead: str) -> str:
     data = timeline_from_json(record["timeline"])
     trial = record["trial"]
     sensors = [r for r, role in zip(data.rows, data.roles, strict=True) if role == "sensor"]
-    domain = trial["domain"] or record["domain"]
+    domain = trial["domain"] or record.get("domain_file") or record["domain"]
     parts = [
-        f"{lead} `{trial['scenario']}` ({record.get('description') or record['scenario']}) on "
-        f"`{domain}` under {record['norms']} norms, run with `--sim` in the simulated world "
+        f"{lead} Scenario `{trial['scenario']}` ({record.get('description') or record['scenario']})"
+        f", domain `{domain}`, {record['norms']} norms, run with `--sim` in the simulated world "
         f"(seed {trial['seed']}) until the episode was over at {_s(record['sim_time_ms'])}.",
         f"The robot's behaviours, in order: {_behaviours(record)}.",
         _violations(data),
@@ -237,8 +242,10 @@ def world_caption(record: dict[str, Any]) -> str:
     )
 
 
-def figure1(scenario_path: Path, path: Path, at_ms: int = 2000) -> Path:
+def figure1(root: Path, scenario: str, path: Path, at_ms: int = 2000) -> Path:
     """The paper's Figure 1: the network the planner builds for a scenario at ``at_ms``.
+
+    ``scenario`` is the scenario file's path relative to the checkout ``root``.
 
     The caption is made from the drawn network (``network_caption``): the paper's Figure 1
     also has the robot speak *during* the child's stay in the bedroom, but ``hospital.ddl``
@@ -250,12 +257,13 @@ def figure1(scenario_path: Path, path: Path, at_ms: int = 2000) -> Path:
     from smtplan.scenario.loader import load_scenario
     from smtplan.viz.network import network_caption, network_from_plan, plot_network
 
-    scenario = load_scenario(scenario_path)
-    data = network_from_plan(plan(problem_at(scenario, at_ms)))
+    loaded = load_scenario(root / scenario)
+    data = network_from_plan(plan(problem_at(loaded, at_ms)))
+    domain = Path(loaded.domain.source).resolve().relative_to(root.resolve()).as_posix()
     caption = (
         f"The paper's Figure 1: the constraint network the planner builds at {_s(at_ms)} in "
-        f"`{scenario_path.parent.name}/{scenario_path.name}` ({scenario.description}) on "
-        f"`{Path(scenario.domain.source).name}`, once the robot has a plan. Nodes are "
+        f"`{scenario}` ({loaded.description}), domain `{domain}`, once the robot has a plan. "
+        "Nodes are "
         "activities with the bounds of their start and duration, placed by role (sensor "
         "readings at the bottom, inferred contexts, robot behaviours on top); solid arrows are "
         "Allen constraints R(A, B) from A to B, dashed ones requirement links of operators with "
@@ -414,13 +422,15 @@ def animate_trial(
     frames = [f for f in stored if f["now"] % step_ms == 0]
     if not frames or frames[-1]["now"] != stored[-1]["now"]:
         frames.append(stored[-1])
+    # one time axis for every frame, the whole run's, so that the animation does not rescale
+    t_max = max(f["t_max"] for f in frames)
     fig = Figure(figsize=(9, 8), dpi=80)
     FigureCanvasAgg(fig)
     ax_world = fig.add_axes((0.08, 0.53, 0.88, 0.42))
     ax_time = fig.add_axes((0.17, 0.06, 0.78, 0.38))
 
     def frame(i: int) -> list[Any]:
-        data = timeline_from_json(frames[i], "")
+        data = replace(timeline_from_json(frames[i], ""), t_max=t_max)
         t = data.now
         ax_world.clear()
         ax_time.clear()

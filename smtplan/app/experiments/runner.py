@@ -439,9 +439,7 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
     lead1 = "The paper's Figure 3: the time-lines of trial 1 (nobody sleeps),"
     lead2 = "The paper's Figure 4: the time-lines of trial 2 (John sleeps),"
     written = [
-        F.figure1(
-            cfg.root / "experiments" / "trials" / "trial1.toml", cfg.figures / "fig1_network.png"
-        ),
+        F.figure1(cfg.root, "experiments/trials/trial1.toml", cfg.figures / "fig1_network.png"),
         F.world_figure(t1, cfg.figures / "fig2_world.png", F.world_caption(t1)),
         F.timeline_figure(
             t1, cfg.figures / "fig3_trial1_timeline.png", F.timeline_caption(t1, lead1)

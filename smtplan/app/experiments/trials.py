@@ -127,9 +127,8 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         "scenario": scenario.name,
         "description": scenario.description,
         "domain": scenario.domain.name,
-        "world_file": Path(world_file).resolve().relative_to(root.resolve()).as_posix()
-        if world_file is not None
-        else None,
+        "domain_file": _relative(scenario.domain.source, root),
+        "world_file": _relative(world_file, root) if world_file is not None else None,
         "norms": (norms or scenario.norms).value,
         "interaction": interaction,
         "dispatched": list(ex.dispatched),
@@ -166,6 +165,14 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
             [s.t_ms, s.body, round(s.x, 3), round(s.y, 3)] for s in world.trajectory()
         ]
     return record
+
+
+def _relative(path: str, root: Path) -> str:
+    """A file's path relative to the checkout (as records store them), else as given."""
+    try:
+        return Path(path).resolve().relative_to(root.resolve()).as_posix()
+    except ValueError:
+        return path
 
 
 class _Null:

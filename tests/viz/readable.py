@@ -1,0 +1,104 @@
+"""Checks of a drawn timeline from its artists (never its pixels): every segment and every
+violation has a label (or a number whose label is in the key), every label lies inside the
+axes, on its bar's side of the now line, and no two labels overlap."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from matplotlib.colors import to_rgb
+
+from smtplan.core.refs import Role
+from smtplan.execution.records import RecordStatus
+from smtplan.viz.timeline import ROLE_TINTS, VIOLATIONS_ROW, TimelineData
+
+
+@dataclass(frozen=True)
+class Drawn:
+    """A label as drawn: where (inside, beside, above, numbered), its row, its text, the artist."""
+
+    where: str
+    row: str
+    label: str
+    artist: Any
+
+
+def labels(ax: Any) -> list[Drawn]:
+    out = []
+    for t in ax.texts:
+        gid = t.get_gid() or ""
+        if gid.startswith("label:"):
+            _, where, row, label = gid.split(":", 3)
+            out.append(Drawn(where, row, label, t))
+    return out
+
+
+def key_text(ax: Any) -> str:
+    texts = [*ax.texts, *ax.figure.texts]
+    return "\n".join(t.get_text() for t in texts if t.get_gid() == "label-key")
+
+
+def expected(data: TimelineData) -> list[tuple[str, str]]:
+    """(row, label) of every segment and violation: one per bar, one per run of consecutive
+    failed attempts of a value (``Value ×n (failed)``)."""
+    out: list[tuple[str, str]] = []
+    for row in data.rows:
+        run: list[str] = []
+        for b in (*data.on(row), None):
+            failed = b is not None and b.status is RecordStatus.FAILED
+            if run and (not failed or b is None or b.value != run[0]):
+                n = f" ×{len(run)}" if len(run) > 1 else ""
+                out.append((row, f"{run[0]}{n} (failed)"))
+                run = []
+            if b is None:
+                continue
+            if failed:
+                run.append(b.value)
+            else:
+                out.append((row, b.value))
+    for v in data.violations:
+        out.append((VIOLATIONS_ROW, v.norm))
+    return out
+
+
+def assert_readable(data: TimelineData, ax: Any) -> None:
+    ax.figure.canvas.draw()
+    renderer = ax.figure.canvas.get_renderer()
+    drawn = labels(ax)
+    key = key_text(ax)
+    for row, label in expected(data):
+        mine = [d for d in drawn if d.row == row and d.label.startswith(label)]
+        assert len(mine) >= 1, f"no label for {label} on {row}"
+        for d in mine:
+            shown = d.artist.get_text()
+            if d.where == "numbered":
+                assert shown.isdigit() and f"{shown} {d.label}" in key, (row, label, key)
+            else:
+                assert d.label.startswith(shown) or shown.split(" ")[0] == label.split(" ")[0]
+    axes = ax.get_window_extent(renderer)
+    now_x = ax.transData.transform([(data.now / 1000, 0)])[0][0]
+    boxes = [(d, d.artist.get_window_extent(renderer)) for d in drawn]
+    for d, box in boxes:
+        where = f"{d.row}: {d.label}"
+        assert axes.x0 - 1 <= box.x0 and box.x1 <= axes.x1 + 1, where
+        assert axes.y0 - 1 <= box.y0 and box.y1 <= axes.y1 + 1, where
+        x = d.artist.get_position()[0] * 1000
+        if d.row != "Time" and x < data.now:
+            assert box.x1 <= now_x + 0.5, f"{where} crosses the now line"
+    for i, (a, ba) in enumerate(boxes):
+        for b, bb in boxes[i + 1 :]:
+            assert not ba.overlaps(bb), (a.label, b.label)
+
+
+def planned_windows(data: TimelineData, ax: Any) -> None:
+    """Every behaviour with a window has its band drawn, from its earliest start."""
+    tint = to_rgb(ROLE_TINTS[Role.ACTUATOR])
+    starts = {
+        round(p.get_x(), 6)
+        for p in ax.patches
+        if p.get_zorder() == 1 and tuple(p.get_facecolor()[:3]) == tint
+    }
+    windowed = [b for b in data.bars if b.planned_at is not None and b.plan_start is not None]
+    assert windowed
+    assert {round((b.plan_start or 0) / 1000, 6) for b in windowed} <= starts
