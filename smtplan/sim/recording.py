@@ -5,8 +5,9 @@ sample of every body at a fixed period of simulated time.
 
 The world samples every body at a fixed period of simulated time.  The CSV has the header
 ``t_ms,body,x,y,angle,room`` and one row per body and sample, in time order and, within a
-time, in the world's body order (robot, Tom, John).  Coordinates are metres and the angle is
-radians in (-pi, pi], written with four decimals, so the same seed gives byte-identical files.
+time, in the world's body order (the robot, then the people: Tom, John).  Coordinates are
+metres and the angle is radians in (-pi, pi], written with four decimals, so the same seed
+gives byte-identical files.
 """
 
 from __future__ import annotations

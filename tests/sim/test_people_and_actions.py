@@ -157,3 +157,19 @@ def test_a_broken_knocker_fails_at_once(tmp_path: Path) -> None:
     run(world, 1, "Go::Door")
     fb = run(world, 2, "Act::Knock")
     assert (fb.status, fb.reason) == (FeedbackStatus.FAILED, "arm broken")
+
+
+def test_a_world_with_only_a_follower_runs_the_trial(tmp_path: Path) -> None:
+    from smtplan.sim.worldfile import default_world_path
+    from tests.sim.helpers import tell_and_escort
+
+    text = default_world_path().read_text(encoding="utf-8")
+    head, rest = text.split("[john]", 1)
+    text = head + "[escort]" + rest.split("[escort]", 1)[1]
+    text = text.replace("[world]\n", '[world]\npeople = ["tom"]\n', 1)
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("OtherChild"))
+    world = SimWorld(_load(tmp_path, text), seed=3)
+    assert world.john is None and world.config.body_names == ("robot", "Tom")
+    feedback = tell_and_escort(world)
+    assert [f.status for f in feedback] == [FeedbackStatus.SUCCEEDED] * 4
+    assert world.room_of("Tom") == "School" and world.summary()["john_asleep"] is None
