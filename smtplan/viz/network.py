@@ -22,7 +22,8 @@ from typing import Any, Literal
 
 from smtplan.core.refs import Role
 from smtplan.planning.plan import Plan
-from smtplan.viz.timeline import ROLE_COLOURS, fmt_seconds
+from smtplan.viz.palette import EDGE_ORDERING, ROLE_COLOURS
+from smtplan.viz.timeline import fmt_seconds
 
 __all__ = [
     "EdgeKind",
@@ -213,8 +214,8 @@ def _node_text(n: NetworkNode) -> str:
 
 _STYLES: dict[EdgeKind, tuple[Literal["-", ":", "--"], str]] = {
     EdgeKind.CONSTRAINT: ("-", "#222222"),
-    EdgeKind.ORDERING: (":", "#c0392b"),
-    EdgeKind.REQUIRES: ("--", "#7f8c8d"),
+    EdgeKind.ORDERING: (":", EDGE_ORDERING),
+    EdgeKind.REQUIRES: ("--", "#999999"),
 }
 _ROLE_NAMES = {
     Role.SENSOR: "sensor reading",

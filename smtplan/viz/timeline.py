@@ -44,6 +44,15 @@ from smtplan.execution.runrecord import RunRecord, shown_timelines
 from smtplan.planning.plan import Plan
 from smtplan.planning.problem import Origin
 from smtplan.planning.violations import Violation
+from smtplan.viz.palette import (
+    FAILED,
+    NOW,
+    ROLE_COLOURS,
+    ROLE_EDGES,
+    ROLE_TINTS,
+    VIOLATION,
+    VIOLATION_EDGE,
+)
 
 __all__ = [
     "HEIGHT",
@@ -57,29 +66,6 @@ __all__ = [
     "timeline_from_run",
 ]
 
-ROLE_COLOURS: dict[Role, str] = {
-    Role.SENSOR: "#6fb4ee",  # the original's light blue
-    Role.CONTEXT: "#eeea6f",  # the original's yellow
-    Role.ACTUATOR: "#7fd18b",
-    Role.UNDECLARED: "#cfcfcf",
-}
-#: darker shades of the role colours, for the ticks and arrows of planned windows
-ROLE_EDGES: dict[Role, str] = {
-    Role.SENSOR: "#2f6fa8",
-    Role.CONTEXT: "#9a9620",
-    Role.ACTUATOR: "#2e7d3a",
-    Role.UNDECLARED: "#777777",
-}
-#: light tints of the role colours, opaque so that overlapping planned windows do not darken
-ROLE_TINTS: dict[Role, str] = {
-    Role.SENSOR: "#dcecfa",
-    Role.CONTEXT: "#f8f7d4",
-    Role.ACTUATOR: "#d9f1dc",
-    Role.UNDECLARED: "#eeeeee",
-}
-FAILED = "#c0392b"
-VIOLATION = "#e74c3c"
-NOW = "#2c3e50"
 FONT = 9.0
 VIOLATIONS_ROW = "Violations"
 
@@ -340,6 +326,13 @@ class _Label:
     above_first: bool = False
     #: the row it is on (set when placed)
     row: str = ""
+    #: the labels a group stands for (several neighbours that fit nowhere one by one)
+    members: tuple[str, ...] = ()
+
+    @property
+    def ident(self) -> str:
+        """What its artist's id names: its text, or its members joined by ``|``."""
+        return "|".join(self.members) if self.members else self.text
 
 
 def _groups(bars: Sequence[Bar], scale: float) -> list[_Label]:
@@ -409,18 +402,26 @@ class _Placer:
         x0, x1 = ax.transData.transform([(0.0, 0.0), (1.0, 0.0)])[:, 0]
         self.px_per_unit = max(x1 - x0, 1e-9)
         self.font = FontProperties(size=FONT)
+        self.bold = FontProperties(size=FONT, weight="bold")
+        self._widths: dict[tuple[str, bool], float] = {}
         self.pad = self.width("n") * 0.6
         #: numbered labels, in reading order: (number, label); filled by :meth:`finish`
         self.keyed: list[tuple[str, str]] = []
-        #: labels that fit nowhere, not even as a number
-        self.skipped: list[str] = []
+        #: labels that fit nowhere, not even as a number (nor as a group's): in the key with
+        #: their row and time (:meth:`_unmark`)
+        self.unmarked: list[str] = []
         self._numbered: list[tuple[_Label, _Spot]] = []
         # a thin white halo keeps a label readable where the now line or a tick crosses it
         self.halo = [patheffects.withStroke(linewidth=2.2, foreground="white")]
 
-    def width(self, text: str) -> float:
-        w, _, _ = self.renderer.get_text_width_height_descent(text, self.font, ismath=False)
-        return w / self.px_per_unit
+    def width(self, text: str, bold: bool = False) -> float:
+        """A text's width in data units, as drawn (numbers are bold)."""
+        known = self._widths.get((text, bold))
+        if known is None:
+            font = self.bold if bold else self.font
+            w, _, _ = self.renderer.get_text_width_height_descent(text, font, ismath=False)
+            known = self._widths[(text, bold)] = w / self.px_per_unit
+        return known
 
     def place(
         self,
@@ -452,6 +453,7 @@ class _Placer:
         # then those with the least room before the end of their side of the now line (a bar
         # that ends at now has only the space before it); what fits nowhere gets a number
         rest.sort(key=lambda lab: self._region(lab)[1] - lab.x1)
+        lost: list[_Label] = []
         for lab in rest:
             found = self._outside(lab, y, obstacles, taken)
             if found is not None:
@@ -459,20 +461,74 @@ class _Placer:
                 taken[spot[2]].append(spot[:2])
                 self._draw(lab, text, spot, where)
                 continue
-            # numbers are given at the end, in reading order: keep room for two digits
-            w = self.width("0" if len(self._numbered) < 9 else "00")
-            inside = self._inside(lab, w, y)
-            spots = [
-                *([inside] if inside is not None else []),
-                *self._above(lab, w, y, obstacles, taken[y + 0.5]),
-                *self._beside(lab, w, y),
-            ]
-            spot = self._first_free(spots, lab, obstacles, taken, y)
-            if spot is None:
-                self.skipped.append(lab.text)
+            if not self._number(lab, y, obstacles, taken):
+                lost.append(lab)
+        # neighbours with no room for a number each share one (a burst of short readings)
+        for group in self._groups_of(lost):
+            if len(group) == 1:
+                self._unmark(group)
                 continue
-            taken[spot[2]].append(spot[:2])
-            self._numbered.append((lab, spot))
+            joined = _Label(
+                ", ".join(lab.text for lab in group),
+                group[0].x0,
+                max(lab.x1 for lab in group),
+                group[0].x0,
+                group[0].colour,
+                row=row,
+                members=tuple(lab.text for lab in group),
+            )
+            if not self._number(joined, y, obstacles, taken):
+                self._unmark(group)
+
+    def _number(
+        self,
+        lab: _Label,
+        y: float,
+        obstacles: Sequence[tuple[float, float]],
+        taken: dict[float, list[tuple[float, float]]],
+    ) -> bool:
+        """Keep a place for a label's number, if there is one (numbers are given at the end,
+        in reading order: room is kept for two digits)."""
+        w = self.width("00", bold=True)
+        inside = self._inside(lab, w, y)
+        spots = [
+            *([inside] if inside is not None else []),
+            *self._above(lab, w, y, obstacles, taken[y + 0.5]),
+            *self._beside(lab, w, y),
+        ]
+        spot = self._first_free(spots, lab, obstacles, taken, y)
+        if spot is None:
+            return False
+        taken[spot[2]].append(spot[:2])
+        self._numbered.append((lab, spot))
+        return True
+
+    def _groups_of(self, lost: Sequence[_Label]) -> list[list[_Label]]:
+        """Labels with no place, in runs of neighbours (closer than a number's width) on one
+        side of the now line."""
+        gap = self.width("00") + 2 * self.pad
+        out: list[list[_Label]] = []
+        for lab in sorted(lost, key=lambda lab: lab.x0):
+            last = out[-1][-1] if out else None
+            if (
+                last is not None
+                and lab.x0 - last.x1 <= gap
+                and self._region(lab) == self._region(last)
+            ):
+                out[-1].append(lab)
+            else:
+                out.append([lab])
+        return out
+
+    def _unmark(self, group: Sequence[_Label]) -> None:
+        """Neighbours with no room at all, not even for one number: they are named in the key
+        with their row and time (``(row at 1.2 s) A``, ``(row at 1-3.4 s) A, B, C``)."""
+        first, last = group[0], group[-1]
+        when = fmt_seconds(round(first.x0 * 1000))
+        if len(group) > 1:
+            when += f"–{fmt_seconds(round(last.x0 * 1000))}"
+        texts = ", ".join(lab.text for lab in group)
+        self.unmarked.append(f"({first.row} at {when} s) {texts}")
 
     def finish(self) -> None:
         """Number the labels that fit nowhere, top row first, in time order."""
@@ -480,6 +536,7 @@ class _Placer:
         for k, (lab, spot) in enumerate(order, start=1):
             self.keyed.append((str(k), lab.text))
             self._draw(lab, str(k), spot, Placement.NUMBERED)
+        self.keyed += [("", text) for text in self.unmarked]
         self._numbered = []
 
     def _outside(
@@ -590,7 +647,7 @@ class _Placer:
             fontweight="bold" if where is Placement.NUMBERED else "normal",
             zorder=6,
             path_effects=None if where is Placement.INSIDE else self.halo,
-            gid=f"label:{where.value}:{lab.row}:{lab.text}",
+            gid=f"label:{where.value}:{lab.row}:{lab.ident}",
         )
 
 
@@ -611,7 +668,7 @@ def _violation_labels(violations: Sequence[NormSpan], scale: float) -> list[_Lab
                 v.start / scale,
                 v.end / scale,
                 v.start / scale,
-                "#7b1d12",
+                VIOLATION_EDGE,
                 shorter=(v.norm,),
             )
         )
@@ -725,7 +782,7 @@ def plot_timeline(
                 max(x1 - x0, 0.002 * xmax),
                 height,
                 facecolor=VIOLATION,
-                edgecolor="#7b1d12",
+                edgecolor=VIOLATION_EDGE,
                 linewidth=0.7,
                 zorder=2,
             )
@@ -944,8 +1001,12 @@ def _window(
     return beyond
 
 
+def _key_entry(number: str, text: str) -> str:
+    return f"{number} {text}" if number else text
+
+
 def _key_text(keyed: Sequence[tuple[str, str]]) -> str:
-    return "   ".join(f"{number} {text}" for number, text in keyed)
+    return "   ".join(_key_entry(number, text) for number, text in keyed)
 
 
 def _key_lines(keyed: Sequence[tuple[str, str]], width_in: float, fig: Any) -> str:
@@ -960,11 +1021,19 @@ def _key_lines(keyed: Sequence[tuple[str, str]], width_in: float, fig: Any) -> s
 
     lines: list[str] = []
     for number, text in keyed:
-        entry = f"{number} {text}"
+        entry = _key_entry(number, text)
         if lines and inches(f"{lines[-1]}   {entry}") <= width_in:
             lines[-1] = f"{lines[-1]}   {entry}"
-        else:
-            lines.append(entry)
+            continue
+        # an entry wider than the key (a long group) goes on over lines, broken after commas
+        words = entry.split(", ")
+        lines.append(words[0])
+        for word in words[1:]:
+            if inches(f"{lines[-1]}, {word},") <= width_in:
+                lines[-1] = f"{lines[-1]}, {word}"
+            else:
+                lines[-1] += ","
+                lines.append(f"  {word}")
     return "\n".join(lines)
 
 
@@ -990,7 +1059,7 @@ def _legend(fig: Any, styles: _Styles, x_in: float, y_in: float) -> Any:
         ("planned", Patch(facecolor=green, edgecolor="#555555", hatch="//"),
          "planned, not started yet"),
         ("failed", Patch(facecolor=green, edgecolor=FAILED, linewidth=1.6), "failed"),
-        ("violation", Patch(facecolor=VIOLATION, edgecolor="#7b1d12"), "norm violated"),
+        ("violation", Patch(facecolor=VIOLATION, edgecolor=VIOLATION_EDGE), "norm violated"),
         ("now", Line2D([0], [0], color=NOW, linestyle="--", linewidth=1.1), "now"),
     ]  # fmt: skip
     drawn = [(handle, label) for name, handle, label in entries if name in styles.used]

@@ -19,16 +19,15 @@ import smtplan.sim.geometry as geo
 from smtplan.sim.geometry import Point
 from smtplan.sim.layout import ROBOT, WorldConfig
 from smtplan.sim.recording import TrajectorySample, read_trajectory_csv, trajectories_by_body
+from smtplan.viz.palette import BODY_COLOURS
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
     from smtplan.sim.world import SimWorld
 
-__all__ = ["BODY_COLOURS", "draw_bodies", "draw_world", "render_world"]
+__all__ = ["draw_bodies", "draw_world", "render_world"]
 
-#: colours of the bodies and their trajectories (the robot, then the children by role)
-BODY_COLOURS = {"robot": "#1f5fa8", "tom": "#c8102e", "john": "#3a8a3a"}
 _ROOM_COLOURS = ("#f3ead8", "#e6e6e6", "#dfeaf5", "#f1e3ee", "#e4f1e1")
 _FURNITURE_COLOURS = {"bed": "#c9b79c", "desk": "#a98c6a"}
 _WALL_COLOUR = "#333333"
@@ -280,8 +279,9 @@ def _name_places(
     ax: Axes, config: WorldConfig, bodies: Iterable[tuple[float, float, float, float]]
 ) -> None:
     """Name each place beside its cross, at the corner (up right, up left, down right, down
-    left; past a body drawn on the place) where the name covers least of the other names and
-    bodies and sticks out least from the place's room (no corner at all, where it can)."""
+    left, close to the cross, then farther out; past a body drawn on the place) where the name,
+    with a little room around it, covers least of the other names and bodies and sticks out
+    least from the place's room (none of either, where it can)."""
     from matplotlib.transforms import Bbox
 
     get = getattr(ax.figure.canvas, "get_renderer", None)
@@ -307,18 +307,21 @@ def _name_places(
         on = [r for bx, by, _a, r in poses if math.dist((x, y), (bx, by)) < r + 0.1]
         gap = 3.0 + (max(on) * ax.transData.get_matrix()[0, 0] / px_per_pt if on else 0.0)
         best: tuple[float, tuple[float, float, str, str]] | None = None
-        for corner in (
-            (gap, 2.0, "left", "bottom"),
-            (-gap, 2.0, "right", "bottom"),
-            (gap, -2.0, "left", "top"),
-            (-gap, -2.0, "right", "top"),
-        ):
+        # the four corners close to the cross, then farther out
+        corners = [
+            (dx, dy, ha, va)
+            for side, lift in ((gap, 2.0), (gap + 8.0, 2.0), (gap, 7.0), (gap + 8.0, 7.0))
+            for dy, va in ((lift, "bottom"), (-lift, "top"))
+            for dx, ha in ((side, "left"), (-side, "right"))
+        ]
+        for corner in corners:
             text = _place_name(ax, name, (x, y), corner)
             if renderer is None:
                 best = (0.0, corner)
                 text.remove()
                 break
-            box = text.get_window_extent(renderer)
+            # a little room around it: names that touch read as one
+            box = text.get_window_extent(renderer).padded(2.0)
             text.remove()
             outside = area(box) - area(Bbox.intersection(box, room) or Bbox([[0, 0], [0, 0]]))
             covered = sum(area(Bbox.intersection(box, t) or Bbox([[0, 0], [0, 0]])) for t in taken)

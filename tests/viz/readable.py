@@ -4,6 +4,7 @@ axes, on its bar's side of the now line, and no two labels overlap."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -11,7 +12,8 @@ from matplotlib.colors import to_rgb
 
 from smtplan.core.refs import Role
 from smtplan.execution.records import RecordStatus
-from smtplan.viz.timeline import ROLE_TINTS, VIOLATIONS_ROW, TimelineData
+from smtplan.viz.palette import ROLE_TINTS
+from smtplan.viz.timeline import VIOLATIONS_ROW, TimelineData
 
 
 @dataclass(frozen=True)
@@ -22,6 +24,11 @@ class Drawn:
     row: str
     label: str
     artist: Any
+
+    @property
+    def members(self) -> list[str]:
+        """The labels it stands for (a number may stand for a group of neighbours)."""
+        return self.label.split("|")
 
 
 def labels(ax: Any) -> list[Drawn]:
@@ -67,16 +74,28 @@ def assert_readable(data: TimelineData, ax: Any) -> None:
     renderer = ax.figure.canvas.get_renderer()
     drawn = labels(ax)
     key = key_text(ax)
+    unmarked: dict[str, list[str]] = {}
+    joined = key.replace(",\n  ", ", ")  # an entry broken over lines
+    for row, texts in re.findall(r"\((\S+) at [^)]* s\) (.+?)(?=   |\n|$)", joined):
+        unmarked.setdefault(row, []).extend(texts.split(", "))
     for row, label in expected(data):
-        mine = [d for d in drawn if d.row == row and d.label.startswith(label)]
-        assert len(mine) >= 1, f"no label for {label} on {row}"
+        mine = [d for d in drawn if d.row == row and any(m.startswith(label) for m in d.members)]
+        if not mine:
+            # no room at all, not even for a number: named in the key with its row and time
+            assert label in unmarked.get(row, []), f"no label for {label} on {row}"
+            continue
         for d in mine:
             shown = d.artist.get_text()
             if d.where == "numbered":
-                assert shown.isdigit() and f"{shown} {d.label}" in key, (row, label, key)
+                assert shown.isdigit() and f"{shown} {', '.join(d.members)}" in joined, (row, key)
             else:
                 assert d.label.startswith(shown) or shown.split(" ")[0] == label.split(" ")[0]
     axes = ax.get_window_extent(renderer)
+    page = ax.figure.bbox
+    for t in [*ax.texts, *ax.figure.texts]:
+        if t.get_gid() == "label-key":
+            box = t.get_window_extent(renderer)
+            assert page.x0 - 1 <= box.x0 and box.x1 <= page.x1 + 1, "the key is wider than the page"
     now_x = ax.transData.transform([(data.now / 1000, 0)])[0][0]
     boxes = [(d, d.artist.get_window_extent(renderer)) for d in drawn]
     for d, box in boxes:

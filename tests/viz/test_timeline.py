@@ -28,10 +28,9 @@ from smtplan.execution.runrecord import RecordedActivity, RunRecord
 from smtplan.planning.problem import Origin
 from smtplan.planning.violations import Violation
 from smtplan.scenario.loader import load_scenario
+from smtplan.viz.palette import ROLE_TINTS, VIOLATION
 from smtplan.viz.timeline import (
     FONT,
-    ROLE_TINTS,
-    VIOLATION,
     Bar,
     NormSpan,
     TimelineData,

@@ -22,6 +22,7 @@ from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
+from smtplan.viz.palette import COST_COLOURS
 from smtplan.viz.save import read_caption, save_figure, write_caption
 from smtplan.viz.timeline import Bar, NormSpan, TimelineData, fmt_seconds, plot_timeline
 
@@ -44,9 +45,10 @@ __all__ = [
 
 #: how to read a timeline figure, the end of every timeline caption
 HOW_TO_READ = (
-    "One row per variable: sensor readings blue, inferred contexts yellow, robot behaviours "
-    "green. Behind each behaviour a light band is its window when it was first planned, from "
-    "its earliest start (the tick) to its latest end (▸: beyond the axis); a dotted stretch is "
+    "One row per variable: sensor readings light blue, inferred contexts yellow, robot "
+    "behaviours green (a colour-blind-safe scheme). Behind each behaviour a light band is its "
+    "window when it was first planned, from its earliest start (the tick) to its latest end "
+    "(▸: beyond the axis); a dotted stretch is "
     "where an inference's start is only known within bounds; a failed behaviour is outlined in "
     "red; norm violations are on the Violations row at the times they happened, and hatched in "
     "red on the behaviour that broke the norm. The dashed line is now, the end of the run. A "
@@ -299,13 +301,18 @@ def plot_weight_sweep(
     xs = list(range(len(rows)))
     # the legend of what is drawn: a bar series only where some run paid that cost
     if any(violation):
-        ax.bar(xs, violation, color="#c0392b", label="norm violation cost (robot speaks)")
+        ax.bar(
+            xs,
+            violation,
+            color=COST_COLOURS["violation"],
+            label="norm violation cost (robot speaks)",
+        )
     if any(behaviour):
         ax.bar(
             xs,
             behaviour,
             bottom=violation,
-            color="#2c7fb8",
+            color=COST_COLOURS["behaviour"],
             label="behaviour cost (robot displays)",
         )
     for x, s, v, b in zip(xs, spoke, violation, behaviour, strict=True):
