@@ -6,6 +6,7 @@ it can still start, after the move that is running."""
 from __future__ import annotations
 
 import io
+import struct
 from pathlib import Path
 from typing import Any
 
@@ -131,3 +132,5 @@ def test_an_animation_frame_shows_the_interaction_planned_at_that_moment(tmp_pat
     assert gif.read_bytes()[:6] == b"GIF89a"
     for ext in ("png", "pdf", "svg"):
         assert (tmp_path / f"trial2.{ext}").stat().st_size > 1000
+    # the still is as wide as every figure: 7 in at 150 dpi
+    assert struct.unpack(">I", (tmp_path / "trial2.png").read_bytes()[16:20]) == (1050,)

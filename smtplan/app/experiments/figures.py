@@ -431,10 +431,11 @@ def animate_trial(
         frames.append(stored[-1])
     # one time axis for every frame, the whole run's, so that the animation does not rescale
     t_max = max(f["t_max"] for f in frames)
-    fig = Figure(figsize=(9, 8), dpi=80)
+    # 7 in wide, as every figure (the last frame is also a still for a paper)
+    fig = Figure(figsize=(7, 7.2), dpi=100)
     FigureCanvasAgg(fig)
-    ax_world = fig.add_axes((0.08, 0.53, 0.88, 0.42))
-    ax_time = fig.add_axes((0.17, 0.06, 0.78, 0.38))
+    ax_world = fig.add_axes((0.1, 0.55, 0.86, 0.4))
+    ax_time = fig.add_axes((0.2, 0.06, 0.77, 0.4))
 
     def frame(i: int) -> list[Any]:
         data = replace(timeline_from_json(frames[i], ""), t_max=t_max)
@@ -457,7 +458,7 @@ def animate_trial(
         return []
 
     anim = FuncAnimation(fig, frame, frames=len(frames), blit=False)
-    anim.save(str(path), writer=PillowWriter(fps=fps), dpi=80)
+    anim.save(str(path), writer=PillowWriter(fps=fps), dpi=100)
     frame(len(frames) - 1)
     save_figure(fig, path.with_suffix(".png"))
     if caption is not None:
