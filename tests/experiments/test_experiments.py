@@ -107,7 +107,7 @@ def test_every_result_file_and_figure_is_written(experiment: ExperimentConfig) -
     w, h = sizes["fig3_trial1_timeline.png"]
     assert w == 1050 and 600 < h < 900  # 7 in wide at 150 dpi: printable at 6.5 in
     assert sizes["fig1_network.png"][0] == 1050
-    assert sizes["trial1.gif"] == (720, 640)  # 9 x 8 in at 80 dpi
+    assert sizes["trial1.gif"] == (700, 720)  # 7 x 7.2 in at 100 dpi
     w, h = sizes["fig2_world.png"]
     assert w > 1000 and h > 300
 
