@@ -1,5 +1,6 @@
 """The timelines of whole runs: ``smtplan run``'s own ``timeline.png`` is the experiments'
-drawing (planned windows included), every segment and violation of trial 2 is labelled
+drawing (planned windows included), every segment and violation of trial 2 and of the office
+floor is labelled
 readably, and the live view and the animations show a step planned but not started where
 it can still start, after the move that is running."""
 
@@ -62,9 +63,11 @@ def _run_drawn(tmp_path: Path, scenario: str, **kwargs: Any) -> tuple[TimelineDa
         ("trial2.toml", {}, 0),
         # trial 2 with the norms off, John sleeping through: the robot speaks next to him
         ("norms_off.toml", {"norms": NormMode.OFF, "sim_overrides": {"wake_probability": 0.0}}, 1),
+        # the second world: the office floor, where the robot walks in on Anna's meeting
+        ("office.toml", {"norms": NormMode.OFF}, 0),
     ],
 )
-def test_the_run_timeline_of_trial_2_is_readable(
+def test_the_run_timeline_is_readable(
     tmp_path: Path, scenario: str, kwargs: dict[str, Any], violations: int
 ) -> None:
     data, ax, result = _run_drawn(tmp_path, scenario, **kwargs)
