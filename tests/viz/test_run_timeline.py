@@ -1,8 +1,7 @@
 """The timelines of whole runs: ``smtplan run``'s own ``timeline.png`` is the experiments'
 drawing (planned windows included), every segment and violation of trial 2 and of the office
-floor is labelled
-readably, and the live view and the animations show a step planned but not started where
-it can still start, after the move that is running."""
+floor is labelled readably, and the live view and the animations show a step planned but not
+started where it can still start, after the move that is running."""
 
 from __future__ import annotations
 
