@@ -92,10 +92,16 @@ def assert_readable(data: TimelineData, ax: Any) -> None:
                 assert d.label.startswith(shown) or shown.split(" ")[0] == label.split(" ")[0]
     axes = ax.get_window_extent(renderer)
     page = ax.figure.bbox
+    under = [ax.xaxis.label, *ax.get_xticklabels()]
+    under_boxes = [t.get_window_extent(renderer) for t in under if t.get_text()]
+    under_boxes += [legend.get_window_extent(renderer) for legend in ax.figure.legends]
     for t in [*ax.texts, *ax.figure.texts]:
         if t.get_gid() == "label-key":
             box = t.get_window_extent(renderer)
             assert page.x0 - 1 <= box.x0 and box.x1 <= page.x1 + 1, "the key is wider than the page"
+            assert page.y0 - 1 <= box.y0, "the key runs off the page"
+            # the key under the legend, clear of it and of the time axis
+            assert not any(box.overlaps(other) for other in under_boxes), "the key covers the axis"
     now_x = ax.transData.transform([(data.now / 1000, 0)])[0][0]
     boxes = [(d, d.artist.get_window_extent(renderer)) for d in drawn]
     for d, box in boxes:
