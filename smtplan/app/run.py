@@ -253,6 +253,7 @@ def build_world(
         table,
         seed=world_seed if world_seed is not None else scenario.seed,
         domain=scenario.domain,
+        scenario=scenario.path,
     )
 
 

@@ -45,10 +45,14 @@ def test_extra_steps_change_nothing_but_their_own_time() -> None:
         return [(e["t"], e["norm"], e["enabled"]) for e in ex.log.of_type("norm")]
 
     # each switch logged once, at the first step at or after it
-    assert switches(irregular) == switches(regular) == [
-        (60000, "QuietNearSleepers", False),
-        (90000, "QuietNearSleepers", True),
-    ]
+    assert (
+        switches(irregular)
+        == switches(regular)
+        == [
+            (60000, "QuietNearSleepers", False),
+            (90000, "QuietNearSleepers", True),
+        ]
+    )
 
 
 def test_the_retry_waits_a_tick() -> None:

@@ -36,9 +36,7 @@ def _ros_missing() -> str | None:
 
 ROS_MISSING = _ros_missing()
 ROS_HERE = ROS_MISSING is None
-requires_ros = pytest.mark.skipif(
-    not ROS_HERE, reason=f"{ROS_MISSING} (the ROS tests need it)"
-)
+requires_ros = pytest.mark.skipif(not ROS_HERE, reason=f"{ROS_MISSING} (the ROS tests need it)")
 
 
 def _environ_has(pid: int, entry: bytes) -> bool:
