@@ -1,11 +1,19 @@
 """Run a scenario in the closed loop and write its outputs (the ``run`` command).
 
-``run_scenario`` wires a scenario's sensors (scripted readings and traces, the keyboard, or the
-simulated world) and executor (the built-in one or the simulated world) to an
+``run_scenario`` wires a scenario's sensors and executor to an
 :class:`~smtplan.execution.executive.Executive`, ticks it to the scenario's end, and writes
 ``events.jsonl`` (flushed as it goes), ``summary.json`` and ``timeline.png`` (and, in the
-simulated world, ``trajectory.csv``).  Ctrl-C stops the run cleanly: the event log is complete
-and the summary is written, marked ``interrupted``.
+simulated world, ``trajectory.csv``).  The sensors are the scenario's scripted readings and
+traces, the keyboard, the simulated world, or any object that implements
+:class:`~smtplan.execution.interfaces.SensorSource`; the executor is the built-in one, the
+simulated world, or any :class:`~smtplan.execution.interfaces.Executor`.
+
+**Whatever ends a run, both files are complete JSON.**  The output folder gets a provisional
+``summary.json`` (``"state": "running"``) before anything else happens, loading the scenario
+and building the world included, and the final one in a ``finally`` that covers all of it:
+``"state"`` is then ``finished``, ``interrupted`` (Ctrl-C: the summary is marked
+``interrupted``) or ``failed`` (with the ``error`` line, also the last event of the log).  The
+summary is replaced atomically, so even a killed run leaves one complete JSON object.
 
 In the simulated world both the world's events (``world`` events in ``events.jsonl``) and the
 trajectories are streamed: the events are written before each of the executive's (the world
@@ -21,56 +29,120 @@ order in a trace, ...) open the log as ``warning`` events at time 0.
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from smtplan.core.errors import SmtPlanError
+from smtplan.app.notes import norms_note
+from smtplan.core.errors import ScenarioError, SmtPlanError
 from smtplan.core.norms import NormMode
+from smtplan.core.refs import Reading
+from smtplan.core.words import echo
 from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.events import EventLog
 from smtplan.execution.executive import Executive
 from smtplan.execution.executors import BuiltinExecutor, Fault, FaultKind
+from smtplan.execution.feedback import Outcomes
+from smtplan.execution.interfaces import Executor, SensorSource
 from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
+from smtplan.execution.summary import summarize
 from smtplan.planning.solve import plan as solve_plan
+from smtplan.planning.violations import Violation
+from smtplan.scenario.loader import load_scenario
 from smtplan.scenario.model import Scenario
 
-__all__ = ["RunResult", "run_scenario"]
+__all__ = ["RunResult", "RunState", "prepare_out", "run_scenario"]
+
+
+class RunState(StrEnum):
+    """How a run ended (``state`` in ``summary.json``)."""
+
+    RUNNING = "running"  # the provisional summary: the run has not ended
+    FINISHED = "finished"
+    INTERRUPTED = "interrupted"
+    FAILED = "failed"
 
 
 @dataclass
 class RunResult:
-    """What a run produced: the executive (its history and log) and the summary."""
+    """What a run produced: the executive (its history and log), the summary, the scenario."""
 
     executive: Executive
     summary: dict[str, Any]
     out: Path | None = None
     world: Any = None
     extra: dict[str, Any] = field(default_factory=dict)
+    scenario: Scenario | None = None
+
+    @property
+    def events(self) -> list[dict[str, Any]]:
+        """Every event of the run, as in ``events.jsonl``."""
+        return self.executive.log.events
+
+    @property
+    def violations(self) -> list[Violation]:
+        """The norm violations that happened, in the order measured."""
+        return self.executive.violations
 
 
 class _Status:
-    """A one-line live status on a terminal (rewritten in place each tick)."""
+    """A one-line live status: the time, the last readings, the plan's next behaviour, what the
+    robot does, the violations so far.
 
-    def __init__(self, stream: Any) -> None:
+    On a terminal it is rewritten in place every tick.  Elsewhere it is written only when
+    ``always`` (the keyboard mode, whose experimenter must see what the run does), one line
+    each time it changes.
+    """
+
+    def __init__(self, stream: Any, *, always: bool = False) -> None:
         self.stream = stream
-        self.enabled = hasattr(stream, "isatty") and stream.isatty()
+        self.terminal = bool(getattr(stream, "isatty", lambda: False)())
+        self.enabled = self.terminal or always
+        self._last = ""
+
+    @staticmethod
+    def line(ex: Executive) -> str:
+        readings = " ".join(
+            f"{s}={ex.records[i].ref.value}" for s, i in sorted(ex.current_reading.items())
+        )
+        pending = sorted(ex.pending.values(), key=lambda r: (r.start[0] or 0, r.id))
+        nxt = (
+            f"{pending[0].label} from {(pending[0].start[0] or 0) / 1000:.1f} s"
+            if pending
+            else "nothing"
+        )
+        running = ", ".join(ex.records[i].label for i in ex.running) or "idle"
+        return (
+            f"t={ex.now / 1000:.1f} s | {readings or 'no readings'} | next: {nxt} | "
+            f"robot: {running} | violations: {len(ex.violations)}"
+        )
 
     def __call__(self, ex: Executive) -> None:
         if not self.enabled:
             return
-        running = ", ".join(ex.records[i].label for i in ex.running) or "idle"
-        readings = " ".join(
-            f"{s}={ex.records[i].ref.value}" for s, i in sorted(ex.current_reading.items())
-        )
-        line = f"t={ex.now / 1000:7.1f}s  {readings}  robot: {running}  plans: {ex.solves}"
-        self.stream.write("\r" + line[:150].ljust(150))
+        line = self.line(ex)
+        if self.terminal:
+            self.stream.write("\r" + line[:150].ljust(150))
+        elif self._changed(line):
+            self.stream.write(line + "\n")
+        else:
+            return
         self.stream.flush()
 
+    def _changed(self, line: str) -> bool:
+        # the time moves every tick: a line is new when anything but the time changed
+        rest = line.split(" | ", 1)[-1]
+        if rest == self._last:
+            return False
+        self._last = rest
+        return True
+
     def done(self) -> None:
-        if self.enabled:
+        if self.terminal:
             self.stream.write("\n")
             self.stream.flush()
 
@@ -124,11 +196,78 @@ class _WorldStream:
             self._csv = None
 
 
+def prepare_out(out: str | Path | None) -> Path | None:
+    """The output folder, made if needed.
+
+    Raises
+    ------
+    ScenarioError
+        The path exists and is not a folder, or cannot be made.
+    """
+    if out is None:
+        return None
+    outdir = Path(out)
+    try:
+        if outdir.exists() and not outdir.is_dir():
+            raise ScenarioError(f"the output folder {echo(str(outdir))} is a file")
+        outdir.mkdir(parents=True, exist_ok=True)
+    except (OSError, ValueError) as exc:
+        raise ScenarioError(
+            f"cannot make the output folder {echo(str(outdir))}: {echo(str(exc))}"
+        ) from None
+    return outdir
+
+
+def _write_summary(outdir: Path, summary: dict[str, Any]) -> None:
+    """Write ``summary.json`` atomically (a reader never sees half a file)."""
+    tmp = outdir / ".summary.json.tmp"
+    tmp.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    os.replace(tmp, outdir / "summary.json")
+
+
+def _empty_summary() -> dict[str, Any]:
+    """The summary of a run that has not ticked (every count zero)."""
+    return summarize(
+        now=0,
+        dispatched=(),
+        outcomes=Outcomes(),
+        violations=(),
+        solves=0,
+        goals={},
+        records=(),
+        tick_seconds=(),
+        solve_seconds=(),
+    )
+
+
+def _check_objects(sensors: Any, executor: Any, sim: bool) -> None:
+    """Refuse sensor sources and executors that do not implement the protocols."""
+    if not isinstance(sensors, str) and not isinstance(sensors, SensorSource):
+        raise TypeError(
+            f"sensors must be 'scripted', 'keyboard' or a SensorSource (an object with "
+            f"poll(now) -> list[Reading]), got {type(sensors).__name__}"
+        )
+    if isinstance(sensors, str) and sensors not in ("scripted", "keyboard"):
+        raise ValueError(f"sensors must be 'scripted' or 'keyboard', got {sensors!r}")
+    if executor is not None and not isinstance(executor, Executor):
+        raise TypeError(
+            "executor must implement the Executor protocol (target, dispatch, cancel, poll), "
+            f"got {type(executor).__name__}"
+        )
+    if executor is not None and sim:
+        raise ValueError(
+            "with sim=True the simulated world carries out the behaviours: "
+            "give an executor of your own without sim"
+        )
+
+
 def run_scenario(
-    scenario: Scenario,
+    scenario: Scenario | str | Path,
     out: str | Path | None = None,
     *,
-    sensors: str = "scripted",
+    domain: str | Path | None = None,
+    sensors: str | SensorSource = "scripted",
+    executor: Executor | None = None,
     sim: bool = False,
     norms: NormMode | None = None,
     seed: int | None = None,
@@ -141,120 +280,171 @@ def run_scenario(
     timeline: bool = True,
     stop: Callable[[Executive], bool] | None = None,
     view: Any = None,
+    on_warning: Callable[[str], None] | None = None,
 ) -> RunResult:
     """Run ``scenario`` in the closed loop; write the outputs into ``out`` if given.
 
-    ``stop`` is called after every tick and ends the run early when it returns True.
-    ``view`` makes a live view from the world and the scenario's name (see
-    :class:`smtplan.viz.live.LiveView`); it is updated every tick.
+    Parameters
+    ----------
+    scenario:
+        A scenario, or the path of a scenario file (read inside the run, so that a file
+        that cannot be read still leaves the run's outputs); ``domain`` replaces a file's
+        domain.
+    sensors:
+        ``scripted`` (the scenario's readings), ``keyboard``, or a sensor source of one's
+        own; with ``sim`` the world's readings come first.
+    executor:
+        An executor of one's own (default: the built-in one, or the world with ``sim``).
+    stop:
+        Called after every tick; the run ends early when it returns True.
+    view:
+        Makes a live view from the world and the scenario's name (see
+        :class:`smtplan.viz.live.LiveView`); it is updated every tick.
+    on_warning:
+        Called with each of the scenario's warnings, as one line, before the run starts.
+
+    Raises
+    ------
+    SmtPlanError
+        Bad input (the scenario, its domain, the world) or a run that could not go on; the
+        outputs are written all the same.
+    TypeError, ValueError
+        ``sensors`` or ``executor`` that do not implement their protocol.
     """
-    outdir = Path(out) if out is not None else None
-    if outdir is not None:
-        outdir.mkdir(parents=True, exist_ok=True)
+    _check_objects(sensors, executor, sim)
+    outdir = prepare_out(out)
+    name = Path(scenario).stem if not isinstance(scenario, Scenario) else scenario.name
     log = EventLog(outdir / "events.jsonl" if outdir is not None else None)
-    for diag in scenario.diagnostics:
-        log.emit(0, "warning", text=str(diag))
-    cfg = ExecutiveConfig.from_scenario(scenario, norms)
+    base: dict[str, Any] = {"state": RunState.RUNNING, "scenario": name, "sim": sim}
+    if outdir is not None:
+        _write_summary(outdir, {**_empty_summary(), **base, "interrupted": False})
+    ex: Executive | None = None
+    sc: Scenario | None = None
+    cfg: ExecutiveConfig | None = None
     world = None
     stream: _WorldStream | None = None
-    executor: Any
-    source: Any
-    if sim:
-        from smtplan.scenario.simtable import SimTable, sim_table_from
-        from smtplan.sim.world import SimWorld
-
-        # the scenario's [sim] table, read and checked with the scenario, with its positions
-        table = scenario.sim or SimTable()
-        if sim_overrides:
-            table = table.merged(sim_table_from(sim_overrides, Path(scenario.path).parent))
-        world_seed = seed if seed is not None else table.seed
-        world = SimWorld.from_table(
-            table,
-            seed=world_seed if world_seed is not None else scenario.seed,
-            domain=scenario.domain,
-        )
-        executor = world.executor
-        source = world.sensors
-        stream = _WorldStream(world, log, outdir / "trajectory.csv" if outdir else None)
-    else:
-        fl = list(faults or []) + [
-            Fault(f.behaviour, FaultKind(f.kind), f.times) for f in scenario.faults
-        ]
-        executor = BuiltinExecutor(fl)
-        source = ScriptedSensors(scenario.readings())
-    keyboard = None
-    if sensors == "keyboard":
-        keyboard = KeyboardSensors(scenario.domain, keyboard_stream, status_stream or sys.stderr)
-        source = _Chain(source if sim else ScriptedSensors(()), keyboard)
-        realtime = True if keyboard_stream is None else realtime
-    status = _Status(status_stream if status_stream is not None else sys.stderr)
-    live = None
-    if view is not None:
-        if world is None:
-            raise SmtPlanError("--view shows the simulated world: use it with --sim")
-        live = view(world, scenario.name)
-
-    def on_tick(e: Executive) -> None:
-        if stream is not None:
-            stream.flush()
-        status(e)
-        if live is not None:
-            live.update(e.run_record())
-
-    ex = Executive(cfg, source, executor, log, planner=solve_plan, on_tick=on_tick)
-    if keyboard is not None:
-        print(f"keys: {keyboard.legend()}", file=status.stream)
-    stop_at = (
-        end if end is not None else (scenario.end if scenario.end is not None else scenario.horizon)
+    status = _Status(
+        status_stream if status_stream is not None else sys.stderr,
+        always=sensors == "keyboard",
     )
-    interrupted = False
+    restore = None
+    state = RunState.FINISHED
     error: str | None = None
-    restore = _cbreak(keyboard.stream) if keyboard is not None else None
-    halt = stop
-    if keyboard is not None:
-        kb = keyboard
-
-        def halt_on_quit(e: Executive) -> bool:
-            return kb.quit_requested or (stop is not None and stop(e))
-
-        halt = halt_on_quit
     try:
+        sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, domain=domain)
+        name = sc.name
+        note = norms_note(sc, norms)
+        for diag in (*sc.diagnostics, *([note] if note is not None else [])):
+            log.emit(0, "warning", text=str(diag))
+            if on_warning is not None:
+                on_warning(str(diag))
+        cfg = ExecutiveConfig.from_scenario(sc, norms)
+        if sim:
+            world = _world(sc, seed, sim_overrides)
+            source: Any = world.sensors
+            if isinstance(sensors, SensorSource):
+                source = _Chain(source, sensors)
+            the_executor: Any = world.executor
+            stream = _WorldStream(world, log, outdir / "trajectory.csv" if outdir else None)
+        else:
+            fl = list(faults or []) + [
+                Fault(f.behaviour, FaultKind(f.kind), f.times) for f in sc.faults
+            ]
+            the_executor = executor if executor is not None else BuiltinExecutor(fl)
+            source = (
+                sensors if isinstance(sensors, SensorSource) else ScriptedSensors(sc.readings())
+            )
+        keyboard = None
+        if sensors == "keyboard":
+            keyboard = KeyboardSensors(sc.domain, keyboard_stream, status.stream)
+            source = _Chain(source if sim else ScriptedSensors(()), keyboard)
+            realtime = True if keyboard_stream is None else realtime
+        live = None
+        if view is not None:
+            if world is None:
+                raise SmtPlanError("--view shows the simulated world: use it with --sim")
+            live = view(world, sc.name)
+
+        def on_tick(e: Executive) -> None:
+            if stream is not None:
+                stream.flush()
+            status(e)
+            if live is not None:
+                live.update(e.run_record())
+
+        ex = Executive(cfg, source, the_executor, log, planner=solve_plan, on_tick=on_tick)
+        if keyboard is not None:
+            print(f"keys: {keyboard.legend()}", file=status.stream)
+        stop_at = end if end is not None else (sc.end if sc.end is not None else sc.horizon)
+        halt = stop
+        if keyboard is not None:
+            kb = keyboard
+
+            def halt_on_quit(e: Executive) -> bool:
+                return kb.quit_requested or (stop is not None and stop(e))
+
+            halt = halt_on_quit
+            restore = _cbreak(keyboard.stream)
         ex.run(stop_at, realtime=realtime, stop=halt)
     except KeyboardInterrupt:
-        interrupted = True
-        log.emit(ex.now, "warning", text="interrupted")
+        state = RunState.INTERRUPTED
+        log.emit(ex.now if ex is not None else 0, "warning", text="interrupted")
     except SmtPlanError as exc:
-        error = str(exc)
-        log.emit(ex.now, "error", text=error)
+        state, error = RunState.FAILED, str(exc)
+        log.emit(ex.now if ex is not None else 0, "error", text=error)
+        raise
+    except BaseException as exc:
+        state, error = RunState.FAILED, f"{type(exc).__name__}: {exc}"
+        log.emit(ex.now if ex is not None else 0, "error", text=error)
         raise
     finally:
         if restore is not None:
             restore()
         status.done()
-        summary = ex.summary()
-        summary["interrupted"] = interrupted
+        summary = ex.summary() if ex is not None else _empty_summary()
+        summary["state"] = state
+        summary["interrupted"] = state == RunState.INTERRUPTED
         if error is not None:
             summary["error"] = error
-        summary["scenario"] = scenario.name
-        summary["norms"] = cfg.norms.value
+        summary["scenario"] = name
+        summary["norms"] = (
+            cfg.norms.value if cfg is not None else norms.value if norms is not None else None
+        )
         summary["sim"] = sim
         if world is not None:
             summary["world"] = world.summary() if hasattr(world, "summary") else {}
         if stream is not None:
             stream.close()
+        log.close()
         if outdir is not None:
-            (outdir / "summary.json").write_text(
-                json.dumps(summary, indent=2) + "\n", encoding="utf-8"
-            )
-            if timeline:
+            _write_summary(outdir, summary)
+            if timeline and ex is not None and sc is not None:
                 from smtplan.viz.timeline import plot_timeline, timeline_from_run
 
                 plot_timeline(
-                    timeline_from_run(ex.run_record(), title=scenario.name),
+                    timeline_from_run(ex.run_record(), title=sc.name),
                     path=outdir / "timeline.png",
                 )
-        log.close()
-    return RunResult(ex, summary, outdir, world)
+    if ex is None:  # interrupted before the first tick: nothing to return
+        raise KeyboardInterrupt
+    return RunResult(ex, summary, outdir, world, scenario=sc)
+
+
+def _world(sc: Scenario, seed: int | None, overrides: dict[str, Any] | None) -> Any:
+    """The simulated world of the scenario's ``[sim]`` table (with a run's overrides)."""
+    from smtplan.scenario.simtable import SimTable, sim_table_from
+    from smtplan.sim.world import SimWorld
+
+    # the scenario's [sim] table, read and checked with the scenario, with its positions
+    table = sc.sim or SimTable()
+    if overrides:
+        table = table.merged(sim_table_from(overrides, Path(sc.path).parent))
+    world_seed = seed if seed is not None else table.seed
+    return SimWorld.from_table(
+        table,
+        seed=world_seed if world_seed is not None else sc.seed,
+        domain=sc.domain,
+    )
 
 
 def _cbreak(stream: Any) -> Any:
@@ -283,8 +473,8 @@ class _Chain:
     def __init__(self, *sources: Any) -> None:
         self.sources = sources
 
-    def poll(self, now: int) -> list:
-        out = []
+    def poll(self, now: int) -> list[Reading]:
+        out: list[Reading] = []
         for s in self.sources:
             out.extend(s.poll(now))
         return out

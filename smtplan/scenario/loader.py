@@ -40,6 +40,7 @@ the constraints of goals and facts are read as the domain language reads them
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -53,7 +54,7 @@ from smtplan.core.errors import (
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef, Reading, Role
 from smtplan.core.settings import Settings
-from smtplan.core.toml import TomlPath, TomlReader, TomlTable, load_toml
+from smtplan.core.toml import TomlPath, TomlReader, TomlSource, TomlTable, load_toml
 from smtplan.core.why import Why
 from smtplan.core.words import echo
 from smtplan.ddl import load_domain, load_trace, parse_unary_constraint, validate_reading
@@ -68,7 +69,7 @@ from smtplan.scenario.model import (
 )
 from smtplan.scenario.simtable import read_sim_table
 
-__all__ = ["load_scenario"]
+__all__ = ["load_scenario", "scenario_from_data"]
 
 _TOP = (
     "name",
@@ -96,11 +97,17 @@ _FAULT_KINDS = ("fail", "timeout")
 class _Reader:
     """Reads one scenario file into a :class:`Scenario` (the sections in file-format order)."""
 
-    def __init__(self, reader: TomlReader, domain_override: Path | None = None) -> None:
+    def __init__(
+        self,
+        reader: TomlReader,
+        domain_override: Path | None = None,
+        domain_model: Domain | None = None,
+    ) -> None:
         self.r = reader
         self.base = Path(reader.src.path).parent
         self.diags: list[Diagnostic] = []
         self.domain_override = domain_override
+        self.domain_model = domain_model
 
     def fail(self, msg: str, path: TomlPath) -> ScenarioError:
         return ScenarioError(msg, self.r.pos(path))
@@ -142,7 +149,9 @@ class _Reader:
         root.keys(_TOP)
         domain_rel = root.string("domain")
         domain_path = self.base / domain_rel
-        if self.domain_override is not None:
+        if self.domain_model is not None:
+            domain_path = Path(self.domain_model.source or domain_rel)
+        elif self.domain_override is not None:
             domain_path = self.domain_override
             if not domain_path.is_file():
                 raise ScenarioError(f"no such domain file: {domain_path}")
@@ -150,7 +159,7 @@ class _Reader:
             raise self.fail(
                 f"no such domain file: {domain_rel} (looked for {domain_path})", ["domain"]
             )
-        domain = load_domain(domain_path)
+        domain = self.domain_model or load_domain(domain_path)
         horizon = root.integer("horizon", minimum=1, unit="ms")
         tick = root.integer("tick", 1000, minimum=1, unit="ms")
         end = root.integer("end", unit="ms") if "end" in root else None
@@ -378,3 +387,23 @@ def load_scenario(path: str | Path, *, domain: str | Path | None = None) -> Scen
     src = load_toml(path, ScenarioError)
     reader = TomlReader(src, ScenarioError, top="the scenario")
     return _Reader(reader, Path(domain) if domain is not None else None).read()
+
+
+def scenario_from_data(
+    data: Mapping[str, Any], domain: Domain, *, base: str | Path = ".", name: str = "<code>"
+) -> Scenario:
+    """Check a scenario given in code: the keys of a scenario file (without ``domain``), on
+    ``domain``; paths in it (traces, the world file) are relative to ``base``.
+
+    The same reader as :func:`load_scenario` checks it, so every key means and is checked as in
+    a file; its values have no position, so messages name the key alone.
+
+    Raises
+    ------
+    ScenarioError
+        For a key or value a scenario file could not have.
+    """
+    tagged = {**data, "domain": domain.source or domain.name}
+    src = TomlSource(str(Path(base) / name), None, tagged)
+    reader = TomlReader(src, ScenarioError, top="the scenario")
+    return _Reader(reader, domain_model=domain).read()

@@ -93,6 +93,14 @@ class Scenario:
     end: int | None = None
     diagnostics: tuple[Diagnostic, ...] = field(default=(), compare=False)
 
+    def __post_init__(self) -> None:
+        # the planner reads the weights from the settings: two values would be one ignored
+        if self.norm_weights != self.settings.norm_weights:
+            raise ValueError(
+                "a scenario's norm_weights and settings.norm_weights differ (the planner reads "
+                "the settings'): change both, or use smtplan.replace(scenario, weights=...)"
+            )
+
     def readings(self) -> tuple[Reading, ...]:
         """Every scripted reading, in time order (ties by sensor name)."""
         out = [r for s in self.sensors for r in s.readings]

@@ -79,19 +79,20 @@ def _result(**summary: Any) -> RunResult:
         "violations": 2,
         "replans": 3,
         "sim_time_ms": 12_340,
+        "scenario": "trial 2",
     }
     return RunResult(executive=None, summary={**base, **summary})  # type: ignore[arg-type]
 
 
 def test_the_line_that_sums_a_run_up_and_its_exit_status(trial2: Any) -> None:
     result = _result()
-    assert commands.run_line(trial2, result) == (
+    assert commands.run_line(result) == (
         "trial 2: dispatched A::a, B::b; 1 succeeded, 1 failed, 2 violation(s), 3 replan(s), "
         "simulated 12.3 s"
     )
     result.out = Path("/o")
-    assert commands.run_line(trial2, result).endswith("simulated 12.3 s; outputs in /o")
-    assert commands.run_line(trial2, _result(dispatched=[])).startswith(
+    assert commands.run_line(result).endswith("simulated 12.3 s; outputs in /o")
+    assert commands.run_line(_result(dispatched=[])).startswith(
         "trial 2: dispatched nothing;"
     )
     assert commands.run_status(_result()) == 0
@@ -141,12 +142,17 @@ def test_the_request_reaches_the_run(trial2: Any, monkeypatch: pytest.MonkeyPatc
     assert seen == {
         "out": "o",
         "view": None,
+        "domain": None,
         "sensors": "keyboard",
+        "executor": None,
         "sim": True,
         "norms": NormMode.OFF,
         "seed": 4,
         "realtime": True,
         "end": 9,
+        "on_warning": None,
+        "stop": None,
+        "status_stream": None,
     }
 
 
@@ -155,10 +161,9 @@ def test_a_live_view_needs_a_display(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.setattr("sys.platform", "linux")
     with pytest.raises(SmtPlanError) as err:
-        commands.run_request(load_scenario(TRIAL2), RunRequest(view=True))
+        commands.run_request(load_scenario(TRIAL2), RunRequest(view=True, sim=True))
     assert str(err.value) == (
-        "--view needs a display (DISPLAY is not set); the run's timeline.png and "
-        "trajectory.csv show it afterwards"
+        "--view needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set"
     )
 
 

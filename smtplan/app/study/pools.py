@@ -1,0 +1,162 @@
+"""Where a study's runs execute: this process, local processes, or Dask.
+
+Each pool takes the study's :class:`~smtplan.app.study.execute.Job` and its tasks and calls
+``done(record)`` for every run as it finishes, in whatever order they finish; the study
+orders the records itself, so its files do not depend on the pool, the number of workers or
+their order.
+
+* ``serial``: one run after the other in this process;
+* ``processes``: a :class:`~concurrent.futures.ProcessPoolExecutor` of ``workers`` processes;
+* ``dask``: the runs as Dask tasks, on a ``LocalCluster`` of ``workers`` single-threaded
+  worker processes (default: one per core), or on the scheduler at ``scheduler``
+  (``tcp://host:port``, started with ``dask scheduler`` and fed by ``dask worker``).  The job
+  is sent to every worker once (``scatter``); each worker needs smtplan installed and the
+  world file, if the scenario names one, at the same path.
+
+A run that raises inside :func:`execute` is already a record with its error.  A task that Dask
+itself loses (a worker that dies) becomes such a record here, marked ``lost`` so that it is
+not cached: run the study again and it is retried.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from enum import StrEnum
+from typing import Any
+
+from smtplan.app.study.execute import Job, Task, execute
+from smtplan.core.errors import SmtPlanError
+
+__all__ = ["Pool", "dask_available", "default_pool", "run_tasks"]
+
+Done = Callable[[dict[str, Any]], None]
+
+
+class Pool(StrEnum):
+    """Where runs execute (see the module docstring)."""
+
+    SERIAL = "serial"
+    PROCESSES = "processes"
+    DASK = "dask"
+
+
+def dask_available() -> bool:
+    """Whether Dask's distributed scheduler can be imported here."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def default_pool() -> Pool:
+    """Dask when it is installed, else local processes."""
+    return Pool.DASK if dask_available() else Pool.PROCESSES
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def run_tasks(
+    job: Job,
+    tasks: Sequence[Task],
+    done: Done,
+    *,
+    pool: Pool,
+    workers: int | None = None,
+    scheduler: str | None = None,
+) -> int:
+    """Run ``tasks`` on ``pool``; return the number of workers that ran them.
+
+    Raises
+    ------
+    SmtPlanError
+        Dask asked for but not installed, or a scheduler that cannot be reached.
+    """
+    n = workers or _cores()
+    if not tasks:
+        return 0
+    if pool is Pool.SERIAL:
+        for t in tasks:
+            done(execute(job, t))
+        return 1
+    if pool is Pool.PROCESSES:
+        with ProcessPoolExecutor(max_workers=n) as ex:
+            futures = [ex.submit(execute, job, t) for t in tasks]
+            for f in as_completed(futures):
+                done(f.result())
+        return n
+    return _run_dask(job, tasks, done, workers=n, scheduler=scheduler)
+
+
+def _run_dask(
+    job: Job, tasks: Sequence[Task], done: Done, *, workers: int, scheduler: str | None
+) -> int:
+    try:
+        import logging
+
+        from distributed import Client, LocalCluster
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise SmtPlanError(
+            "running on Dask needs dask[distributed]: pip install 'smtplan[cluster]' "
+            "(or use --pool processes)"
+        ) from None
+    cluster = None
+    try:
+        if scheduler is None:
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
+            client = Client(cluster)
+        else:
+            try:
+                client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise SmtPlanError(
+                    f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(exc).split())}"
+                ) from None
+    except SmtPlanError:
+        if cluster is not None:
+            cluster.close()
+        raise
+    try:
+        n = len(client.scheduler_info().get("workers", {})) or workers
+        shared = client.scatter(job, broadcast=True)
+        futures = [
+            client.submit(execute, shared, t, key=f"smtplan-run-{t.index}-{t.key[:16]}", pure=False)
+            for t in tasks
+        ]
+        by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+        for f in dask_completed(futures):
+            if f.status == "finished":
+                done(f.result())
+            else:
+                t = by_key[f.key]
+                lost = f.exception()
+                done(
+                    {
+                        "index": t.index,
+                        "key": t.key,
+                        "error": " ".join(f"{type(lost).__name__}: {lost}".split()),
+                        "outcome": None,
+                        "timing": {},
+                        "lost": True,
+                    }
+                )
+            f.release()
+        return n
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
