@@ -92,9 +92,7 @@ def test_the_line_that_sums_a_run_up_and_its_exit_status(trial2: Any) -> None:
     )
     result.out = Path("/o")
     assert commands.run_line(result).endswith("simulated 12.3 s; outputs in /o")
-    assert commands.run_line(_result(dispatched=[])).startswith(
-        "trial 2: dispatched nothing;"
-    )
+    assert commands.run_line(_result(dispatched=[])).startswith("trial 2: dispatched nothing;")
     assert commands.run_status(_result()) == 0
     assert commands.run_status(_result(interrupted=True)) == 130
 

@@ -35,6 +35,9 @@ FIGURES = [
     "timeline_norms-off.png",
     "weight_sweep.png",
     "study.png",
+    "study.pdf",
+    "study.svg",
+    "study_paired.png",
     "trial1.gif",
     "trial2.gif",
 ]
@@ -90,15 +93,20 @@ def experiment(tmp_path_factory: pytest.TempPathFactory) -> ExperimentConfig:
 
 def test_every_result_file_and_figure_is_written(experiment: ExperimentConfig) -> None:
     res = experiment.results
-    for name in ("runs.csv", "results.md", "study.csv", "study.json", "index.json"):
+    for name in ("runs.csv", "results.md", "index.json", "timings.json"):
         assert (res / name).stat().st_size > 0, name
+    for name in ("runs.csv", "summary.csv", "tests.csv", "table.md"):
+        assert (res / "study" / name).stat().st_size > 0, name
     runs = sorted(p.name for p in (res / "runs").glob("*.json"))
-    assert "trial1-hospital-hard.json" in runs and "study-000-off.json" in runs
+    assert "trial1-hospital-hard.json" in runs and not any(r.startswith("study") for r in runs)
+    with (res / "study" / "runs.csv").open() as f:
+        assert [r["norms"] for r in csv.DictReader(f)] == ["hard", "soft", "off"]
     sizes = {}
     for name in FIGURES:
         path = experiment.figures / name
         assert path.stat().st_size > 1000, name
-        sizes[name] = _gif_size(path) if name.endswith(".gif") else _png_size(path)
+        if name.endswith((".gif", ".png")):
+            sizes[name] = _gif_size(path) if name.endswith(".gif") else _png_size(path)
     w, h = sizes["fig3_trial1_timeline.png"]
     assert w == 1050 and 600 < h < 900  # 7 in wide at 150 dpi: printable at 6.5 in
     assert sizes["fig1_network.png"][0] == 1050
@@ -226,3 +234,44 @@ def test_the_paper_outcomes_and_the_norms(experiment: ExperimentConfig) -> None:
     assert light["interaction"] == "RobotInteraction::FollowMe"
     assert heavy["interaction"] == "RobotInteraction::DisplayFollowMe"
     assert heavy["violations"] == 0
+
+
+def test_what_varies_between_runs_is_in_timings_json_alone(
+    experiment: ExperimentConfig, tmp_path: Path
+) -> None:
+    # the run-to-run variation (latencies, wall time) is in one small file...
+    timings = json.loads((experiment.results / "timings.json").read_text())
+    assert set(timings) == {"runs", "study", "seconds"}
+    assert set(timings["runs"]["trial1-hospital-hard"]) == {
+        "plan_ms_median",
+        "plan_ms_p95",
+        "wall_seconds",
+    }
+    for p in (experiment.results / "runs").glob("*.json"):
+        assert not {"plan_ms_median", "plan_ms_p95", "wall_seconds"} & set(
+            json.loads(p.read_text())
+        )
+    header = (experiment.results / "runs.csv").read_text().splitlines()[0]
+    assert "plan_ms" not in header and "wall" not in header
+    # ... and a second run of the same configuration writes every other file byte for byte
+    again = ExperimentConfig(
+        ROOT,
+        norms="hard",
+        study_n=1,
+        results=tmp_path / "results",
+        figures=tmp_path / "figures",
+        sweep=(2, 10),
+        gif_step_ms=10000,
+        workers=1,
+    )
+    run_experiments(again, progress=None)
+    for folder, other in ((experiment.results, again.results), (experiment.figures, again.figures)):
+        mine = sorted(p.relative_to(folder) for p in folder.rglob("*") if p.is_file())
+        theirs = sorted(p.relative_to(other) for p in other.rglob("*") if p.is_file())
+        assert mine == theirs
+        differ = [
+            str(p)
+            for p in mine
+            if str(p) != "timings.json" and (folder / p).read_bytes() != (other / p).read_bytes()
+        ]
+        assert differ == []

@@ -53,17 +53,31 @@ def test_the_catalogue_names_every_trial_once_and_its_files_exist() -> None:
     assert {s.weights["QuietNearSleepers"] for s in specs if s.group == "sweep"} == {2, 10}
 
 
-def test_the_study_is_seeded_and_runs_each_situation_under_every_mode() -> None:
-    cfg = ExperimentConfig(ROOT, study_n=4)
-    specs = runner.study_specs(cfg)
-    assert specs == runner.study_specs(ExperimentConfig(ROOT, study_n=4))
-    assert len(specs) == 12 and [s.norms for s in specs[:3]] == ["hard", "soft", "off"]
+def test_the_study_is_the_randomised_study_file_with_n_situations() -> None:
+    from smtplan.app.study import expand
+
+    spec = runner.study(ExperimentConfig(ROOT, study_n=4))
+    assert spec.path.endswith("experiments/studies/randomised.toml")
+    tasks = expand(spec)
+    assert tasks == expand(runner.study(ExperimentConfig(ROOT, study_n=4)))
+    assert len(tasks) == 12 and [dict(t.values)["norms"] for t in tasks[:3]] == [
+        "hard",
+        "soft",
+        "off",
+    ]
     for i in range(4):
-        same = specs[3 * i : 3 * i + 3]
-        assert len({(s.seed, str(s.sim)) for s in same}) == 1
-        assert same[0].name == f"study-{i:03d}-hard"
-    other = runner.study_specs(ExperimentConfig(ROOT, study_n=4, seed=7))
-    assert [s.seed for s in other] != [s.seed for s in specs]
+        same = tasks[3 * i : 3 * i + 3]
+        assert {t.situation for t in same} == {i}
+        # the three norm modes of a situation share everything else: they are paired
+        assert len({repr([v for v in t.values if v[0] != "norms"]) for t in same}) == 1
+    # the draws of the study as it was written in code before it became a file (seed 2026)
+    first = dict(tasks[0].values)
+    assert first == {
+        "sim.john_wakes_at": 37132,
+        "sim.broken": [],
+        "seed": 1374203059,
+        "norms": "hard",
+    }
 
 
 def _record(name: str, dispatched: list[str], **kw: Any) -> dict[str, Any]:
@@ -89,10 +103,7 @@ def _record(name: str, dispatched: list[str], **kw: Any) -> dict[str, Any]:
         "violation_weight": 0,
         "replans": 1,
         "solves": 4,
-        "plan_ms_median": 10.0,
-        "plan_ms_p95": 20.0,
         "sim_time_ms": 80_000,
-        "wall_seconds": 1.5,
     }
     base.update(kw)
     return base
@@ -126,13 +137,12 @@ def test_the_beyond_table_and_the_study_summary() -> None:
         "| norms-off | off | Bedroom | - | no | 2 (20) | 1 |"
     )
     runs = [
-        _record("study-000-hard", [], time_to_school_ms=30_000, plan_ms_median=4.0),
+        _record("study-000-hard", [], time_to_school_ms=30_000),
         _record(
             "study-001-hard",
             [],
             time_to_school_ms=None,
             success=False,
-            plan_ms_median=8.0,
             john_woken=True,
             violation_ms=1500,
             violations=1,
@@ -148,10 +158,9 @@ def test_the_beyond_table_and_the_study_summary() -> None:
         "violation_s_per_trial": 0.75,
         "john_woken_pct": 50.0,
         "replans_per_trial": 1.0,
-        "plan_ms_median": 6.0,
     }
     assert runner.study_table([summary]).splitlines()[2] == (
-        "| hard | 2 | 50.0 % | 30.0 s | 0.5 | 0.75 | 50.0 % | 1.0 | 6.0 ms |"
+        "| hard | 2 | 50.0 % | 30.0 s | 0.5 | 0.75 | 50.0 % | 1.0 |"
     )
 
 

@@ -6,7 +6,6 @@
 * ``timeline_<trial>.png``: the trials beyond the paper;
 * ``weight_sweep.png``: the sleeping norm's weight against the behaviour chosen and its cost;
 * ``trial1.gif``, ``trial2.gif``: the world and the growing timeline, frame by frame;
-* ``study.png``: the randomised study by norm mode.
 
 The only exception to "from records" is Figure 1, which is the plan of one moment: it is
 computed by the planner first and then drawn.
@@ -23,7 +22,6 @@ from smtplan.viz.timeline import Bar, NormSpan, TimelineData, plot_timeline
 
 __all__ = [
     "animate_trial",
-    "plot_study",
     "plot_weight_sweep",
     "timeline_from_json",
     "world_figure",
@@ -125,48 +123,6 @@ def plot_weight_sweep(records: Sequence[dict[str, Any]], path: Path) -> Path:
         fontsize=9,
     )
     ax.legend(fontsize=8, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
-    return path
-
-
-def plot_study(rows: Sequence[dict[str, Any]], path: Path) -> Path:
-    """The randomised study: success, time to school, John woken, violations, by norm mode."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    modes = [m for m in ("hard", "soft", "off") if any(r["norms"] == m for r in rows)]
-    colours = {"hard": "#2c7fb8", "soft": "#f39c12", "off": "#c0392b"}
-    fig, axes = plt.subplots(1, 4, figsize=(13, 3.6), dpi=150)
-    by = {m: [r for r in rows if r["norms"] == m] for m in modes}
-
-    def rate(rs: list[dict[str, Any]], key: str) -> float:
-        return 100.0 * sum(1 for r in rs if r[key]) / max(1, len(rs))
-
-    axes[0].bar(modes, [rate(by[m], "success") for m in modes], color=[colours[m] for m in modes])
-    axes[0].set_title("Tom reached the school (%)", fontsize=9)
-    axes[0].set_ylim(0, 105)
-    data = [[r["time_to_school_ms"] / 1000 for r in by[m] if r["time_to_school_ms"]] for m in modes]
-    axes[1].boxplot(data, tick_labels=modes)
-    axes[1].set_title("time until Tom is in the school (s)", fontsize=9)
-    axes[2].bar(
-        modes, [rate(by[m], "john_woken") for m in modes], color=[colours[m] for m in modes]
-    )
-    axes[2].set_title("the robot woke John (% of trials)", fontsize=9)
-    axes[2].set_ylim(0, 105)
-    axes[3].bar(
-        modes,
-        [sum(r["violations"] for r in by[m]) / max(1, len(by[m])) for m in modes],
-        color=[colours[m] for m in modes],
-    )
-    axes[3].set_title("norm violations per trial", fontsize=9)
-    n = max(len(v) for v in by.values()) if by else 0
-    fig.suptitle(
-        f"Randomised study: {n} seeded trials per norm mode (hospital-norms.ddl)", fontsize=10
-    )
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -7,14 +7,20 @@ The experiments:
   ``hospital-norms.ddl`` (first-class norms), under the selected norm modes;
 * **beyond the paper**: the broken screen (hard and soft norms), the norm system off, and a
   sweep of the sleeping norm's weight under soft norms;
-* **a randomised study**: N seeded trials with stochastic children (where Tom plays and when
-  he reacts, whether John sleeps and when he wakes, whether the screen works) under hard,
-  soft and off norms.
+* **a randomised study**: the study ``experiments/studies/randomised.toml`` (N seeded
+  situations with stochastic children: where Tom plays and when he reacts, whether John
+  sleeps and when he wakes, whether the screen works; each under hard, soft and off norms),
+  run as ``smtplan study`` runs it (:mod:`smtplan.app.study`).
 
-Every run is written as one JSON file under ``<results>/runs/``; ``runs.csv`` aggregates them,
-``results.md`` puts the paper's trials next to what the paper reports, ``study.csv`` and
-``study.md`` summarise the study.  Runs go in parallel across the cores; each is deterministic
-for its seed, so the results do not depend on the number of workers.
+Every named run is written as one JSON file under ``<results>/runs/``; ``runs.csv``
+aggregates them, ``results.md`` puts the paper's trials next to what the paper reports; the
+study writes its own files into ``<results>/study/`` (``runs.csv``, ``summary.csv``,
+``tests.csv``, ``table.md``).  Runs go in parallel across the cores; each is deterministic for
+its seed, so the results do not depend on the number of workers.
+
+**Only ``timings.json`` changes from one run of the experiments to the next.**  What varies
+between runs of the same code (planning latencies, wall-clock times) is taken out of every
+other file and kept there, so that a fresh run leaves the committed results as they are.
 """
 
 from __future__ import annotations
@@ -27,15 +33,30 @@ import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from smtplan.app.experiments.trials import TrialSpec, run_trial
 from smtplan.app.paper import INTERACTION, procedure
+from smtplan.app.progress import Progress
+from smtplan.app.study import Study, StudyResult, read_study, run_study
 
-__all__ = ["ExperimentConfig", "catalogue", "run_experiments", "study_specs", "summary_line"]
+__all__ = [
+    "STUDY",
+    "TIMING_KEYS",
+    "ExperimentConfig",
+    "catalogue",
+    "run_experiments",
+    "study",
+    "study_records",
+    "summary_line",
+]
+
+#: the randomised study, relative to the checkout
+STUDY = Path("experiments") / "studies" / "randomised.toml"
+#: the keys of a run's record that vary between runs of the same code (to timings.json)
+TIMING_KEYS = ("plan_ms_median", "plan_ms_p95", "wall_seconds")
 
 #: the weights of the sleeping norm in the sweep (the quick configuration's: QUICK_SWEEP)
 SWEEP_WEIGHTS = (0, 1, 2, 3, 4, 5, 6, 8, 10)
@@ -56,7 +77,6 @@ class ExperimentConfig:
         workers: int | None = None,
         sweep: Sequence[int] = SWEEP_WEIGHTS,
         gif_step_ms: int = 2000,
-        seed: int = 2026,
     ) -> None:
         self.root = root
         self.modes = ["hard", "soft"] if norms == "both" else [norms]
@@ -66,7 +86,6 @@ class ExperimentConfig:
         self.workers = workers or min(2, os.cpu_count() or 1)
         self.sweep = tuple(sweep)
         self.gif_step_ms = gif_step_ms
-        self.seed = seed
 
     @classmethod
     def preset(
@@ -91,7 +110,8 @@ class ExperimentConfig:
         norms:
             The norm modes of the paper's trials: ``hard``, ``soft`` or ``both``.
         study:
-            Trials in the randomised study (default 100, ``quick``: 3).
+            Situations in the randomised study (default 100, ``quick``: 3), each run under
+            the three norm modes.
         out:
             Write ``results/`` and ``figures/`` here instead of the checkout's.
         workers:
@@ -160,36 +180,31 @@ def catalogue(cfg: ExperimentConfig) -> list[TrialSpec]:
     return specs
 
 
-def study_specs(cfg: ExperimentConfig) -> list[TrialSpec]:
-    """N random situations (seeded), each run under hard, soft and off norms."""
-    rng = np.random.default_rng(cfg.seed)
-    specs = []
-    for i in range(cfg.study_n):
-        asleep = bool(rng.random() < 0.6)
-        wake = int(rng.integers(30_000, 300_001))
-        broken = bool(rng.random() < 0.3)
-        seed = int(rng.integers(1, 2**31 - 1))
-        sim: dict[str, Any] = {"predict_wake": False, "tom_reaction_ms": [500, 6000]}
-        if asleep:
-            sim["john_wakes_at"] = wake
-        else:
-            sim["john_wakes_at"] = 0
-        if broken:
-            sim["broken"] = ["display"]
-        for mode in ("hard", "soft", "off"):
-            specs.append(
-                TrialSpec(
-                    name=f"study-{i:03d}-{mode}",
-                    scenario="experiments/trials/study.toml",
-                    norms=mode,
-                    seed=seed,
-                    sim=sim,
-                    group="study",
-                    label=f"study {i} ({'John asleep' if asleep else 'awake'}"
-                    f"{', screen broken' if broken else ''})",
-                )
-            )
-    return specs
+def study(cfg: ExperimentConfig) -> Study:
+    """The randomised study with the configuration's number of situations."""
+    spec = read_study(cfg.root / STUDY)
+    return replace(spec, situations=cfg.study_n)
+
+
+def study_records(result: StudyResult) -> list[dict[str, Any]]:
+    """The study's runs as the records :func:`study_summary` reads (one per run that ended)."""
+    out = []
+    for row in result.rows:
+        if not row.ok:
+            continue
+        o = row.record["outcome"]
+        out.append(
+            {
+                "norms": row.value("norms"),
+                "success": o["success"],
+                "time_to_school_ms": o["time_to_success_ms"],
+                "john_woken": o["woken"] > 0,
+                "violations": o["violations"],
+                "violation_ms": o["violation_ms"],
+                "replans": o["replans"],
+            }
+        )
+    return out
 
 
 def _run(args: tuple[TrialSpec, str]) -> dict[str, Any]:
@@ -197,19 +212,10 @@ def _run(args: tuple[TrialSpec, str]) -> dict[str, Any]:
     return run_trial(spec, Path(root))
 
 
-def _progress(done: int, total: int, started: float, stream: Any) -> None:
-    width = 30
-    filled = int(width * done / max(1, total))
-    elapsed = time.monotonic() - started
-    stream.write(
-        f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs  {elapsed:5.0f} s"
-    )
-    stream.flush()
-
-
 def _run_all(
     specs: Sequence[TrialSpec], cfg: ExperimentConfig, on_done: Callable[[int], None]
 ) -> list[dict[str, Any]]:
+    """Run the named trials (in parallel on ``cfg.workers`` processes), in their order."""
     jobs = [(s, str(cfg.root)) for s in specs]
     if cfg.workers <= 1:
         out = []
@@ -243,10 +249,7 @@ _CSV = [
     "violation_weight",
     "replans",
     "solves",
-    "plan_ms_median",
-    "plan_ms_p95",
     "sim_time_ms",
-    "wall_seconds",
     "dispatched",
 ]
 
@@ -269,10 +272,7 @@ def _row(r: dict[str, Any]) -> dict[str, Any]:
         "violation_weight": r["violation_weight"],
         "replans": r["replans"],
         "solves": r["solves"],
-        "plan_ms_median": r["plan_ms_median"],
-        "plan_ms_p95": r["plan_ms_p95"],
         "sim_time_ms": r["sim_time_ms"],
-        "wall_seconds": r["wall_seconds"],
         "dispatched": " ".join(r["dispatched"]),
     }
 
@@ -336,7 +336,6 @@ def study_summary(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         if not rs:
             continue
         times = [r["time_to_school_ms"] / 1000 for r in rs if r["time_to_school_ms"]]
-        lat = [r["plan_ms_median"] for r in rs]
         out.append(
             {
                 "norms": mode,
@@ -349,7 +348,6 @@ def study_summary(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 ),
                 "john_woken_pct": round(100 * sum(r["john_woken"] for r in rs) / len(rs), 1),
                 "replans_per_trial": round(sum(r["replans"] for r in rs) / len(rs), 2),
-                "plan_ms_median": round(statistics.median(lat), 2) if lat else None,
             }
         )
     return out
@@ -358,15 +356,15 @@ def study_summary(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
 def study_table(summary: Sequence[dict[str, Any]]) -> str:
     lines = [
         "| norms | trials | Tom in school | time to school (median) | violations / trial | "
-        "violated s / trial | John woken | replans / trial | planning (median) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "violated s / trial | John woken | replans / trial |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for s in summary:
         lines.append(
             f"| {s['norms']} | {s['trials']} | {s['success_pct']} % | "
             f"{s['time_to_school_s_median']} s | {s['violations_per_trial']} | "
             f"{s['violation_s_per_trial']} | {s['john_woken_pct']} % | "
-            f"{s['replans_per_trial']} | {s['plan_ms_median']} ms |"
+            f"{s['replans_per_trial']} |"
         )
     return "\n".join(lines)
 
@@ -380,37 +378,43 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
 
     started = time.monotonic()
     named = catalogue(cfg)
-    study = study_specs(cfg)
-    specs = named + study
-    total = len(specs)
-
-    def on_done(i: int) -> None:
-        if progress is not None:
-            _progress(i, total, started, progress)
-
-    records = _run_all(specs, cfg, on_done)
-    if progress is not None:
-        progress.write("\n")
+    bar = Progress(len(named), progress, label="trials")
+    records = _run_all(named, cfg, lambda _: bar.advance())
+    bar.finish()
+    studied: StudyResult | None = None
+    if cfg.study_n:
+        studied = run_study(
+            study(cfg),
+            cfg.results / "study",
+            pool="processes" if cfg.workers > 1 else "serial",
+            workers=cfg.workers,
+            progress=progress,
+            cache=False,
+            timings=False,
+            figures=False,
+        )
     runs_dir = cfg.results / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     cfg.figures.mkdir(parents=True, exist_ok=True)
     for old in runs_dir.glob("*.json"):
         old.unlink()
+    timings: dict[str, Any] = {"runs": {}}
     for r in records:
+        timings["runs"][r["trial"]["name"]] = {k: r.pop(k) for k in TIMING_KEYS if k in r}
         (runs_dir / f"{r['trial']['name']}.json").write_text(json.dumps(r) + "\n")
     write_csv(records, cfg.results / "runs.csv")
     by_name = {r["trial"]["name"]: r for r in records}
     paper = [r for r in records if r["trial"]["group"] == "paper"]
     beyond = [r for r in records if r["trial"]["group"] == "beyond"]
     sweep = [r for r in records if r["trial"]["group"] == "sweep"]
-    studied = [r for r in records if r["trial"]["group"] == "study"]
-    summary = study_summary(studied)
-    (cfg.results / "study.json").write_text(json.dumps(summary, indent=2) + "\n")
-    write_csv(studied, cfg.results / "study.csv")
+    summary = study_summary(study_records(studied)) if studied is not None else []
+    if studied is not None:
+        timings["study"] = _study_timings(studied)
     md = [
         "# Results",
         "",
-        "Generated by `smtplan experiments`; every run is in `runs/`.",
+        "Generated by `smtplan experiments`; every run is in `runs/`, the randomised study's "
+        "in `study/`.",
         "",
         "## The paper's trials (section 4.1)",
         "",
@@ -459,22 +463,55 @@ def run_experiments(cfg: ExperimentConfig, *, progress: Any = sys.stderr) -> dic
         )
     if sweep:
         written.append(F.plot_weight_sweep(sweep, cfg.figures / "weight_sweep.png"))
-    if studied:
-        written.append(F.plot_study(studied, cfg.figures / "study.png"))
+    if studied is not None:
+        written += _study_figures(studied, cfg.figures)
     written.append(
         F.animate_trial(t1, cfg.figures / "trial1.gif", "Trial 1", step_ms=cfg.gif_step_ms)
     )
     written.append(
         F.animate_trial(t2, cfg.figures / "trial2.gif", "Trial 2", step_ms=cfg.gif_step_ms)
     )
+    results = ["runs.csv", "results.md", "runs/"]
+    if studied is not None:
+        results += [f"study/{p.name}" for p in studied.files]
     index = {
-        "runs": len(records),
-        "seconds": round(time.monotonic() - started, 1),
+        "runs": len(records) + (len(studied.rows) if studied is not None else 0),
         "figures": [str(p.relative_to(cfg.figures)) for p in written],
-        "results": ["runs.csv", "results.md", "study.csv", "study.json", "runs/"],
+        "results": results,
     }
     (cfg.results / "index.json").write_text(json.dumps(index, indent=2) + "\n")
+    timings["seconds"] = round(time.monotonic() - started, 1)
+    (cfg.results / "timings.json").write_text(json.dumps(timings, indent=2) + "\n")
+    index["seconds"] = timings["seconds"]
     return index
+
+
+def _study_timings(result: StudyResult) -> dict[str, Any]:
+    """The study's planning latencies by norm mode (median and p95 of the runs' medians)."""
+    out: dict[str, Any] = {}
+    for mode in ("hard", "soft", "off"):
+        lat = [
+            r.record["timing"]["solve_ms_median"]
+            for r in result.rows
+            if r.ok and r.value("norms") == mode
+        ]
+        if lat:
+            out[mode] = {
+                "runs": len(lat),
+                "plan_ms_median": round(statistics.median(lat), 2),
+                "plan_ms_p95": round(sorted(lat)[int(0.95 * (len(lat) - 1))], 2),
+            }
+    return out
+
+
+def _study_figures(result: StudyResult, folder: Path) -> list[Path]:
+    """The study's figures (with their PDF and SVG), into the figures folder."""
+    from smtplan.app.study.runner import figure_data
+    from smtplan.viz.study import plot_paired, plot_study
+
+    data = figure_data(result.study, result.cells, result.tests)
+    data = replace(data, title="")
+    return plot_study(data, folder / "study.png") + plot_paired(data, folder / "study_paired.png")
 
 
 def summary_line(index: dict[str, Any], cfg: ExperimentConfig) -> str:
