@@ -16,7 +16,7 @@ that ``import smtplan`` costs nothing)::
     result = smtplan.run(sc)
 
 Domains: :func:`load_domain`, :func:`parse_domain`, :func:`check_domain`.
-Scenarios: :func:`load_scenario`, :func:`scenario` (in code), :func:`replace`.
+Scenarios: :func:`load_scenario`, :func:`build_scenario` (in code), :func:`replace`.
 Plans: :func:`plan`, :func:`drop_norm`, :func:`harden` (the :class:`Plan` and
 :class:`Contrast` answers).
 Runs: :func:`run`, with sensor sources (:class:`SensorSource`) and executors
@@ -54,6 +54,7 @@ __all__ = [
     "Unplanned",
     "Violation",
     "__version__",
+    "build_scenario",
     "check_domain",
     "drop_norm",
     "harden",
@@ -64,7 +65,6 @@ __all__ = [
     "plan",
     "replace",
     "run",
-    "scenario",
     "study",
 ]
 

@@ -7,7 +7,7 @@ with an example; in short::
     import smtplan
 
     domain = smtplan.parse_domain(TEXT)                     # or smtplan.load_domain("x.ddl")
-    sc = smtplan.scenario(domain, horizon=60_000,
+    sc = smtplan.build_scenario(domain, horizon=60_000,
                           readings={"Door": [(0, "Closed")]},
                           goals=["Robot::Enter"], norms="soft", weights={"Knock": 4})
     p = smtplan.plan(sc, at=1000)                           # a Plan: activities with bounds,
@@ -17,7 +17,7 @@ with an example; in short::
     r = smtplan.run(sc, executor=MyRobot())                 # the closed loop; r.events, r.summary
     smtplan.study("studies/mine.toml", out="results/")      # many runs, on Dask if installed
 
-Scenarios are immutable values (:class:`Scenario`).  :func:`scenario` builds one in code with
+Scenarios are immutable values (:class:`Scenario`).  :func:`build_scenario` builds one in code with
 the keys of a scenario file, read and checked by the same reader as a file, and
 :func:`replace` makes a changed copy, checked the same way: a change it does not know is an
 error, never silently dropped (``dataclasses.replace`` of a field the planner does not read is
@@ -93,6 +93,7 @@ __all__ = [
     "StudyResult",
     "Unplanned",
     "Violation",
+    "build_scenario",
     "check_domain",
     "drop_norm",
     "harden",
@@ -103,7 +104,6 @@ __all__ = [
     "plan",
     "replace",
     "run",
-    "scenario",
     "study",
 ]
 
@@ -178,7 +178,7 @@ def load_scenario(path: str | Path, *, domain: str | Path | None = None) -> Scen
     return _load_scenario(path, domain=domain)
 
 
-def scenario(domain: Domain | str | Path, *, horizon: int, **keys: Any) -> Scenario:
+def build_scenario(domain: Domain | str | Path, *, horizon: int, **keys: Any) -> Scenario:
     """Build a scenario in code, checked as a scenario file is.
 
     Parameters
@@ -208,7 +208,7 @@ def scenario(domain: Domain | str | Path, *, horizon: int, **keys: Any) -> Scena
 
 
 def replace(sc: Scenario, **changes: Any) -> Scenario:
-    """A copy of ``sc`` with ``changes`` (the keywords of :func:`scenario` but ``domain``),
+    """A copy of ``sc`` with ``changes`` (the keywords of :func:`build_scenario` but ``domain``),
     checked as a scenario file is.
 
     ``weights`` replaces the scenario's weights (the norms it leaves out keep the domain's);
@@ -218,7 +218,7 @@ def replace(sc: Scenario, **changes: Any) -> Scenario:
     Raises
     ------
     TypeError
-        For a keyword that is none of :func:`scenario`'s.
+        For a keyword that is none of :func:`build_scenario`'s.
     SmtPlanError
         For a value a scenario file could not have.
     """
@@ -517,10 +517,3 @@ def bench(*, quick: bool = False, only: Sequence[str] = (), up_python: str | Non
     from smtplan.app.bench.driver import run_benchmarks
 
     return run_benchmarks(quick=quick, only=list(only), up_python=up_python)
-
-
-def bench_names() -> tuple[str, ...]:
-    """The names of the project's benchmarks."""
-    from smtplan.app.bench.driver import NAMES
-
-    return NAMES

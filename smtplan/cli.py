@@ -209,11 +209,6 @@ def _cmd_experiments(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    unknown = [n for n in args.only if n not in api.bench_names()]
-    if unknown:
-        raise SmtPlanError(
-            f"no benchmark {unknown[0]!r} (benchmarks: {', '.join(api.bench_names())})"
-        )
     return api.bench(quick=args.quick, only=args.only, up_python=args.up_python)
 
 

@@ -37,7 +37,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from smtplan.app.notes import norms_note
+from smtplan.app.notes import check_moment, norms_note
 from smtplan.core.errors import ScenarioError, SmtPlanError
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import Reading
@@ -333,6 +333,7 @@ def run_scenario(
     try:
         sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, domain=domain)
         name = sc.name
+        check_moment(sc, end, "end")
         note = norms_note(sc, norms)
         for diag in (*sc.diagnostics, *([note] if note is not None else [])):
             log.emit(0, "warning", text=str(diag))

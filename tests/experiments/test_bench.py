@@ -210,6 +210,7 @@ def test_every_section_is_titled_by_what_it_measures(tmp_path: Path) -> None:
         "temporal",
         "closed_loop",
         "sim",
+        "study",
     ]
     assert not any("issue" in h for h in headings)
 

@@ -118,7 +118,7 @@ def test_an_unknown_benchmark_is_one_line_naming_the_known_ones() -> None:
         driver.run_benchmarks(only=["simm"])
     assert str(err.value) == (
         "no benchmark 'simm'; the benchmarks: temporal, planner, inference, closed_loop, sim, "
-        "scaling, peers"
+        "scaling, peers, study"
     )
 
 

@@ -81,6 +81,7 @@ BENCHMARKS: tuple[Benchmark, ...] = (
     Benchmark("sim", "smtplan.app.bench.sim", "the simulated hospital", True),
     Benchmark("scaling", "smtplan.app.bench.scaling", "generated hospitals, K and B"),
     Benchmark("peers", "smtplan.app.bench.peers", "unified-planning's aries and tamer", True),
+    Benchmark("study", "smtplan.app.bench.study", "studies serially and on Dask", True),
 )
 
 NAMES: tuple[str, ...] = tuple(b.name for b in BENCHMARKS)

@@ -295,7 +295,7 @@ def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
             label = f"k = {r['k']} robots in <= {r['target_ms']} ms"
             ok = r["median_ms"] <= r["target_ms"]
             out.append(("planner", label, f"{r['median_ms']:.0f} ms", ok))
-    for name in ("scaling", "peers", "temporal"):
+    for name in ("scaling", "peers", "temporal", "study"):
         for t in (_load(d, name) or {}).get("targets", []):
             label = t["target"]
             if name == "temporal":
@@ -411,6 +411,33 @@ def _targets(data: dict[str, Any]) -> list[str]:
     ]
 
 
+def _study(data: dict[str, Any]) -> list[str]:
+    ov = data.get("overhead", {})
+    load = data.get("load_average")
+    busy = (
+        f"  The machine's load average was {load[0]:.1f} when it ran (other work shares the cores)."
+        if load
+        else ""
+    )
+    lines = [
+        f"A {data['runs']}-run study (the randomised study, {data['situations']} situations "
+        "under hard and soft norms, in the simulated hospital) run in one process and on a "
+        f"Dask `LocalCluster` of {data['workers']} single-threaded workers (its start "
+        "included), without cache or figures; and the cluster's overhead per task, measured "
+        f"with {ov.get('tasks', '?')} tasks that do nothing (worker time per task).{busy}",
+        "",
+        "| | wall | runs per s | the same runs.csv |",
+        "|---|---|---|---|",
+        f"| serial | {data['serial_s']:.1f} s | {data['serial_runs_per_s']:.2f} | - |",
+        f"| LocalCluster, {data['workers']} workers | {data['cluster_s']:.1f} s | "
+        f"{data['cluster_runs_per_s']:.2f} | {_ok(data.get('same_csv'))} |",
+        "",
+        f"Throughput ratio {data['ratio']:.2f}x; overhead per task "
+        f"{ov.get('per_task_ms', float('nan')):.1f} ms.",
+    ]
+    return lines + _targets(data)
+
+
 #: (benchmark, heading, table) in the order of the section
 SECTIONS: tuple[tuple[str, str, Callable[[dict[str, Any]], list[str]]], ...] = (
     ("inference", "A planning step", _inference),
@@ -420,6 +447,7 @@ SECTIONS: tuple[tuple[str, str, Callable[[dict[str, Any]], list[str]]], ...] = (
     ("temporal", "The temporal core", _temporal),
     ("closed_loop", "Long runs", _closed_loop),
     ("sim", "The simulated world", _sim),
+    ("study", "Studies on Dask", _study),
 )
 
 

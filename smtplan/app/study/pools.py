@@ -121,7 +121,7 @@ def _run_dask(
             client = Client(cluster)
         else:
             try:
-                client = Client(scheduler, timeout="10s")
+                client = Client(scheduler, timeout="5s")
             except (OSError, TimeoutError) as exc:
                 raise SmtPlanError(
                     f"cannot reach the Dask scheduler at {scheduler}: {' '.join(str(exc).split())}"

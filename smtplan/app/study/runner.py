@@ -62,11 +62,16 @@ class StudyResult:
 
     def line(self) -> str:
         """The line ``smtplan study`` ends with."""
+        n = len(self.rows)
+        if not self.ran:
+            return (
+                f"{self.study.name}: {n} runs, all from the cache ({self.failed} failed); "
+                f"results in {self.out}"
+            )
         where = f"{self.pool}, {self.workers} worker{'s' if self.workers != 1 else ''}"
         return (
-            f"{self.study.name}: {len(self.rows)} runs ({self.ran} run now, {self.cached} from "
-            f"the cache, {self.failed} failed) in {self.seconds:.1f} s on {where}; "
-            f"results in {self.out}"
+            f"{self.study.name}: {n} runs ({self.ran} run now, {self.cached} from the cache, "
+            f"{self.failed} failed) in {self.seconds:.1f} s on {where}; results in {self.out}"
         )
 
 

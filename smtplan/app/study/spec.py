@@ -210,6 +210,20 @@ class _Reader:
             sample = self.r.integer(axes_table["sample"], ("axes", "sample"), minimum=1)
         study_sample_seed = root.integer("sample_seed", 0)
         n, seed, draws = self.random(root, base)
+        where: dict[str, str] = {}
+        for table, keys in (
+            ("axes", [a.key for a in axes]),
+            ("set", [k for k, _ in fixed]),
+            ("random", [d.key for d in draws]),
+        ):
+            for key in keys:
+                if key in where:
+                    raise self.fail(
+                        f"{echo(key)} is given in [{where[key]}] and in [{table}]: give it once",
+                        table,
+                        key,
+                    )
+                where[key] = table
         stats = self.stats(root.table("stats"), axes)
         study = Study(
             path=self.r.src.path,
