@@ -422,9 +422,8 @@ def _error_json(exc: SmtPlanError) -> dict[str, Any]:
 
 
 def _error_line(exc: SmtPlanError) -> str:
-    text = str(exc) if exc.pos is not None else f"smtplan: {exc}"
-    if isinstance(exc, _UsageError):
-        text = str(exc)
+    """The one line an error prints: ``file:line:col: message``, else ``smtplan: message``."""
+    text = str(exc) if exc.pos is not None or isinstance(exc, _UsageError) else f"smtplan: {exc}"
     return " ".join(text.split()) if "\n" in text or "\r" in text else text
 
 
