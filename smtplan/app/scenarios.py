@@ -93,10 +93,10 @@ def build_scenario(
     for key, table in (("planner", planner), ("executor", executor), ("sim", sim)):
         if table is not None:
             data[key] = dict(table)
-    return scenario_from_data(data, dom, base=base, name=name)
+    return scenario_from_data(data, dom, base=base, name="<code>")
 
 
-#: what :func:`replace` can change, by the scenario file's sections it reads them from
+#: what :func:`replace_scenario` can change (the keywords of :func:`build_scenario`)
 REPLACEABLE = (
     "horizon",
     "tick",
