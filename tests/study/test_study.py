@@ -204,3 +204,19 @@ def test_the_bootstrap_is_seeded_and_wilcoxon_handles_no_difference() -> None:
     assert S.bootstrap_median([7.0]) == (7.0, 7.0)
     assert S.wilcoxon([1, 2, 3], [1, 2, 3]) == (0.0, 1.0)
     assert S.wilcoxon([1, 2, 3, 4, 5, 6], [2, 4, 5, 8, 9, 12]) == (0.0, pytest.approx(0.03125))
+
+
+def test_runs_are_also_parquet_with_typed_columns_where_pyarrow_is(tmp_path: Path) -> None:
+    pq = pytest.importorskip("pyarrow.parquet", reason="pyarrow is not installed")
+    from smtplan.app.study.runner import _parquet
+
+    header = ["run", "norms", "success", "time_to_success_ms", "ratio"]
+    lines = [["0", "hard", "true", "3000", "0.5"], ["1", "off", "false", "", "2"]]
+    data = pq.read_table(_parquet(tmp_path / "runs.parquet", header, lines)).to_pydict()
+    assert data == {
+        "run": [0, 1],
+        "norms": ["hard", "off"],
+        "success": [True, False],
+        "time_to_success_ms": [3000, None],
+        "ratio": [0.5, 2.0],
+    }

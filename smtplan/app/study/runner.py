@@ -308,13 +308,26 @@ def write_files(result: StudyResult, *, timings: bool = True, figures: bool = Tr
     return written
 
 
+def _typed(column: Sequence[str]) -> list[Any]:
+    """A CSV column as typed values (empty cells None): booleans, integers, numbers, or text."""
+    cells = [c for c in column if c != ""]
+    if cells and all(c in ("true", "false") for c in cells):
+        return [None if c == "" else c == "true" for c in column]
+    for kind in (int, float):
+        try:
+            return [None if c == "" else kind(c) for c in column]
+        except ValueError:
+            continue
+    return [None if c == "" else c for c in column]
+
+
 def _parquet(path: Path, header: Sequence[str], lines: Sequence[Sequence[str]]) -> Path | None:
-    """Write the runs as Parquet (text columns, as in the CSV) where pyarrow is installed."""
+    """Write the runs as Parquet (typed columns) where pyarrow is installed."""
     try:
         import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError:
         return None
-    columns = {h: [line[i] for line in lines] for i, h in enumerate(header)}
+    columns = {h: _typed([line[i] for line in lines]) for i, h in enumerate(header)}
     pq.write_table(pa.table(columns), path)
     return path
