@@ -3,6 +3,9 @@
 * :func:`norms_note`: a norm mode asked for on a domain that declares no ``SocialNorm``
   changes nothing (the domain's norm, if any, is written into its operators);
 * :func:`moot_note`: the goals of contexts that ended before the moment planned;
+* :func:`unused_notes`: parts of a scenario that a run's sensors or executor leave out (the
+  faults of ``[[executor.fault]]`` in the simulated world, the scripted readings under the
+  keyboard);
 * :func:`check_moment`: a moment outside the scenario's time is refused.
 
 ``plan`` and ``run`` (:mod:`smtplan.app.commands`, :mod:`smtplan.app.run`) both use them, so
@@ -18,7 +21,7 @@ from smtplan.planning.plan import Plan
 from smtplan.planning.problem import Origin
 from smtplan.scenario.model import Scenario
 
-__all__ = ["check_moment", "moot_note", "norms_note"]
+__all__ = ["check_moment", "moot_note", "norms_note", "unused_notes"]
 
 
 def norms_note(scenario: Scenario, norms: NormMode | None) -> Diagnostic | None:
@@ -33,6 +36,33 @@ def norms_note(scenario: Scenario, norms: NormMode | None) -> Diagnostic | None:
         "nothing (a norm written into its operators applies in every mode)",
         dom.pos,
     )
+
+
+def unused_notes(scenario: Scenario, *, sim: bool, keyboard: bool) -> list[Diagnostic]:
+    """Warnings for what a run will not use: ``[[executor.fault]]`` in the simulated world
+    (the world carries out the behaviours), scripted readings under the keyboard without the
+    world (the keys are the readings); each at the scenario's first entry of it."""
+    out = []
+    if sim and scenario.faults:
+        out.append(
+            Diagnostic(
+                Severity.WARNING,
+                "[[executor.fault]] is not used with --sim: the simulated world carries out "
+                "the behaviours",
+                scenario.faults[0].pos,
+            )
+        )
+    scripted = [s for s in scenario.sensors if s.readings]
+    if keyboard and not sim and scripted:
+        out.append(
+            Diagnostic(
+                Severity.WARNING,
+                "the scenario's scripted readings are not used with --sensors keyboard: the "
+                "keys are the readings",
+                scripted[0].pos,
+            )
+        )
+    return out
 
 
 def moot_note(answer: Plan, scenario: Scenario) -> Diagnostic | None:

@@ -37,7 +37,7 @@ from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from smtplan.app.notes import check_moment, norms_note
+from smtplan.app.notes import check_moment, norms_note, unused_notes
 from smtplan.core.errors import ScenarioError, SmtPlanError
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import Reading
@@ -335,7 +335,8 @@ def run_scenario(
         name = sc.name
         check_moment(sc, end, "end")
         note = norms_note(sc, norms)
-        for diag in (*sc.diagnostics, *([note] if note is not None else [])):
+        unused = unused_notes(sc, sim=sim, keyboard=sensors == "keyboard")
+        for diag in (*sc.diagnostics, *([note] if note is not None else []), *unused):
             log.emit(0, "warning", text=str(diag))
             if on_warning is not None:
                 on_warning(str(diag))

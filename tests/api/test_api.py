@@ -18,29 +18,12 @@ import pytest
 
 import smtplan
 from smtplan import api
+from tests.study import office as office_example
 
 ROOT = Path(__file__).resolve().parents[2]
 TRIAL2 = ROOT / "experiments" / "trials" / "trial2.toml"
 
-OFFICE = """(Domain Office)
-(Sensor Desk (Values Occupied Free))
-(Sensor Phone (Values Ringing Silent))
-(ContextVariable Visit (Values Due))
-(ContextVariable Call (Values OnCall))
-(Actuator Robot (Values Announce ShowNote))
-(Property Robot::Announce (Modality Sound))
-(Property Robot::ShowNote (Modality Screen))
-(Cost Robot::ShowNote 3)
-(SocialNorm QuietDuringCalls (Context Call::OnCall) (Forbidden (Modality Sound)) (Weight 10))
-(Operator (Head Visit::Due) (RequiredState req1 Desk::Occupied)
-  (RequiredState req2 Robot::Announce) (Constraint Finishes(Head, req1)))
-(Operator (Head Visit::Due) (RequiredState req1 Desk::Occupied)
-  (RequiredState req2 Robot::ShowNote) (Constraint Finishes(Head, req1)))
-(Operator (Head Call::OnCall) (RequiredState req1 Phone::Ringing)
-  (Constraint Finishes(Head, req1)))
-(SimpleOperator (Head Robot::Announce) (Constraint Duration[2000, 10000](Head)))
-(SimpleOperator (Head Robot::ShowNote) (Constraint Duration[2000, 10000](Head)))
-"""
+OFFICE = office_example.DOMAIN
 
 
 @pytest.fixture(scope="module")

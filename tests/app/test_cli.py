@@ -303,6 +303,44 @@ def test_the_keyboard_mode_shows_what_the_run_does(tmp_path: Path) -> None:
     ]
 
 
+def test_what_a_run_leaves_out_of_the_scenario_is_said(tmp_path: Path) -> None:
+    scenario = tmp_path / "unused.toml"
+    scenario.write_text(
+        f'domain = "{HOSPITAL}"\nhorizon = 600000\nend = 2000\n\n'
+        '[[sensor]]\nname = "ChildLocation"\nreadings = [[0, "Bedroom"]]\n\n'
+        '[[executor.fault]]\nbehaviour = "RobotMoveTo::Bedroom"\nkind = "fail"\n'
+    )
+    sc = load_scenario(scenario)
+    r, w = os.pipe()
+    os.write(w, b"q")
+    os.close(w)
+    lines: list[str] = []
+    with os.fdopen(r, "rb") as stream:
+        result = run_scenario(
+            sc,
+            sensors="keyboard",
+            keyboard_stream=stream,
+            status_stream=io.StringIO(),
+            timeline=False,
+            on_warning=lines.append,
+        )
+    keyboard = (
+        f"{scenario}:5:1: warning: the scenario's scripted readings are not used with "
+        "--sensors keyboard: the keys are the readings"
+    )
+    assert lines == [keyboard]
+    assert [e["text"] for e in result.events if e["type"] == "warning"] == [keyboard]
+    lines.clear()
+    run_scenario(sc, sim=True, end=1000, timeline=False, on_warning=lines.append)
+    assert lines == [
+        f"{scenario}:10:1: warning: [[executor.fault]] is not used with --sim: the simulated "
+        "world carries out the behaviours"
+    ]
+    lines.clear()
+    run_scenario(sc, end=1000, timeline=False, on_warning=lines.append)
+    assert lines == []  # scripted, without the world: every part is used
+
+
 # -- progress ----------------------------------------------------------------------------------
 
 

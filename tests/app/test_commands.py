@@ -174,3 +174,40 @@ def test_planning_imports_none_of_the_runs_wiring() -> None:
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert out.stdout.strip() == "[]", out.stderr
+
+
+_LIBRARIES_OF_A_RUN = ("matplotlib", "pymunk")
+
+
+def test_a_whole_plan_process_loads_neither_matplotlib_nor_pymunk() -> None:
+    # the process `smtplan plan` is, from start to exit: its modules at exit, and every module
+    # Python reports importing (-X importtime lists each import on stderr)
+    argv = ["plan", str(TRIAL2), "--at", "10000", "--json"]
+    script = (
+        "import atexit, json, runpy, sys\n"
+        "atexit.register(lambda: print('MODULES', json.dumps(sorted({m.split('.')[0] "
+        "for m in sys.modules})), file=sys.stderr))\n"
+        f"sys.argv = ['smtplan', *{argv!r}]\n"
+        "runpy.run_module('smtplan', run_name='__main__')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["status"] == "plan"
+    (line,) = [x for x in out.stderr.splitlines() if x.startswith("MODULES ")]
+    loaded = set(json.loads(line.removeprefix("MODULES ")))
+    assert "z3" in loaded  # the check sees the planner's own libraries
+    assert loaded.isdisjoint(_LIBRARIES_OF_A_RUN), sorted(loaded & set(_LIBRARIES_OF_A_RUN))
+
+    timed = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "smtplan", *argv],
+        capture_output=True,
+        text=True,
+    )
+    assert timed.returncode == 0, timed.stderr
+    imported = {
+        row.rsplit("|", 1)[-1].strip().split(".")[0]
+        for row in timed.stderr.splitlines()
+        if row.startswith("import time:") and "|" in row
+    }
+    assert "z3" in imported
+    assert imported.isdisjoint(_LIBRARIES_OF_A_RUN), sorted(imported & set(_LIBRARIES_OF_A_RUN))

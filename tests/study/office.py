@@ -11,39 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-DOMAIN = """(Domain Office)
-(Sensor Desk (Values Occupied Free))
-(Sensor Phone (Values Ringing Silent))
-(ContextVariable Visit (Values Due))
-(ContextVariable Call (Values OnCall))
-(Actuator Robot (Values Announce ShowNote))
-(Property Robot::Announce (Modality Sound))
-(Property Robot::ShowNote (Modality Screen))
-(Cost Robot::ShowNote 3)
-(SocialNorm QuietDuringCalls (Context Call::OnCall) (Forbidden (Modality Sound)) (Weight 10))
-(Operator (Head Visit::Due) (RequiredState req1 Desk::Occupied)
-  (RequiredState req2 Robot::Announce) (Constraint Finishes(Head, req1)))
-(Operator (Head Visit::Due) (RequiredState req1 Desk::Occupied)
-  (RequiredState req2 Robot::ShowNote) (Constraint Finishes(Head, req1)))
-(Operator (Head Call::OnCall) (RequiredState req1 Phone::Ringing)
-  (Constraint Finishes(Head, req1)))
-(SimpleOperator (Head Robot::Announce) (Constraint Duration[2000, 10000](Head)))
-(SimpleOperator (Head Robot::ShowNote) (Constraint Duration[2000, 10000](Head)))
-"""
+#: the domain and the scenario of the documentation's example (docs/examples/message.*)
+EXAMPLES = Path(__file__).resolve().parents[2] / "docs" / "examples"
+DOMAIN = (EXAMPLES / "message.ddl").read_text(encoding="utf-8")
 
-SCENARIO = """name = "office"
-domain = "office.ddl"
-horizon = 60000
-end = 30000
-
-[[sensor]]
-name = "Desk"
-readings = [[0, "Occupied"]]
-
-[[sensor]]
-name = "Phone"
-readings = [[0, "Ringing"]]
-"""
+SCENARIO = (
+    (EXAMPLES / "message.toml").read_text(encoding="utf-8").replace('"message.ddl"', '"office.ddl"')
+)
 
 #: norm modes x weights x 5 seeds
 STUDY = """scenario = "office.toml"

@@ -157,6 +157,42 @@ def test_the_command_runs_on_a_real_scheduler_with_two_workers(folder: Path, clu
     _same(folder / "serial", out)
 
 
+_SCRIPT = """import smtplan
+study = smtplan.load_study({study!r})
+{guard}
+    print(smtplan.study(study, out={out!r}, workers=2, progress=None).line())
+"""
+
+
+@pytest.mark.parametrize("guarded", [True, False])
+def test_a_script_runs_its_study_on_local_workers_under_the_main_guard(
+    folder: Path, guarded: bool
+) -> None:
+    # each local worker starts by importing the script: without the guard it must say so,
+    # in the worker and in the script, rather than start clusters of its own
+    _distributed()
+    out = folder / f"script-{guarded}"
+    script = folder / f"script_{guarded}.py"
+    guard = 'if __name__ == "__main__":' if guarded else "if True:"
+    script.write_text(_SCRIPT.format(study=str(folder / "study.toml"), out=str(out), guard=guard))
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, cwd=ROOT, timeout=300
+    )
+    if guarded:
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.splitlines()[-1].endswith(f"on dask, 2 workers; results in {out}")
+        _same(folder / "serial", out)
+    else:
+        assert done.returncode == 1
+        last = done.stderr.splitlines()[-1]
+        assert last.startswith("smtplan.core.errors.SmtPlanError: the local Dask workers did")
+        assert last.endswith(
+            'must call it under `if __name__ == "__main__":` (each worker starts by importing '
+            "the script), or use pool='processes'"
+        )
+        assert not (out / "runs.csv").exists()
+
+
 def test_an_unreachable_scheduler_is_one_line(folder: Path) -> None:
     _distributed()
     done = subprocess.run(

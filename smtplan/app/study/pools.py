@@ -95,6 +95,28 @@ def run_tasks(
     return _run_dask(job, tasks, done, workers=n, scheduler=scheduler)
 
 
+#: why a script's study must be under the main guard (Dask starts each local worker as a new
+#: interpreter that imports the script again, as ``multiprocessing``'s spawn does)
+_MAIN_GUARD = (
+    "a script that runs a study on local Dask workers must call it under "
+    '`if __name__ == "__main__":` (each worker starts by importing the script), '
+    "or use pool='processes'"
+)
+
+
+def _refuse_inside_a_starting_worker() -> None:
+    """Refuse to start a cluster while a worker process is importing the main script.
+
+    Without the main guard, the script's ``study(...)`` runs again in every worker that
+    starts; there it must stop at once, not start a cluster of its own.
+    """
+    import multiprocessing
+
+    # the flag multiprocessing itself checks: set while a new process imports the main script
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise SmtPlanError(_MAIN_GUARD)
+
+
 def _run_dask(
     job: Job, tasks: Sequence[Task], done: Done, *, workers: int, scheduler: str | None
 ) -> int:
@@ -111,13 +133,20 @@ def _run_dask(
     cluster = None
     try:
         if scheduler is None:
-            cluster = LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                silence_logs=logging.ERROR,
-            )
+            _refuse_inside_a_starting_worker()
+            try:
+                cluster = LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
+            except RuntimeError as exc:
+                raise SmtPlanError(
+                    f"the local Dask workers did not start ({' '.join(str(exc).split())}); "
+                    f"{_MAIN_GUARD}"
+                ) from None
             client = Client(cluster)
         else:
             try:
