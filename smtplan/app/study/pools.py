@@ -117,6 +117,15 @@ def _refuse_inside_a_starting_worker() -> None:
         raise SmtPlanError(_MAIN_GUARD)
 
 
+def _from_a_script() -> bool:
+    """Whether the main module is a script file, which each local worker imports first (a
+    module run with ``-m``, ``-c`` and a notebook are not imported again)."""
+    import sys
+
+    main = sys.modules.get("__main__")
+    return getattr(main, "__spec__", None) is None and bool(getattr(main, "__file__", None))
+
+
 def _run_dask(
     job: Job, tasks: Sequence[Task], done: Done, *, workers: int, scheduler: str | None
 ) -> int:
@@ -144,8 +153,8 @@ def _run_dask(
                 )
             except RuntimeError as exc:
                 raise SmtPlanError(
-                    f"the local Dask workers did not start ({' '.join(str(exc).split())}); "
-                    f"{_MAIN_GUARD}"
+                    f"the local Dask workers did not start ({' '.join(str(exc).split())})"
+                    + (f"; {_MAIN_GUARD}" if _from_a_script() else "")
                 ) from None
             client = Client(cluster)
         else:
