@@ -49,6 +49,7 @@ from smtplan.core.errors import (
     DDLSyntaxError,
     Diagnostic,
     ScenarioError,
+    Severity,
     SourcePos,
 )
 from smtplan.core.norms import NormMode
@@ -264,6 +265,20 @@ class _Reader:
             if name in names:
                 raise t.error(f"sensor {name} is given twice", "name")
             names.add(name)
+            if trace is None:  # a trace's reader warns about its own order
+                later = next(
+                    ((a, b) for a, b in itertools.pairwise(readings) if b.time < a.time), None
+                )
+                if later is not None:
+                    self.diags.append(
+                        Diagnostic(
+                            Severity.WARNING,
+                            f"the reading of {name} at time {later[1].time} comes after the "
+                            f"reading at time {later[0].time} in the list; readings are sorted "
+                            "by time",
+                            t.pos("readings"),
+                        )
+                    )
             readings.sort(key=lambda r: r.time)
             for a, b in itertools.pairwise(readings):
                 if a.time == b.time:

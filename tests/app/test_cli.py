@@ -303,6 +303,24 @@ def test_the_keyboard_mode_shows_what_the_run_does(tmp_path: Path) -> None:
     ]
 
 
+def test_readings_out_of_order_are_sorted_with_a_warning(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scenario = tmp_path / "order.toml"
+    scenario.write_text(
+        f'domain = "{HOSPITAL}"\nhorizon = 60000\n\n[[sensor]]\nname = "ChildLocation"\n'
+        'readings = [[5000, "Corridor"], [0, "Bedroom"], [3000, "School"]]\n'
+    )
+    status, out, err = _main(["plan", str(scenario), "--at", "6000", "--json"], capsys)
+    assert status == 0
+    assert err.splitlines()[0] == (
+        f"{scenario}:6:1: warning: the reading of ChildLocation at time 0 comes after the "
+        "reading at time 5000 in the list; readings are sorted by time"
+    )
+    starts = [a["start"][0] for a in json.loads(out)["activities"] if a["origin"] == "observed"]
+    assert starts == [0, 3000, 5000]
+
+
 def test_what_a_run_leaves_out_of_the_scenario_is_said(tmp_path: Path) -> None:
     scenario = tmp_path / "unused.toml"
     scenario.write_text(
