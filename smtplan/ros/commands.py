@@ -72,7 +72,7 @@ def _cmd_ros(args: argparse.Namespace) -> int:
         result = run_planner_node(scenario, options)
     except SmtPlanError as exc:
         raise _failed(exc) from exc
-    print(run_line(scenario, result))
+    print(run_line(result))
     return run_status(result)
 
 

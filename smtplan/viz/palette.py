@@ -19,6 +19,8 @@ __all__ = [
     "COST_COLOURS",
     "EDGE_ORDERING",
     "FAILED",
+    "MODE_COLOURS",
+    "MODE_OTHER",
     "NOW",
     "ROLE_COLOURS",
     "ROLE_EDGES",
@@ -63,3 +65,7 @@ BODY_COLOURS: dict[str, str] = {"robot": "#004488", "tom": "#ee7733", "john": "#
 EDGE_ORDERING = "#cc3311"
 #: the two costs a run can pay in the weight sweep: a norm's violation, a behaviour's cost
 COST_COLOURS: dict[str, str] = {"violation": "#cc3311", "behaviour": "#0077bb"}
+
+#: a study's cells by norm mode (Tol's vibrant blue, orange and red), and a cell of no one mode
+MODE_COLOURS: dict[str, str] = {"hard": "#0077bb", "soft": "#ee7733", "off": "#cc3311"}
+MODE_OTHER = "#bbbbbb"

@@ -79,21 +79,20 @@ def _result(**summary: Any) -> RunResult:
         "violations": 2,
         "replans": 3,
         "sim_time_ms": 12_340,
+        "scenario": "trial 2",
     }
     return RunResult(executive=None, summary={**base, **summary})  # type: ignore[arg-type]
 
 
 def test_the_line_that_sums_a_run_up_and_its_exit_status(trial2: Any) -> None:
     result = _result()
-    assert commands.run_line(trial2, result) == (
+    assert commands.run_line(result) == (
         "trial 2: dispatched A::a, B::b; 1 succeeded, 1 failed, 2 violation(s), 3 replan(s), "
         "simulated 12.3 s"
     )
     result.out = Path("/o")
-    assert commands.run_line(trial2, result).endswith("simulated 12.3 s; outputs in /o")
-    assert commands.run_line(trial2, _result(dispatched=[])).startswith(
-        "trial 2: dispatched nothing;"
-    )
+    assert commands.run_line(result).endswith("simulated 12.3 s; outputs in /o")
+    assert commands.run_line(_result(dispatched=[])).startswith("trial 2: dispatched nothing;")
     assert commands.run_status(_result()) == 0
     assert commands.run_status(_result(interrupted=True)) == 130
 
@@ -141,12 +140,17 @@ def test_the_request_reaches_the_run(trial2: Any, monkeypatch: pytest.MonkeyPatc
     assert seen == {
         "out": "o",
         "view": None,
+        "domain": None,
         "sensors": "keyboard",
+        "executor": None,
         "sim": True,
         "norms": NormMode.OFF,
         "seed": 4,
         "realtime": True,
         "end": 9,
+        "on_warning": None,
+        "stop": None,
+        "status_stream": None,
     }
 
 
@@ -155,10 +159,9 @@ def test_a_live_view_needs_a_display(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     monkeypatch.setattr("sys.platform", "linux")
     with pytest.raises(SmtPlanError) as err:
-        commands.run_request(load_scenario(TRIAL2), RunRequest(view=True))
+        commands.run_request(load_scenario(TRIAL2), RunRequest(view=True, sim=True))
     assert str(err.value) == (
-        "--view needs a display (DISPLAY is not set); the run's timeline.png and "
-        "trajectory.csv show it afterwards"
+        "--view needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set"
     )
 
 
@@ -171,3 +174,40 @@ def test_planning_imports_none_of_the_runs_wiring() -> None:
     )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert out.stdout.strip() == "[]", out.stderr
+
+
+_LIBRARIES_OF_A_RUN = ("matplotlib", "pymunk")
+
+
+def test_a_whole_plan_process_loads_neither_matplotlib_nor_pymunk() -> None:
+    # the process `smtplan plan` is, from start to exit: its modules at exit, and every module
+    # Python reports importing (-X importtime lists each import on stderr)
+    argv = ["plan", str(TRIAL2), "--at", "10000", "--json"]
+    script = (
+        "import atexit, json, runpy, sys\n"
+        "atexit.register(lambda: print('MODULES', json.dumps(sorted({m.split('.')[0] "
+        "for m in sys.modules})), file=sys.stderr))\n"
+        f"sys.argv = ['smtplan', *{argv!r}]\n"
+        "runpy.run_module('smtplan', run_name='__main__')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["status"] == "plan"
+    (line,) = [x for x in out.stderr.splitlines() if x.startswith("MODULES ")]
+    loaded = set(json.loads(line.removeprefix("MODULES ")))
+    assert "z3" in loaded  # the check sees the planner's own libraries
+    assert loaded.isdisjoint(_LIBRARIES_OF_A_RUN), sorted(loaded & set(_LIBRARIES_OF_A_RUN))
+
+    timed = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "smtplan", *argv],
+        capture_output=True,
+        text=True,
+    )
+    assert timed.returncode == 0, timed.stderr
+    imported = {
+        row.rsplit("|", 1)[-1].strip().split(".")[0]
+        for row in timed.stderr.splitlines()
+        if row.startswith("import time:") and "|" in row
+    }
+    assert "z3" in imported
+    assert imported.isdisjoint(_LIBRARIES_OF_A_RUN), sorted(imported & set(_LIBRARIES_OF_A_RUN))

@@ -212,6 +212,7 @@ def test_every_section_is_titled_by_what_it_measures(tmp_path: Path) -> None:
         "closed_loop",
         "sim",
         "ros",
+        "study",
     ]
     assert not any("issue" in h for h in headings)
 

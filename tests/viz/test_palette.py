@@ -63,6 +63,7 @@ GROUPS = {
     "windows": [palette.ROLE_TINTS[Role.ACTUATOR], palette.ROLE_COLOURS[Role.ACTUATOR]],
     "bodies": list(palette.BODY_COLOURS.values()),
     "costs": list(palette.COST_COLOURS.values()),
+    "norm modes": [*palette.MODE_COLOURS.values(), palette.MODE_OTHER],
     "network edges": ["#222222", palette.EDGE_ORDERING, "#999999"],
 }
 

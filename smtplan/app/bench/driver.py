@@ -83,6 +83,7 @@ BENCHMARKS: tuple[Benchmark, ...] = (
     Benchmark("scaling", "smtplan.app.bench.scaling", "generated hospitals, K and B"),
     Benchmark("peers", "smtplan.app.bench.peers", "unified-planning's aries and tamer", True),
     Benchmark("ros", "smtplan.app.bench.ros", "the planner node through a ROS master", True),
+    Benchmark("study", "smtplan.app.bench.study", "studies serially and on Dask", True),
 )
 
 NAMES: tuple[str, ...] = tuple(b.name for b in BENCHMARKS)

@@ -30,7 +30,6 @@ __all__ = [
     "animate_trial",
     "animation_caption",
     "figure1",
-    "plot_study",
     "plot_weight_sweep",
     "readme_figures",
     "timeline_caption",
@@ -357,49 +356,6 @@ def weight_sweep_caption(records: Sequence[dict[str, Any]]) -> str:
         f"{', '.join(map(str, shown)) or 'none'}: it speaks while the norm weighs less than "
         "displaying costs."
     )
-
-
-def plot_study(rows: Sequence[dict[str, Any]], path: Path) -> Path:
-    """The randomised study: success, time to school, John woken, violations, by norm mode."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    modes = [m for m in ("hard", "soft", "off") if any(r["norms"] == m for r in rows)]
-    colours = {"hard": "#2c7fb8", "soft": "#f39c12", "off": "#c0392b"}
-    fig = Figure(figsize=(13, 3.6), dpi=150)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, 4)
-    by = {m: [r for r in rows if r["norms"] == m] for m in modes}
-
-    def rate(rs: list[dict[str, Any]], key: str) -> float:
-        return 100.0 * sum(1 for r in rs if r[key]) / max(1, len(rs))
-
-    axes[0].bar(modes, [rate(by[m], "success") for m in modes], color=[colours[m] for m in modes])
-    axes[0].set_title("Tom reached the school (%)", fontsize=9)
-    axes[0].set_ylim(0, 105)
-    data = [[r["time_to_school_ms"] / 1000 for r in by[m] if r["time_to_school_ms"]] for m in modes]
-    axes[1].boxplot(data, tick_labels=modes)
-    axes[1].set_title("time until Tom is in the school (s)", fontsize=9)
-    axes[2].bar(
-        modes, [rate(by[m], "john_woken") for m in modes], color=[colours[m] for m in modes]
-    )
-    axes[2].set_title("the robot woke John (% of trials)", fontsize=9)
-    axes[2].set_ylim(0, 105)
-    axes[3].bar(
-        modes,
-        [sum(r["violations"] for r in by[m]) / max(1, len(by[m])) for m in modes],
-        color=[colours[m] for m in modes],
-    )
-    axes[3].set_title("norm violations per trial", fontsize=9)
-    n = max(len(v) for v in by.values()) if by else 0
-    fig.tight_layout()
-    save_figure(
-        fig,
-        path,
-        caption=f"The randomised study: {n} seeded situations under each norm mode "
-        "(`experiments/trials/study.toml`, `domains/hospital-norms.ddl`).",
-    )
-    return path.with_suffix(".png")
 
 
 def animate_trial(
