@@ -412,6 +412,16 @@ def fuzz_planner(count: int, seed: int, *, short_timeouts: bool = False) -> Tall
 _EXITS = {"check": {0, 2}, "plan": {0, 1, 2}, "run": {0, 1, 2}}
 
 
+def _horizon(path: Path) -> int:
+    """The scenario's horizon when the file has a readable one, else a large number (then the
+    scenario's own error comes first)."""
+    try:
+        horizon = tomllib.loads(path.read_text(encoding="utf-8")).get("horizon")
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return 10**9
+    return horizon if isinstance(horizon, int) and horizon >= 0 else 10**9
+
+
 def cli_one(
     command: str, path: Path, out: Path | None = None, *, sim: bool = False
 ) -> tuple[Outcome, str]:
@@ -421,7 +431,8 @@ def cli_one(
         args += ["--timeout", "2000"]
     if command == "run":
         assert out is not None
-        args += ["--out", str(out), "--end", "20000"] + (["--sim"] if sim else [])
+        end = min(20000, _horizon(path))  # a run stops at 20 s, or at a shorter horizon
+        args += ["--out", str(out), "--end", str(end)] + (["--sim"] if sim else [])
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
     try:
         done = subprocess.run(

@@ -125,12 +125,8 @@ def test_every_run_leaves_complete_outputs() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="a run --sim that the world refuses (a place, an action, a behaviour it does not "
-    "know) leaves an empty events.jsonl and no summary.json: the run wiring writes them only "
-    "after the world is loaded",
-)
 def test_every_simulated_run_leaves_complete_outputs() -> None:
+    # a run --sim that the world refuses (a place, an action, a behaviour it does not know)
+    # leaves a complete events.jsonl and summary.json too
     tally = fuzz_cli(3, seed=5, command="run", sim=True)
     assert tally.bad == 0, tally.report()
