@@ -35,8 +35,6 @@ FIGURES = [
     "timeline_norms-off.png",
     "weight_sweep.png",
     "study.png",
-    "study.pdf",
-    "study.svg",
     "study_paired.png",
     "trial1.gif",
     "trial2.gif",

@@ -54,6 +54,8 @@ def seeds() -> list[Seed]:
     def add(kind: str, paths: list[Path]) -> None:
         for path in sorted(paths):
             text = path.read_text(encoding="utf-8")
+            if kind == "scenario" and "scenario" in tomllib.loads(text):
+                continue  # a study's file (its base scenario and axes), not a scenario
             if kind in ("scenario", "world"):
                 text = _absolute(text, path.parent)
             out.append(Seed(kind, path.name, text))
