@@ -37,6 +37,7 @@ from smtplan.planning.unroll import (
     NodeKind,
     Obligation,
     ResolverKind,
+    anchored,
     applies_while,
     condition_constraints,
     goal_parent_constraints,
@@ -60,7 +61,7 @@ from smtplan.temporal.stn import (
     symbolic_differences,
 )
 
-__all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key"]
+__all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key", "plan_key"]
 
 _BEFORE = "BeforeOrMeets"
 
@@ -86,6 +87,12 @@ class Built:
     bounds: dict[int, tuple[Bounds, Bounds]]
     network: STN
     intervals: dict[int, Interval]
+    #: the node each node stands for in the network (a unified node: its target's)
+    representative: Callable[[int], int]
+
+    def key(self, graph: Graph, key: str) -> str:
+        """A goal key of the graph as this plan names it (see :func:`plan_key`)."""
+        return plan_key(graph, self.ids, self.representative, key)
 
 
 def _spec(type_: str, *bounds: tuple[int | None, int | None]) -> ConstraintSpec:
@@ -264,6 +271,9 @@ def build(graph: Graph, m: Model) -> Built:
     for x, y, why in m.enc.exclusive_pairs:
         if m.present(x) and m.present(y) and b.representative(x) != b.representative(y):
             b.order(x, y, why)
+    for run, new, why in m.enc.after_running:
+        if m.present(run) and m.real(new):
+            b.post(_spec(_BEFORE, (0, None)), run, new, why)
     _resource_pairs(b, m)
     for inst in m.enc.norm_instances:
         if _instance_present(b, m, inst) and not m.true(inst.violation):
@@ -291,6 +301,7 @@ def build(graph: Graph, m: Model) -> Built:
         bounds,
         stn,
         intervals,
+        b.representative,
     )
 
 
@@ -336,7 +347,17 @@ def known(graph: Graph) -> Built | None:
         activities.append(_existing_activity(node, ex, ex.id, sb, eb))
     activities.sort(key=lambda a: a.id)
     return Built(
-        tuple(activities), tuple(b.constraints), (), 0, (), (), b.ids, bounds, stn, intervals
+        tuple(activities),
+        tuple(b.constraints),
+        (),
+        0,
+        (),
+        (),
+        b.ids,
+        bounds,
+        stn,
+        intervals,
+        b.representative,
     )
 
 
@@ -760,24 +781,10 @@ def _activities(
     cost: Weight = 0
     moot: list[str] = []
     nid_of = {aid: nid for nid, aid in b.ids.items()}
-    obligations = {ob.key: ob for ob in graph.obligations}
 
     def key_of(node: Node) -> str | None:
         k = node.goal_key
-        if k is None:
-            return None
-        if k in obligations:  # an obligation's alternative, or what it requires
-            return obligation_key(obligations[k], b.ids)
-        # keys of goals posted by hypotheses name the hypothesis node: use its new id
-        if k.startswith("h") and "/" in k:
-            hid, rest = k[1:].split("/", 1)
-            if hid.isdigit() and int(hid) in b.ids:
-                return f"{b.ids[int(hid)]}/{rest}"
-        if k.startswith("n") and "/" in k:
-            hid, rest = k[1:].split("/", 1)
-            if hid.isdigit() and b.representative(int(hid)) in b.ids:
-                return f"{b.ids[b.representative(int(hid))]}/{rest}"
-        return k
+        return None if k is None else plan_key(graph, b.ids, b.representative, k)
 
     served: dict[int, list[str]] = {}
     for node in graph:
@@ -853,17 +860,41 @@ def _activities(
     return tuple(out), cost, tuple(moot)
 
 
-def obligation_key(ob: Obligation, ids: dict[int, int]) -> str:
-    """The goal key of an obligation, with hypotheses named by the ids they get in the plan
-    (``Norm@x<context id>`` or ``Norm@x<context id>&x<scope id>``)."""
+def plan_key(
+    graph: Graph, ids: dict[int, int], representative: Callable[[int], int], key: str
+) -> str:
+    """A goal key as the plan gives it: the graph's names of new nodes replaced by the ids
+    those get (the executive then posts and finds the goal under that key).
 
-    def tag(nid: int, written: str) -> str:
-        return f"x{ids[nid]}" if written.startswith("h") and nid in ids else written
+    Keys of goals posted by a hypothesis (``h<node>/req``) or by a context planned now
+    (``n<node>/req``) name the context's id; an obligation's key names each trigger by the
+    id of an existing one, or of a hypothesis (``Norm@x<id>``), and a planned trigger by
+    its place under its goal (``Norm@<goal key>/req1``), in the plan's names too.
+    """
+    ob = graph.obligation_by_key.get(key)
+    if ob is not None:
+        return obligation_key(graph, ob, ids, representative)
+    for prefix, node_of in (("h", lambda n: n), ("n", representative)):
+        if key.startswith(prefix) and "/" in key:
+            hid, rest = key[1:].split("/", 1)
+            if hid.isdigit() and node_of(int(hid)) in ids:
+                return f"{ids[node_of(int(hid))]}/{rest}"
+    return key
 
-    name, tags = ob.key.split("@", 1)
-    parts = tags.split("&")
+
+def obligation_key(
+    graph: Graph, ob: Obligation, ids: dict[int, int], representative: Callable[[int], int]
+) -> str:
+    """The goal key of an obligation in the plan (see :func:`plan_key`)."""
     nids = [ob.context] + ([ob.scope] if ob.scope is not None else [])
-    return f"{name}@" + "&".join(tag(n, t) for n, t in zip(nids, parts, strict=True))
+    tags = []
+    for nid, written, anchor in zip(nids, ob.tags, ob.anchors, strict=True):
+        if anchor is not None:
+            written = anchored(plan_key(graph, ids, representative, anchor[0]), anchor[1])
+        elif written == f"h{nid}" and nid in ids:
+            written = f"x{ids[nid]}"
+        tags.append(written)
+    return f"{ob.norm.name}@" + "&".join(tags)
 
 
 def makespan(built: Built) -> int | None:

@@ -190,6 +190,9 @@ class Encoding:
     norm_instances: list[NormInstance] = field(default_factory=list)
     obligations: list[ObligationInstance] = field(default_factory=list)
     exclusive_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
+    #: (running behaviour, new node of its value): the node, when it is a behaviour of its
+    #: own, starts after the running one ends
+    after_running: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_pairs: list[tuple[int, int, Why]] = field(default_factory=list)
     resource_users: dict[str, list[ResourceUser]] = field(default_factory=dict)
     lazy_resources: set[str] = field(default_factory=set)
@@ -254,6 +257,16 @@ class Model:
             g = self.enc.graph
             return g.is_alive(nid) or nid in g.passive
         return self.res[lit]
+
+    def real(self, nid: int) -> bool:
+        """Whether a present node is an activity of its own (not unified with another)."""
+        if not self.present(nid):
+            return False
+        node = self.enc.graph.node(nid)
+        if node.existing is not None or not node.needs_justification:
+            return True
+        k = self.chosen(nid)
+        return k is not None and node.resolvers[k].new
 
     def chosen(self, nid: int) -> int | None:
         """The resolver that justifies a node (None: none is chosen)."""
@@ -638,7 +651,10 @@ class _Encoder:
         return True
 
     def _exclusivity(self) -> None:
-        """One value at a time on every timeline (the paper's state-variable scheduler)."""
+        """One value at a time on every timeline (the paper's state-variable scheduler), and
+        one behaviour at a time on an actuator that runs one: a new behaviour of the value it
+        runs is that behaviour (unified with it) or comes after it, since dispatching it
+        would pre-empt the one running."""
         shared = self.p.settings.shared_timelines
         for var, nodes in self.by_var.items():
             if var in shared:
@@ -646,7 +662,10 @@ class _Encoder:
             why = Why("scheduler", f"one value at a time on {var}")
             for i, a in enumerate(nodes):
                 for b in nodes[i + 1 :]:
-                    if a.ref.value == b.ref.value or not self._may_overlap(a, b):
+                    if a.ref.value == b.ref.value:
+                        self._after_running(a, b)
+                        continue
+                    if not self._may_overlap(a, b):
                         continue
                     if (
                         a.existing is not None
@@ -661,6 +680,20 @@ class _Encoder:
                     guard = and_(self.enc.p(a.nid), self.enc.p(b.nid))
                     sep = or_(le(self.e(a.nid), self.s(b.nid)), le(self.e(b.nid), self.s(a.nid)))
                     self.hard(implies(guard, sep), why)
+
+    def _after_running(self, a: Node, b: Node) -> None:
+        """A new behaviour of the value a running one has starts after it ends, unless it is
+        that behaviour (see :meth:`_exclusivity`)."""
+        for run, new in ((a, b), (b, a)):
+            ex = run.existing
+            if ex is None or ex.status is not Status.RUNNING or new.existing is not None:
+                continue
+            if not new.is_new_behaviour:
+                continue
+            why = Why("scheduler", f"{ex.ref} is running: the actuator does one thing at a time")
+            self.enc.after_running.append((run.nid, new.nid, why))
+            guard = and_(self.enc.p(run.nid), self._real(new))
+            self.hard(implies(guard, le(self.e(run.nid), self.s(new.nid))), why)
 
     def _resources(self) -> None:
         """Reusable resources: single over-consumers are impossible, pairs are separated.

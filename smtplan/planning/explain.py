@@ -17,7 +17,7 @@ from smtplan.core.refs import Role
 from smtplan.core.why import Why
 from smtplan.encode.smt import SmtStatus
 from smtplan.encode.terms import BoolVar, not_
-from smtplan.planning.build import Built, obligation_key
+from smtplan.planning.build import Built
 from smtplan.planning.encoder import Model, choice_var, encode, presence_var
 from smtplan.planning.plan import Unplanned
 from smtplan.planning.unroll import Graph, NodeKind, ResolverKind
@@ -54,7 +54,7 @@ def missing_goals(graph: Graph, m: Model, built: Built) -> list[tuple[int, str]]
         if inst.weight is not None or not ob.alternatives or not m.true(inst.due):
             continue
         if not any(m.present(a) for a in ob.alternatives):
-            out.append((ob.alternatives[0], obligation_key(ob, built.ids)))
+            out.append((ob.alternatives[0], built.key(graph, ob.key)))
     return out
 
 

@@ -64,6 +64,7 @@ __all__ = [
     "Obligation",
     "Resolver",
     "ResolverKind",
+    "anchored",
     "applies_while",
     "condition_constraints",
     "goal_parent_constraints",
@@ -182,10 +183,20 @@ class Obligation:
     key: str
     why: Why
     planned: bool = False
+    #: how ``key`` names each trigger, and the triggers' anchors: the goal key each planned
+    #: trigger is planned for and the requirement keys down to it (None: no anchor)
+    tags: tuple[str, ...] = ()
+    anchors: tuple[tuple[str, str] | None, ...] = ()
 
     @property
     def triggers(self) -> tuple[int, ...]:
         return (self.context,) if self.scope is None else (self.context, self.scope)
+
+
+def anchored(goal_key: str, chain: str) -> str:
+    """A planned trigger's name in an obligation's key: its goal's key and the requirement
+    keys down to it (the goal's key alone for the goal itself)."""
+    return f"{goal_key}/{chain}" if chain else goal_key
 
 
 def applies_while(norm: SocialNorm) -> str:
@@ -221,6 +232,8 @@ class Graph:
     dead: set[tuple[int, int]] = field(default_factory=set)
     #: existing activities that nothing can interact with (kept out of the encoding)
     passive: set[int] = field(default_factory=set)
+    _by_key: dict[str, Obligation] = field(default_factory=dict, repr=False)
+    _by_key_of: list[Obligation] = field(default_factory=list, repr=False)
 
     def __iter__(self) -> Iterator[Node]:
         if self.alive is None:
@@ -236,6 +249,17 @@ class Graph:
 
     def node(self, nid: int) -> Node:
         return self.nodes[nid]
+
+    @property
+    def obligation_by_key(self) -> dict[str, Obligation]:
+        """The obligations by goal key (the first of a key: the others are alternatives of
+        it, exclusive with it, and named alike)."""
+        if len(self._by_key_of) != len(self.obligations):
+            self._by_key_of = list(self.obligations)
+            self._by_key = {}
+            for ob in self.obligations:
+                self._by_key.setdefault(ob.key, ob)
+        return self._by_key
 
     def children(self, nid: int) -> Iterator[int]:
         for res in self.nodes[nid].resolvers:
@@ -357,9 +381,12 @@ class _Unroller:
         windows: tuple[tuple[int, int | None], ...],
         values: list[ActivityRef],
     ) -> None:
-        key = f"{norm.name}@{self._tag(cid)}"
-        if sid is not None:
-            key += f"&{self._tag(sid)}"
+        nids = (cid,) if sid is None else (cid, sid)
+        anchors = tuple(self._anchor(self.g.nodes[n]) for n in nids)
+        tags = tuple(
+            self._tag(n) if a is None else anchored(*a) for n, a in zip(nids, anchors, strict=True)
+        )
+        key = f"{norm.name}@" + "&".join(tags)
         triggers = [self.g.nodes[cid]] + ([self.g.nodes[sid]] if sid is not None else [])
         above = frozenset({norm.name}).union(*(t.norms for t in triggers))
         index = len(self.g.obligations)
@@ -377,7 +404,18 @@ class _Unroller:
         )
         planned = any(t.existing is None and t.kind is not NodeKind.HYPOTHESIS for t in triggers)
         self.g.obligations.append(
-            Obligation(norm, cid, sid, windows, alts, key, obligation_why(norm, values), planned)
+            Obligation(
+                norm,
+                cid,
+                sid,
+                windows,
+                alts,
+                key,
+                obligation_why(norm, values),
+                planned,
+                tags,
+                anchors,
+            )
         )
 
     def _obliged_values(self, norm: SocialNorm) -> list[ActivityRef]:
@@ -404,10 +442,34 @@ class _Unroller:
         return not node.resolvers or any(r.kind is not ResolverKind.UNIFY for r in node.resolvers)
 
     def _tag(self, nid: int) -> str:
-        """A node in a goal key: ``x`` and the id of an existing activity, ``h`` and the node
-        id of a new one (the plan renames it after the id it gets)."""
+        """A trigger without an anchor in an obligation's goal key: ``x`` and the id of an
+        existing activity, ``h`` and the node id of a new one (the plan renames it after the
+        id it gets)."""
         ex = self.g.nodes[nid].existing
         return f"x{ex.id}" if ex is not None else f"h{nid}"
+
+    def _anchor(self, node: Node) -> tuple[str, str] | None:
+        """Where a planned trigger stands under the goal it is planned for: the goal's key (as
+        written in the graph) and the requirement keys down to it (``("2/req2", "req1")``).
+
+        A planned activity gets a new id in each replan until it is dispatched, so an
+        obligation named after that id would be a new obligation every time, and what was
+        done for it (the move to the door before a knock) would no longer be its own; named
+        after its place under its goal it stays the same.  None for an existing activity, a
+        hypothesis, or a node that no goal asks for (they are named ``x``/``h`` and an id).
+        """
+        if node.existing is not None:
+            return None
+        chain: list[str] = []
+        cur = node
+        while cur.goal is None and cur.kind is not NodeKind.OBLIGATION and not cur.optional_goal:
+            if cur.parent is None or cur.key is None:
+                return None
+            chain.append(cur.key)
+            cur = self.g.nodes[cur.parent]
+        if cur.goal_key is None:
+            return None
+        return (cur.goal_key, "/".join(reversed(chain)))
 
     def _windows_ahead(self, name: str) -> tuple[tuple[int, int | None], ...]:
         """The enabled windows of a norm that have not ended by now."""

@@ -148,11 +148,6 @@ def test_without_norms_the_robot_barges_in_and_disturbs_her() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="the planner does not yet post an obligation whose context is a planned behaviour "
-    "(RobotMoveTo::MeetingRoom): the robot enters without knocking",
-)
 @pytest.mark.parametrize("norms", [NormMode.HARD, NormMode.SOFT])
 def test_knock_before_entering_keeps_her_undisturbed(norms: NormMode) -> None:
     out = _run(norms)
