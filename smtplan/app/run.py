@@ -39,9 +39,10 @@ from typing import Any
 
 from smtplan.app.notes import check_moment, norms_note, unused_notes
 from smtplan.core.errors import ScenarioError, SmtPlanError
+from smtplan.core.files import path_text
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import Reading
-from smtplan.core.words import echo, path_text
+from smtplan.core.words import echo
 from smtplan.execution.config import ExecutiveConfig
 from smtplan.execution.events import EventLog
 from smtplan.execution.executive import Executive
@@ -56,6 +57,7 @@ from smtplan.scenario.loader import load_scenario
 from smtplan.scenario.model import Scenario
 
 __all__ = [
+    "NullStream",
     "RunResult",
     "RunState",
     "WorldStream",
@@ -96,6 +98,20 @@ class RunResult:
     def violations(self) -> list[Violation]:
         """The norm violations that happened, in the order measured."""
         return self.executive.violations
+
+
+class NullStream:
+    """A status stream that shows nothing: for callers that report progress their own way (a
+    study, the experiments)."""
+
+    def write(self, _: str) -> int:
+        return 0
+
+    def flush(self) -> None:
+        return None
+
+    def isatty(self) -> bool:
+        return False
 
 
 class _Status:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-__all__ = ["ECHO_DEPTH", "ECHO_ITEMS", "ECHO_LENGTH", "echo", "path_text", "suggest", "word"]
+__all__ = ["ECHO_DEPTH", "ECHO_ITEMS", "ECHO_LENGTH", "echo", "suggest", "word"]
 
 #: the longest string echoed whole; a longer one is cut and its length given
 ECHO_LENGTH = 60
@@ -66,12 +66,6 @@ def word(text: str) -> str:
     :data:`ECHO_LENGTH` are quoted (and cut) as :func:`echo` writes strings.
     """
     return text if _is_plain(text) else echo(text)
-
-
-def path_text(path: object) -> str:
-    """Write a path in a message: quoted, with its control characters escaped, never cut (the
-    reader has to find the file; the system bounds a path's length)."""
-    return repr(str(path))
 
 
 def echo(value: object) -> str:

@@ -260,7 +260,7 @@ def test_a_run_that_cannot_start_leaves_complete_outputs(
 def test_a_run_into_a_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     (tmp_path / "o").write_text("")
     status, _, err = _main(["run", str(TRIAL2), "--out", str(tmp_path / "o")], capsys)
-    assert (status, err) == (2, f"smtplan: the output folder '{tmp_path / 'o'}' is a file\n")
+    assert (status, err) == (2, f"smtplan: the output folder {tmp_path / 'o'} is a file\n")
 
 
 def test_a_finished_run_says_so(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

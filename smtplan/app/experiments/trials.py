@@ -22,7 +22,7 @@ from typing import Any
 
 from smtplan.app.experiments.figures import timeline_json
 from smtplan.app.paper import INTERACTIONS
-from smtplan.app.run import run_scenario
+from smtplan.app.run import NullStream, run_scenario
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef
 from smtplan.execution.executive import Executive
@@ -108,7 +108,7 @@ def run_trial(spec: TrialSpec, root: Path) -> dict[str, Any]:
         timeline=False,
         stop=stop,
         end=spec.end,
-        status_stream=_Null(),
+        status_stream=NullStream(),  # the experiments print their own progress
     )
     wall = time.perf_counter() - t0
     ex = result.executive
@@ -173,16 +173,3 @@ def _relative(path: str, root: Path) -> str:
         return Path(path).resolve().relative_to(root.resolve()).as_posix()
     except ValueError:
         return path
-
-
-class _Null:
-    """A status stream that shows nothing (experiments print their own progress)."""
-
-    def write(self, _: str) -> int:
-        return 0
-
-    def flush(self) -> None:
-        return None
-
-    def isatty(self) -> bool:
-        return False

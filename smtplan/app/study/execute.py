@@ -22,7 +22,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from smtplan.app.run import run_scenario
+from smtplan.app.run import NullStream, run_scenario
 from smtplan.app.study.apply import apply_settings
 from smtplan.core.errors import SmtPlanError
 from smtplan.core.refs import ActivityRef
@@ -78,19 +78,6 @@ def stop_when_over(success: ActivityRef | None) -> Callable[[Executive], bool]:
     return over
 
 
-class _Quiet:
-    """A status stream that shows nothing (a study prints its own progress)."""
-
-    def write(self, _: str) -> int:
-        return 0
-
-    def flush(self) -> None:
-        return None
-
-    def isatty(self) -> bool:
-        return False
-
-
 def _goal_times(ex: Executive) -> dict[str, int]:
     """When each goal met was met, by the behaviour that met it: the end of the last finished
     activity that served the goal (a goal with alternatives is named by the one used)."""
@@ -140,7 +127,7 @@ def execute(job: Job, task: Task) -> dict[str, Any]:
             timeline=False,
             stop=stop_when_over(job.success),
             end=opts.end,
-            status_stream=_Quiet(),
+            status_stream=NullStream(),  # a study prints its own progress
         )
     except (SmtPlanError, Exception) as exc:  # a failed run is a row: the study goes on
         text = (
