@@ -466,3 +466,37 @@ def test_docs_cli_describes_every_flag_of_every_command() -> None:
         table = sections[command]
         for flag in flags:
             assert re.search(rf"^\| `{re.escape(flag)}[ `\\]", table, re.M), (command, flag)
+
+
+# -- an obligation on a context inferred from a later reading ------------------------------------
+
+_LATE_CONTEXT_DOMAIN = """(Domain R)
+(Sensor S (Values v w))
+(ContextVariable C (Values c))
+(Actuator A0 (Values a0v0))
+(Operator (Head C::c) (RequiredState req1 S::v) (Constraint During(Head, req1)))
+(SocialNorm N (Context C::c) (Obliged A0::a0v0) (Constraint During(Obliged, Context)) (Weight 3))
+(Operator (Head A0::a0v0) (Constraint Duration[1000, 5000](Head)))
+"""
+
+
+@pytest.mark.parametrize("norms", ["hard", "soft", "off"])
+@pytest.mark.parametrize("at", [30000, 45000])
+def test_an_obligation_on_a_context_of_a_later_reading_plans(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], norms: str, at: int
+) -> None:
+    # regression: Z3 failed with "unknown constant" when a norm's Context was inferred from a
+    # reading (40 s) after or before the moment planned, with or without --harden
+    (tmp_path / "d.ddl").write_text(_LATE_CONTEXT_DOMAIN)
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(
+        'domain = "d.ddl"\nhorizon = 100000\n\n[[sensor]]\nname = "S"\nreadings = [[40000, "v"]]\n'
+    )
+    args = ["plan", str(scenario), "--at", str(at), "--norms", norms, "--json"]
+    status, out, err = _main(args, capsys)
+    assert (status, err) == (0, "")
+    planned = [a["value"] for a in json.loads(out)["activities"] if a["origin"] == "planned"]
+    # the obligation is due once the context is inferred (after the reading), except under off
+    assert planned == (["a0v0"] if at > 40000 and norms != "off" else [])
+    status, out, err = _main([*args[:-1], "--harden", "N"], capsys)
+    assert status == 0 and "With N hard:" in out
