@@ -13,6 +13,15 @@ their order.
   is sent to every worker once (``scatter``); each worker needs smtplan installed and the
   world file, if the scenario names one, at the same path.
 
+Dask starts its workers with glibc's ``MALLOC_TRIM_THRESHOLD_`` set (to return memory to the
+system sooner), which also turns off glibc's growing mmap threshold: every block of more than
+128 KiB is then mapped and unmapped afresh, page faults and all.  A run makes a Z3 context for
+each solve, and in such a process a run of the randomised study took 0.45-0.55 s of CPU against
+0.3 s in a plain one, most of the difference on the thread that makes the contexts, so two
+workers did about the work of one.  A worker whose thresholds were fixed this way sets them
+where a plain process's grow to, before its first run (:func:`loosen_malloc`); the runs'
+results do not depend on it.
+
 A run that raises inside :func:`execute` is already a record with its error.  A task that Dask
 itself loses (a worker that dies) becomes such a record here, marked ``lost`` so that it is
 not cached: run the study again and it is retried.
@@ -21,7 +30,7 @@ not cached: run the study again and it is retried.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from enum import StrEnum
 from typing import Any
@@ -29,7 +38,14 @@ from typing import Any
 from smtplan.app.study.execute import Job, Task, execute
 from smtplan.core.errors import SmtPlanError
 
-__all__ = ["Pool", "dask_available", "default_pool", "run_tasks"]
+__all__ = [
+    "Pool",
+    "dask_available",
+    "default_pool",
+    "fixed_malloc_thresholds",
+    "loosen_malloc",
+    "run_tasks",
+]
 
 Done = Callable[[dict[str, Any]], None]
 
@@ -54,6 +70,61 @@ def dask_available() -> bool:
 def default_pool() -> Pool:
     """Dask when it is installed, else local processes."""
     return Pool.DASK if dask_available() else Pool.PROCESSES
+
+
+#: the environment variables and tunables with which glibc fixes its malloc thresholds (any of
+#: them turns off the mmap threshold's growth)
+_FIXING_VARIABLES = (
+    "MALLOC_TRIM_THRESHOLD_",
+    "MALLOC_MMAP_THRESHOLD_",
+    "MALLOC_TOP_PAD_",
+    "MALLOC_MMAP_MAX_",
+)
+_FIXING_TUNABLES = (
+    "glibc.malloc.trim_threshold",
+    "glibc.malloc.mmap_threshold",
+    "glibc.malloc.top_pad",
+    "glibc.malloc.mmap_max",
+)
+#: where a plain process's thresholds grow to on a 64-bit glibc: the mmap threshold up to
+#: 32 MiB, the trim threshold twice the mmap threshold
+_MMAP_THRESHOLD = 32 * 1024 * 1024
+_TRIM_THRESHOLD = 2 * _MMAP_THRESHOLD
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # mallopt's parameters (malloc.h)
+_loosened = False
+
+
+def fixed_malloc_thresholds(environ: Mapping[str, str]) -> bool:
+    """Whether a process started with ``environ`` has glibc's malloc thresholds fixed."""
+    tunables = environ.get("GLIBC_TUNABLES", "")
+    return any(v in environ for v in _FIXING_VARIABLES) or any(
+        t + "=" in tunables for t in _FIXING_TUNABLES
+    )
+
+
+def loosen_malloc() -> bool:
+    """In a process whose malloc thresholds are fixed (see the module docstring), set them
+    where a plain process's grow to; once per process.  Return whether it did (never on a C
+    library other than glibc)."""
+    global _loosened
+    if _loosened or not fixed_malloc_thresholds(os.environ):
+        return False
+    import ctypes
+    import platform
+
+    _loosened = True
+    if platform.libc_ver()[0] != "glibc":
+        return False
+    mallopt = ctypes.CDLL(None).mallopt
+    return bool(
+        mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD) and mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD)
+    )
+
+
+def _execute_on_a_worker(job: Job, task: Task) -> dict[str, Any]:
+    """:func:`execute` in a worker process, its malloc loosened first."""
+    loosen_malloc()
+    return execute(job, task)
 
 
 def _cores() -> int:
@@ -88,7 +159,7 @@ def run_tasks(
         return 1
     if pool is Pool.PROCESSES:
         with ProcessPoolExecutor(max_workers=n) as ex:
-            futures = [ex.submit(execute, job, t) for t in tasks]
+            futures = [ex.submit(_execute_on_a_worker, job, t) for t in tasks]
             for f in as_completed(futures):
                 done(f.result())
         return n
@@ -172,7 +243,13 @@ def _run_dask(
         n = len(client.scheduler_info().get("workers", {})) or workers
         shared = client.scatter(job, broadcast=True)
         futures = [
-            client.submit(execute, shared, t, key=f"smtplan-run-{t.index}-{t.key[:16]}", pure=False)
+            client.submit(
+                _execute_on_a_worker,
+                shared,
+                t,
+                key=f"smtplan-run-{t.index}-{t.key[:16]}",
+                pure=False,
+            )
             for t in tasks
         ]
         by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
