@@ -72,6 +72,20 @@ class Contrast:
     @property
     def verdict(self) -> str:
         """The answer in one sentence."""
+        if not (self.added or self.removed):
+            # the same behaviours: what differs is the status or the costs
+            b, a = self.base, self.alternative
+            before = f"{b.status}, costs {b.cost_violations} + {b.cost_behaviours}"
+            after = f"{a.status}, costs {a.cost_violations} + {a.cost_behaviours}"
+            if self.dropped:
+                return (
+                    f"so {', '.join(self.dropped)} is why the plan, with the same behaviours, "
+                    f"is {before} (violations + behaviours) rather than {after}"
+                )
+            return (
+                f"with {', '.join(self.hardened)} hard the plan would keep its behaviours and be "
+                f"{after} (violations + behaviours) instead of {before}"
+            )
         had = ", ".join(self.removed) or "nothing more"
         would = ", ".join(self.added) or "nothing more"
         if self.dropped:

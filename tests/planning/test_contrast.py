@@ -81,3 +81,22 @@ def test_cli_contrast(capsys: pytest.CaptureFixture[str]) -> None:
     data = json.loads(capsys.readouterr().out)
     assert data["added"] == ["RobotInteraction::FollowMe"] and data["differs"] is True
     assert data["base"]["status"] == "plan"
+
+
+def test_when_only_the_costs_differ_the_verdict_names_the_costs() -> None:
+    from dataclasses import replace
+
+    from smtplan.planning.contrast import Contrast
+
+    base = contrast(_trial2(), drop=["QuietNearSleepers"]).base
+    dearer = replace(base, cost_violations=base.cost_violations + 5)
+    dropped = Contrast(base, dearer, "without N", added=(), removed=(), dropped=("N",))
+    assert dropped.differs
+    assert dropped.verdict == (
+        f"so N is why the plan, with the same behaviours, is {base.status}, costs "
+        f"{base.cost_violations} + {base.cost_behaviours} (violations + behaviours) rather than "
+        f"{base.status}, costs {base.cost_violations + 5} + {base.cost_behaviours}"
+    )
+    hardened = Contrast(base, dearer, "with N hard", added=(), removed=(), hardened=("N",))
+    assert "nothing more" not in hardened.verdict
+    assert hardened.verdict.startswith("with N hard the plan would keep its behaviours and be ")
