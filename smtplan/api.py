@@ -309,10 +309,7 @@ def drop_norm(
     SmtPlanError
         A name that is not one of the domain's norms.
     """
-    check_moment(sc, at, "at")
-    found = answer(sc, at=at, norms=norms, timeout_ms=timeout_ms, drop=names).contrast
-    assert found is not None
-    return found
+    return _contrast(sc, at, norms, timeout_ms, drop=names)
 
 
 def harden(
@@ -329,8 +326,19 @@ def harden(
     SmtPlanError
         A name that is not one of the domain's norms.
     """
+    return _contrast(sc, at, norms, timeout_ms, harden=names)
+
+
+def _contrast(
+    sc: Scenario,
+    at: int | None,
+    norms: NormMode | str | None,
+    timeout_ms: int | None,
+    **change: tuple[str, ...],
+) -> Contrast:
+    """The plan of ``sc`` at ``at`` against the same with the norms dropped or hardened."""
     check_moment(sc, at, "at")
-    found = answer(sc, at=at, norms=norms, timeout_ms=timeout_ms, harden=names).contrast
+    found = answer(sc, at=at, norms=norms, timeout_ms=timeout_ms, **change).contrast
     assert found is not None
     return found
 
