@@ -74,7 +74,7 @@ from smtplan.encode.terms import (
     or_,
     sub,
 )
-from smtplan.planning.problem import Problem, Status
+from smtplan.planning.problem import Problem, Status, apart
 from smtplan.planning.unroll import (
     Graph,
     Node,
@@ -632,11 +632,8 @@ class _Encoder:
     def _may_overlap(self, a: Node, b: Node) -> bool:
         """False when static bounds already keep two nodes apart."""
         ea, eb = a.existing, b.existing
-        if ea is not None and eb is not None and not ea.retractable and not eb.retractable:
-            if ea.end[1] is not None and eb.start[0] is not None and ea.end[1] <= eb.start[0]:
-                return False
-            if eb.end[1] is not None and ea.start[0] is not None and eb.end[1] <= ea.start[0]:
-                return False
+        if ea is not None and eb is not None and apart(ea, eb):
+            return False
         for x, y in ((a, b), (b, a)):
             # a new behaviour starts at or after now; an activity that ended before now is past
             ex = x.existing

@@ -25,6 +25,7 @@ __all__ = [
     "Origin",
     "Problem",
     "Status",
+    "apart",
 ]
 
 Bounds = tuple[int | None, int | None]
@@ -82,6 +83,17 @@ class Existing:
     #: an observation of a sensor reading: successive readings of one sensor never overlap
     #: (each ends the one before), so the planner need not keep them apart; facts may
     reading: bool = False
+
+
+def apart(a: Existing, b: Existing) -> bool:
+    """Whether the stated bounds of two existing activities keep them from overlapping, whatever
+    the network makes of them (a retractable one may go: never apart).  The encoder and the
+    pruning decide with this one rule which pairs need keeping apart."""
+    if a.retractable or b.retractable:
+        return False
+    if a.end[1] is not None and b.start[0] is not None and a.end[1] <= b.start[0]:
+        return True
+    return b.end[1] is not None and a.start[0] is not None and b.end[1] <= a.start[0]
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,9 @@ smaller and a long run's does not grow with its past.
 
 from __future__ import annotations
 
-from smtplan.planning.problem import Status
+import math
+
+from smtplan.planning.problem import Existing, Status
 from smtplan.planning.unroll import Graph, Node, Resolver, ResolverKind
 
 __all__ = ["prune"]
@@ -111,17 +113,7 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
         for k, r in enumerate(n.resolvers):
             if r.kind is ResolverKind.UNIFY and r.target is not None and (n.nid, k) not in dead:
                 relevant.add(r.target)
-    # existing activities that may contradict one another (a fact against a reading or
-    # another fact on one timeline) are kept apart by the encoding
-    values: dict[str, set[str]] = {}
-    unordered: set[str] = set()
-    for n in nodes:
-        if n.existing is not None:
-            values.setdefault(n.ref.variable, set()).add(n.ref.value)
-            if not n.existing.reading:
-                unordered.add(n.ref.variable)
-    clashing = {v for v in unordered if len(values[v]) > 1}
-    clashing -= p.settings.shared_timelines
+    clashing = _may_clash(nodes, p.settings.shared_timelines)
     parents = {g.parent for g in p.goals if g.parent is not None}
     last = {i for _, i in p.last_inference}
     for n in nodes:
@@ -137,7 +129,7 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
             ex.retractable
             or running_user
             or ex.ref.variable in variables
-            or ex.ref.variable in clashing
+            or n.nid in clashing
             or ex.ref in norm_refs
             or ex.id in parents
             or ex.id in last
@@ -158,3 +150,52 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
                 relevant.add(other)
                 stack.append(other)
     return {n.nid for n in nodes if n.existing is not None and n.nid not in relevant}
+
+
+def _may_clash(nodes: list[Node], shared: frozenset[str]) -> set[int]:
+    """The existing activities that may contradict another: a fact against a reading or another
+    fact of a different value on one timeline, where their stated bounds let them overlap (the
+    encoding keeps those apart; facts that the bounds already keep apart need nothing).
+
+    Per timeline, the activities sorted by earliest start fall into runs in which each may
+    overlap one before it (the bounds test of :func:`~smtplan.planning.problem.apart`, against
+    the latest end in the run so far); a run with two values and a fact in it is kept whole.
+    Linear after the sort, however long the past.
+    """
+    by_var: dict[str, list[Existing]] = {}
+    nid_of: dict[int, int] = {}
+    for n in nodes:
+        if n.existing is not None and n.ref.variable not in shared:
+            by_var.setdefault(n.ref.variable, []).append(n.existing)
+            nid_of[id(n.existing)] = n.nid
+    out: set[int] = set()
+    for group in by_var.values():
+        if all(ex.reading for ex in group):
+            continue  # successive readings of a sensor are ordered by construction
+        group.sort(key=_earliest)
+        run: list[Existing] = []
+        latest_end: float = -math.inf
+        for ex in group:
+            start = _earliest(ex)
+            if run and latest_end <= start:
+                _keep(run, nid_of, out)
+                run, latest_end = [], -math.inf
+            run.append(ex)
+            end = ex.end[1]
+            latest_end = max(latest_end, math.inf if end is None or ex.retractable else end)
+        _keep(run, nid_of, out)
+    return out
+
+
+def _earliest(ex: Existing) -> float:
+    """The earliest start its bounds state (a retractable activity may be anywhere)."""
+    start = ex.start[0]
+    return -math.inf if start is None or ex.retractable else float(start)
+
+
+def _keep(run: list[Existing], nid_of: dict[int, int], out: set[int]) -> None:
+    """Keep a run whose activities may contradict one another: two values, a fact among them."""
+    if len(run) < 2 or len({ex.ref.value for ex in run}) < 2:
+        return
+    if any(not ex.reading for ex in run):
+        out.update(nid_of[id(ex)] for ex in run)
