@@ -34,9 +34,7 @@ def _passive_wards(spans: list[tuple[str, int, int]]) -> set[str]:
     problem = problem_at(sc, 2000)
     problem = replace(problem, existing=problem.existing + _facts(spans))
     graph = prune(unroll(problem))
-    return {
-        graph.node(n).ref.value for n in graph.passive if graph.node(n).ref.variable == "Ward"
-    }
+    return {graph.node(n).ref.value for n in graph.passive if graph.node(n).ref.variable == "Ward"}
 
 
 def test_a_long_past_of_facts_kept_apart_by_their_bounds_is_not_encoded() -> None:
