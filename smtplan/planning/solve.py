@@ -33,7 +33,21 @@ from smtplan.planning.search import Found, search
 from smtplan.planning.unroll import Graph, unroll
 from smtplan.temporal.stn import NegativeCycleError
 
-__all__ = ["plan"]
+__all__ = ["Planner", "plan"]
+
+
+class Planner:
+    """The planner of one run: plans its steps one after another (see :func:`plan`).
+
+    The executive, the ROS node and the benchmarks of a run plan through one of these, so
+    that what a step costs can follow what changed since the step before.
+    """
+
+    def __call__(self, problem: Problem, /) -> Plan:
+        return plan(problem)
+
+    def close(self) -> None:
+        """Release what the planner keeps between steps."""
 
 
 def plan(problem: Problem) -> Plan:
