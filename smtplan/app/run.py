@@ -51,7 +51,7 @@ from smtplan.execution.feedback import Outcomes
 from smtplan.execution.interfaces import Executor, SensorSource
 from smtplan.execution.sensors import KeyboardSensors, ScriptedSensors
 from smtplan.execution.summary import summarize
-from smtplan.planning.solve import plan as solve_plan
+from smtplan.planning.solve import Planner
 from smtplan.planning.violations import Violation
 from smtplan.scenario.loader import load_scenario
 from smtplan.scenario.model import Scenario
@@ -355,6 +355,7 @@ def run_scenario(
         always=sensors == "keyboard",
     )
     restore = None
+    planner: Planner | None = None
     state = RunState.FINISHED
     error: str | None = None
     try:
@@ -401,7 +402,8 @@ def run_scenario(
             if live is not None:
                 live.update(e.run_record())
 
-        ex = Executive(cfg, source, the_executor, log, planner=solve_plan, on_tick=on_tick)
+        planner = Planner()  # one per run: it keeps its solver from step to step
+        ex = Executive(cfg, source, the_executor, log, planner=planner, on_tick=on_tick)
         if keyboard is not None:
             print(f"keys: {keyboard.legend()}", file=status.stream)
         stop_at = end if end is not None else (sc.end if sc.end is not None else sc.horizon)
@@ -427,6 +429,8 @@ def run_scenario(
         log.emit(ex.now if ex is not None else 0, "error", text=error)
         raise
     finally:
+        if planner is not None:
+            planner.close()
         if restore is not None:
             restore()
         status.done()

@@ -40,7 +40,7 @@ from smtplan.encode.terms import (
     Var,
 )
 
-__all__ = ["Session", "SmtProblem", "SmtResult", "SmtStatus"]
+__all__ = ["Session", "SmtProblem", "SmtResult", "SmtStatus", "SolverCache"]
 
 
 class _Contexts:
@@ -293,6 +293,148 @@ class _Reader:
         return values
 
 
+class _Solver:
+    """A Z3 context with its difference-logic solver, and what sessions keep of it: the
+    constants made through the C API and their negations, the parameters in force, the count
+    of guard names used."""
+
+    def __init__(self, ctx: z3.Context, solver: Any) -> None:
+        self.ctx = ctx
+        self.solver = solver
+        self.ref = solver.ctx.ref()
+        self.s = solver.solver
+        self.reader = _Reader(self.ref)
+        self.negs: dict[str, Any] = {}
+        self.conflicts = _UNBOUNDED  # smt.max_conflicts in force
+        self.timeout = _UNBOUNDED  # timeout in force (ms)
+        self.guards = 0  # names gd0, gd1, ... used
+        self.guard_of: dict[str, str] = {}  # a guarded term's text -> its guard (kept solvers)
+
+
+#: sessions of a :class:`SolverCache` between two fresh solvers
+REBUILD_SESSIONS = 500
+
+#: assertions a :class:`SolverCache` keeps that the last problem did not use (retired ones and
+#: the bounds of finished sessions), beyond which the next session starts a fresh solver:
+#: this many times the last problem's assertions, and at least :data:`RETIRED_MIN`
+RETIRED_FACTOR = 4
+RETIRED_MIN = 2000
+
+
+class SolverCache:
+    """One Z3 solver kept across the sessions of a run, so that a session parses and Z3
+    internalises only what is new.
+
+    Every assertion of a problem is kept under a guard literal named by its text: a later
+    problem with the same assertion assumes the same guard, one without it leaves the guard
+    unassumed (free, so the assertion binds nothing).  Variables are declared once, by name;
+    soft terms keep their literal by text.  What a session adds (bounds, lazily found
+    constraints) is guarded and assumed by that session only.  A session thus answers over
+    exactly its problem, as a fresh solver would; which of several equally good answers it
+    gives depends on the solver's history, which is itself a function of the problems given,
+    so the same sequence of problems gets the same sequence of answers in every process.
+
+    The solver is started afresh after :data:`REBUILD_SESSIONS` sessions, when the retired
+    assertions outgrow the live ones (:data:`RETIRED_FACTOR`), and when a name changes sort:
+    memory stays bounded and the rebuilds fall at the same sessions on every run.
+    """
+
+    def __init__(
+        self,
+        rebuild_sessions: int = REBUILD_SESSIONS,
+        retired_factor: int = RETIRED_FACTOR,
+        retired_min: int = RETIRED_MIN,
+    ) -> None:
+        self.rebuild_sessions = rebuild_sessions
+        self.retired_factor = retired_factor
+        self.retired_min = retired_min
+        self._z: _Solver | None = None
+        self.sessions = 0  # sessions of the current solver
+        self.rebuilds = 0  # fresh solvers started (the first one included)
+        self.parsed = 0  # assertions parsed, all in all
+        self.reused = 0  # assertions found kept, all in all
+        self._reset()
+
+    def _reset(self) -> None:
+        self._sorts: dict[str, bool] = {}  # declared name -> whether it is an integer
+        self._guard: dict[str, str] = {}  # an assertion's text -> its guard's name
+        self._soft: dict[tuple[str, int], str] = {}  # (soft term text, occurrence) -> literal
+        self._names = 0  # names ka0, ka1, ... (guards) and sv0, sv1, ... (soft) used
+
+    def session(
+        self, problem: SmtProblem, timeout_ms: int | None, proof_conflicts: int | None = None
+    ) -> Session:
+        """A session over ``problem`` on the kept solver (see :class:`Session`)."""
+        return Session(problem, timeout_ms, proof_conflicts, cache=self)
+
+    def close(self) -> None:
+        """Free the solver (a later session starts a fresh one)."""
+        if self._z is not None:
+            self._z = None  # the last reference to the context: Z3 frees it here
+        self._reset()
+
+    def _stale(self, problem: SmtProblem) -> bool:
+        if self._z is None or self.sessions >= self.rebuild_sessions:
+            return True
+        # the bounds and lazy constraints of finished sessions stay in the solver too
+        retired = len(self._guard) - len(problem._lines) + self._z.guards
+        return retired > max(self.retired_min, self.retired_factor * len(problem._lines))
+
+    def load(self, problem: SmtProblem) -> tuple[_Solver, list[Any], list[tuple[str, int, str]]]:
+        """The kept solver with ``problem`` in it: the solver, the guards to assume, and the
+        soft terms as (group, weight, literal)."""
+        # soft terms are printed first: they declare what they use
+        soft_text = [(g, problem.term_text(t), w) for g, t, w in problem._soft]
+        if self._stale(problem) or any(
+            self._sorts.get(name, isinstance(var, IntVar)) != isinstance(var, IntVar)
+            for var, name in problem._vars
+        ):
+            self.close()
+            self._z = _Solver(*_Contexts._fresh())
+            self.sessions = 0
+            self.rebuilds += 1
+        z = self._z
+        assert z is not None
+        self.sessions += 1
+        lines: list[str] = []
+        sorts = self._sorts
+        for var, name in problem._vars:
+            if name not in sorts:
+                is_int = isinstance(var, IntVar)
+                sorts[name] = is_int
+                lines.append(f"(declare-const {name} {'Int' if is_int else 'Bool'})")
+        guards: list[str] = []
+        kept = self._guard
+        for line in problem._lines:
+            g = kept.get(line)
+            if g is None:
+                g = kept[line] = f"ka{self._names}"
+                self._names += 1
+                # the line is "(assert TERM)"
+                lines.append(f"(declare-const {g} Bool)(assert (=> {g} {line[8:-1]}))")
+                self.parsed += 1
+            else:
+                self.reused += 1
+            guards.append(g)
+        soft: list[tuple[str, int, str]] = []
+        seen: dict[str, int] = {}
+        for group, text, weight in soft_text:
+            k = seen[text] = seen.get(text, -1) + 1
+            known = self._soft.get((text, k))
+            if known is not None:
+                name = known
+            else:
+                name = self._soft[(text, k)] = f"sv{self._names}"
+                self._names += 1
+                # sv_i: the soft term is broken (free to be true: it needs no guard)
+                lines.append(f"(declare-const {name} Bool)(assert (or {text} {name}))")
+            soft.append((group, weight, name))
+        if lines:
+            z.solver.from_string("\n".join(lines))
+        const = z.reader.const
+        return z, [const(g) for g in guards], soft
+
+
 class SmtProblem:
     """An SMT problem under construction: variables, assertions, soft terms, objectives.
 
@@ -526,9 +668,15 @@ class SmtProblem:
         result.values = reader.read(model.model, self.names(decode))
         return result
 
-    def session(self, timeout_ms: int | None = None, proof_conflicts: int | None = None) -> Session:
-        """An incremental solving session over the hard part (see :class:`Session`)."""
-        return Session(self, timeout_ms, proof_conflicts)
+    def session(
+        self,
+        timeout_ms: int | None = None,
+        proof_conflicts: int | None = None,
+        cache: SolverCache | None = None,
+    ) -> Session:
+        """An incremental solving session over the hard part (see :class:`Session`), on a
+        fresh solver or on ``cache``'s kept one."""
+        return Session(self, timeout_ms, proof_conflicts, cache=cache)
 
 
 class Session:
@@ -558,38 +706,49 @@ class Session:
     """
 
     def __init__(
-        self, problem: SmtProblem, timeout_ms: int | None, proof_conflicts: int | None = None
+        self,
+        problem: SmtProblem,
+        timeout_ms: int | None,
+        proof_conflicts: int | None = None,
+        cache: SolverCache | None = None,
     ) -> None:
         self.problem = problem
         self.proof_conflicts = proof_conflicts
-        self._limited = False
-        self._timeout_set = _UNBOUNDED  # the solver's timeout parameter (ms)
         self.deadline = (time.perf_counter() + timeout_ms / 1000.0) if timeout_ms else None
         t0 = time.perf_counter()
-        # fresh, so that the same problem gets the same answer
-        ctx, solver = _CONTEXTS.take()
-        self.ctx: z3.Context | None = ctx
-        self.solver: Any = solver
+        self.groups: dict[str, list[tuple[int, str]]] = {}
+        self._cache = cache
+        if cache is None:
+            # fresh, so that the same problem gets the same answer
+            z = _Solver(*_CONTEXTS.take())
+            lines: list[str] = []
+            for i, (group, term, weight) in enumerate(problem._soft):
+                name = f"sv{i}"
+                lines.append(f"(declare-const {name} Bool)")
+                # sv_i: the soft term is broken
+                lines.append(f"(assert (or {problem.term_text(term)} {name}))")
+                self.groups.setdefault(group, []).append((weight, name))
+            # the hard part is printed after the soft terms: it declares whatever they use
+            z.solver.from_string("\n".join([problem.text(with_objectives=False), *lines]))
+            self._base: list[Any] = []
+        else:
+            z, self._base, soft = cache.load(problem)
+            for group, weight, name in soft:
+                self.groups.setdefault(group, []).append((weight, name))
+        self._z: _Solver | None = z
+        self.ctx: z3.Context | None = z.ctx
+        self.solver: Any = z.solver
         # literals and models are raw handles of Z3's C API, each holding one reference: the
         # Python objects cost more to make and check than the small checks themselves
-        self._ref = solver.ctx.ref()
-        self._s = solver.solver
-        self._reader = _Reader(self._ref)
-        lines: list[str] = []
-        self.groups: dict[str, list[tuple[int, str]]] = {}
-        for i, (group, term, weight) in enumerate(problem._soft):
-            name = f"sv{i}"
-            lines.append(f"(declare-const {name} Bool)")
-            # sv_i: the soft term is broken
-            lines.append(f"(assert (or {problem.term_text(term)} {name}))")
-            self.groups.setdefault(group, []).append((weight, name))
-        # the hard part is printed after the soft terms: it declares whatever they use
-        solver.from_string("\n".join([problem.text(with_objectives=False), *lines]))
+        self._ref = z.ref
+        self._s = z.s
+        self._reader = z.reader
+        self._negs = z.negs
         self.build_seconds = time.perf_counter() - t0
         self._model: Any = None
-        self._negs: dict[str, Any] = {}
-        self._guards: list[Any] = []  # the bounds in force (assumed in every check)
-        self._nguards = 0
+        # the bounds in force (assumed in every check): in a cached solver, first the guards
+        # of the problem's assertions
+        self._guards: list[Any] = list(self._base)
         self._decoded: tuple[Any, SmtResult] | None = None
         self.optimal = True
         self.checks = 0
@@ -618,10 +777,15 @@ class Session:
     def _check(self, extra: Sequence[Any] = (), *, proof: bool = False) -> Any:
         """Check under the guards and ``extra``; a ``proof`` check is bounded in effort."""
         self._open()
+        z = self._z
+        assert z is not None
         limited = proof and self.proof_conflicts is not None
-        if limited != self._limited:
-            self.solver.set("smt.max_conflicts", self.proof_conflicts if limited else _UNBOUNDED)
-            self._limited = limited
+        conflicts = (
+            self.proof_conflicts if limited and self.proof_conflicts is not None else _UNBOUNDED
+        )
+        if conflicts != z.conflicts:
+            self.solver.set("smt.max_conflicts", conflicts)
+            z.conflicts = conflicts
         if self.deadline is not None:
             left = int((self.deadline - time.perf_counter()) * 1000)
             if left <= 0:
@@ -629,9 +793,12 @@ class Session:
                 return z3.unknown
             # the parameter is set again only when it is 10 ms longer than the time left
             # (each set costs as much as a small check), so a check overruns by at most that
-            if left + _TIMEOUT_SLACK_MS < self._timeout_set:
-                self._timeout_set = max(1, left)
-                self.solver.set("timeout", self._timeout_set)
+            if left + _TIMEOUT_SLACK_MS < z.timeout:
+                z.timeout = max(1, left)
+                self.solver.set("timeout", z.timeout)
+        elif z.timeout != _UNBOUNDED:  # left by an earlier session of a cached solver
+            z.timeout = _UNBOUNDED
+            self.solver.set("timeout", _UNBOUNDED)
         self.checks += 1
         lits = [*self._guards, *extra]
         array = (z3.Ast * len(lits))(*lits)
@@ -649,11 +816,21 @@ class Session:
         return answer
 
     def _guarded(self, term: BoolTerm | str) -> Any:
-        """Assert a term (or the text of one) under a fresh guard literal; return the guard."""
+        """Assert a term (or the text of one) under a fresh guard literal; return the guard.
+
+        A kept solver keeps the guards by text: a later session asking for the same bound
+        (over the same names, so the same constraint) assumes the guard already there.
+        """
         text = term if isinstance(term, str) else self._text(term)
-        name = f"gd{self._nguards}"
-        self._nguards += 1
-        self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {text}))")
+        z = self._z
+        assert z is not None
+        name = z.guard_of.get(text)
+        if name is None:
+            name = f"gd{z.guards}"
+            z.guards += 1
+            self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {text}))")
+            if self._cache is not None:
+                z.guard_of[text] = name
         return self._lit(name)
 
     def _text(self, term: BoolTerm) -> str:
@@ -771,15 +948,19 @@ class Session:
         """
         if self.solver is None:
             return
-        # the raw handles need no release of their own: deleting the context frees them
-        _CONTEXTS.dispose(self.solver, self.ctx)
-        self._model = self.solver = self.ctx = self._ref = self._s = None
+        if self._cache is not None:
+            # the solver stays for the next session: only this session's model is released
+            self._set_model(None)
+        else:
+            # the raw handles need no release of their own: deleting the context frees them
+            _CONTEXTS.dispose(self.solver, self.ctx)
+        self._model = self.solver = self.ctx = self._ref = self._s = self._z = None
         self._reader = _Reader.__new__(_Reader)
         self._negs, self._guards, self._decoded = {}, [], None
 
     def relax(self) -> None:
         """Take back the bounds of :meth:`minimize_groups` and :meth:`improve`."""
-        self._guards = []
+        self._guards = list(self._base)
 
     def improve(
         self,
@@ -828,9 +1009,18 @@ class Session:
         return SmtStatus.UNKNOWN
 
     def add(self, term: BoolTerm) -> None:
-        """Add a hard constraint for good (a lazily found conflict)."""
+        """Add a hard constraint for good (a lazily found conflict).
+
+        In a cached solver it holds for the rest of this session only (it was found for this
+        problem): it is guarded, and its guard joins those assumed in every check.
+        """
         self._open()
-        self.solver.from_string(f"(assert {self._text(term)})")
+        if self._cache is None:
+            self.solver.from_string(f"(assert {self._text(term)})")
+            return
+        guard = self._guarded(term)
+        self._base.append(guard)
+        self._guards.append(guard)
 
     def result(self, decode: Iterable[Var] | None = None) -> SmtResult:
         """The current model, decoded (once per model when every variable is asked for)."""

@@ -325,7 +325,7 @@ def num(c: int) -> str:
 
 
 #: kinds the SMT layer uses for its own variables (tracking literals, soft terms, guards)
-RESERVED = frozenset({"trk", "sv", "gd"})
+RESERVED = frozenset({"trk", "sv", "gd", "ka"})
 
 _KEYWORDS = frozenset({"and", "or", "not", "true", "false", "let", "ite", "distinct", "xor"})
 
@@ -409,7 +409,13 @@ def _bool_var(p: Printer, t: BoolVar) -> str:
 
 def _cmp(p: Printer, t: Cmp) -> str:
     rel, left, right = t
-    return f"({rel} {_int(p, left)} {_int(p, right)})"
+    a, b = _int(p, left), _int(p, right)
+    if rel == "=":
+        # as two inequalities: Z3 splits an equality so when it first simplifies a problem,
+        # but not in a solver that has checked already, whose difference-logic theory then
+        # gives up on it ("incomplete") inside a clause
+        return f"(and (<= {a} {b}) (>= {a} {b}))"
+    return f"({rel} {a} {b})"
 
 
 def _implies(p: Printer, t: Implies) -> str:

@@ -148,6 +148,8 @@ def _due_var(i: int) -> BoolVar:
 
 #: the latest end of the new activities
 MAKESPAN = IntVar("makespan")
+#: the current moment, as a variable (``moment`` encodings: see :func:`encode`)
+NOW = IntVar("now")
 
 
 @dataclass(frozen=True)
@@ -325,14 +327,17 @@ def relation_atoms(
 
 
 class _Encoder:
-    def __init__(self, graph: Graph, *, explain: bool) -> None:
+    def __init__(self, graph: Graph, *, explain: bool, moment: bool = False) -> None:
         self.g = graph
         self.p: Problem = graph.problem
         self.explain = explain
+        self.moment = moment
         self.smt = SmtProblem()
         self.enc = Encoding(graph, self.smt)
         self.H = self.p.horizon
         self.now = self.p.now
+        # what constraints say "now" with: the moment itself, or its variable
+        self.now_t: IntTerm = NOW if moment else self.now
         # the live nodes in id order, and indexed by value and by timeline: the scans by
         # value below (norms, persistence) were quadratic (a third of encoding 3,800 nodes)
         self.nodes: list[Node] = list(graph)
@@ -392,6 +397,9 @@ class _Encoder:
 
     def run(self) -> Encoding:
         g = self.g
+        if self.moment:
+            self.smt.declare(NOW)
+            self.smt.add(eq(NOW, self.now))
         self._aliases()
         for node in self.nodes:
             self._declare(node)
@@ -404,7 +412,7 @@ class _Encoder:
                 self._justify(node)
             if node.kind is NodeKind.HEAD and node.role is Role.ACTUATOR:
                 self.hard(
-                    implies(self.enc.p(node.nid), ge(self.s(node.nid), self.now)),
+                    implies(self.enc.p(node.nid), ge(self.s(node.nid), self.now_t)),
                     Why("now", f"robot behaviours cannot start before now ({self.now})"),
                 )
         for nid in g.hypotheses:
@@ -441,6 +449,10 @@ class _Encoder:
         lit = self.enc.presence[nid] = presence_var(nid)
         self.smt.declare(lit)
 
+    def _at(self, t: int) -> IntTerm:
+        """A bound at ``t``: said with the moment's variable when ``t`` is now."""
+        return self.now_t if t == self.now else t
+
     def _existing(self, node: Node) -> None:
         ex = node.existing
         assert ex is not None
@@ -449,14 +461,15 @@ class _Encoder:
         parts: list[BoolTerm] = []
         (slo, shi), (elo, ehi) = ex.start, ex.end
         s, e = self.enc.points(node.nid)
+        at = self._at
         if slo is not None:
-            parts.append(ge(s, slo))
+            parts.append(ge(s, at(slo)))
         if shi is not None:
-            parts.append(le(s, shi))
+            parts.append(le(s, at(shi)))
         if elo is not None:
-            parts.append(ge(e, elo))
+            parts.append(ge(e, at(elo)))
         if ehi is not None:
-            parts.append(le(e, ehi))
+            parts.append(le(e, at(ehi)))
         if parts:
             self.hard(implies(p, and_(*parts)), why)
 
@@ -502,7 +515,7 @@ class _Encoder:
             for c in cutters:
                 options.append(and_(self.enc.p(c), eq(e, self.s(c))))
             self.hard(implies(self.enc.p(node.nid), or_(*options)), why)
-            self.hard(implies(self.enc.p(node.nid), ge(e, self.now)), why)
+            self.hard(implies(self.enc.p(node.nid), ge(e, self.now_t)), why)
 
     # -- justification ---------------------------------------------------------------------
 
@@ -562,7 +575,7 @@ class _Encoder:
             return
         if node.role is Role.ACTUATOR and res.kind in (ResolverKind.EXPAND, ResolverKind.PRIMITIVE):
             self.hard(
-                implies(lit, ge(self.s(nid), self.now)),
+                implies(lit, ge(self.s(nid), self.now_t)),
                 Why("now", f"robot behaviours cannot start before now ({self.now})"),
             )
         if res.kind is ResolverKind.PRIMITIVE:
@@ -586,7 +599,7 @@ class _Encoder:
     def _hypothesis(self, node: Node) -> None:
         p = self.enc.p(node.nid)
         self.hard(
-            implies(p, le(self.s(node.nid), self.now)),
+            implies(p, le(self.s(node.nid), self.now_t)),
             Why("inference", f"an inference holds now or in the past ({node.ref})"),
         )
         last = dict(self.p.last_inference).get(node.ref.variable)
@@ -602,7 +615,7 @@ class _Encoder:
                 cnode = self.g.node(child)
                 if cnode.optional_goal:
                     self.hard(
-                        implies(self.enc.p(child), ge(self.e(node.nid), self.now)),
+                        implies(self.enc.p(child), ge(self.e(node.nid), self.now_t)),
                         Why("moot", f"{cnode.ref} is only wanted while {node.ref} holds"),
                     )
 
@@ -621,7 +634,7 @@ class _Encoder:
             assert pex is not None
             self.hard(implies(p, self.enc.p(parent)), Why("structure", "goal of a context"))
             self.hard(
-                implies(p, ge(self.e(parent), self.now)),
+                implies(p, ge(self.e(parent), self.now_t)),
                 Why("moot", f"{goal.ref} is only wanted while {pex.ref} holds"),
             )
             for spec, a, b, why in goal_parent_constraints(self.g, node):
@@ -867,7 +880,7 @@ class _Encoder:
             # the period in which the norm applies: both triggers hold (and meet the norm's
             # conditions); it is due if its part in an enabled window from now on is not empty
             period: list[BoolTerm] = [lt(self.s(x), self.e(y)) for x in triggers for y in triggers]
-            period += [lt(self.now, self.e(y)) for y in triggers]
+            period += [lt(self.now_t, self.e(y)) for y in triggers]
             period.append(self._conditions(ob.norm, ob.context, ob.scope))
             enabled: list[BoolTerm] = []
             for w0, w1 in ob.windows:
@@ -915,7 +928,7 @@ class _Encoder:
             if node.optional_goal and node.parent is not None and g.is_alive(node.parent):
                 parent = g.node(node.parent)
                 lit = enc.choice.get((node.parent, node.parent_resolver or 0), FALSE)
-                live = ge(self.e(parent.nid), self.now)
+                live = ge(self.e(parent.nid), self.now_t)
                 smt.soft(implies(and_(lit, live), enc.p(node.nid)), 1, "goals")
         for inst in enc.obligations:
             met = implies(inst.due, or_(*(enc.p(a) for a in inst.obligation.alternatives)))
@@ -949,13 +962,18 @@ class _Encoder:
         if ends:
             m = enc.makespan = MAKESPAN
             smt.declare(m)
-            smt.add(ge(m, self.now))
+            smt.add(ge(m, self.now_t))
             for n in ends:
                 new = enc.p(n.nid) if not n.needs_justification else enc.new_lit.get(n.nid, FALSE)
                 smt.add(implies(new, ge(sub(m, self.e(n.nid)), 0)))
             smt.minimize(m)
 
 
-def encode(graph: Graph, *, explain: bool = False) -> Encoding:
-    """Encode ``graph``; in explain mode track every meaningful assertion by its Why."""
-    return _Encoder(graph, explain=explain).run()
+def encode(graph: Graph, *, explain: bool = False, moment: bool = False) -> Encoding:
+    """Encode ``graph``; in explain mode track every meaningful assertion by its Why.
+
+    A ``moment`` encoding says "now" with a variable fixed by one assertion, so that the
+    encodings of successive moments of a run share every other assertion that does not
+    change (what a kept solver reuses); the answers are the same problem's.
+    """
+    return _Encoder(graph, explain=explain, moment=moment).run()

@@ -28,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from smtplan.encode.smt import Session, SmtResult, SmtStatus
+from smtplan.encode.smt import Session, SmtResult, SmtStatus, SolverCache
 from smtplan.encode.terms import BoolConst, BoolTerm, BoolVar, le
 from smtplan.planning.encoder import DENSE, GROUPS, Encoding, Model
 from smtplan.planning.plan import Outcome
@@ -67,14 +67,15 @@ def search(
     timeout_ms: int | None,
     makespan: Callable[[Model], int | None],
     refine: Refine | None = None,
+    cache: SolverCache | None = None,
 ) -> Found:
     """Search the encoding for the best plan (see the module docstring).
 
     ``makespan`` gives the makespan of the plan built from a model (None: it adds no
     activity that counts); ``refine`` the lazy constraints the plan of a model breaks (none:
-    the model may be taken).
+    the model may be taken); ``cache`` a solver kept from earlier steps (None: a fresh one).
     """
-    sess = enc.smt.session(timeout_ms, PROOF_CONFLICTS)
+    sess = enc.smt.session(timeout_ms, PROOF_CONFLICTS, cache)
     try:
         return _search(enc, sess, makespan, _lazy(enc, refine))
     finally:

@@ -22,6 +22,7 @@ from fractions import Fraction
 
 from smtplan.core.norms import exact
 from smtplan.core.why import Why
+from smtplan.encode.smt import SolverCache
 from smtplan.planning import explain
 from smtplan.planning.build import Builder, Built, known
 from smtplan.planning.encoder import Encoding, encode
@@ -37,20 +38,38 @@ __all__ = ["Planner", "plan"]
 
 
 class Planner:
-    """The planner of one run: plans its steps one after another (see :func:`plan`).
+    """The planner of one run: plans its steps one after another, keeping its Z3 solver.
 
-    The executive, the ROS node and the benchmarks of a run plan through one of these, so
-    that what a step costs can follow what changed since the step before.
+    A step of a run differs little from the one before, so the solver keeps what it was given
+    (:class:`~smtplan.encode.smt.SolverCache`): a step parses and internalises only the
+    assertions that are new, which is most of what a fresh step costs on small problems.
+    Every step is answered over exactly its problem; among equally good plans the one chosen
+    may differ from a fresh :func:`plan`'s, and the same sequence of problems gets the same
+    sequence of plans in every process.  ``fresh=True`` plans every step from nothing.
     """
 
+    def __init__(self, *, fresh: bool = False) -> None:
+        self._cache = None if fresh else SolverCache()
+
     def __call__(self, problem: Problem, /) -> Plan:
-        return plan(problem)
+        return plan(problem, _cache=self._cache)
+
+    @property
+    def reuse(self) -> dict[str, int]:
+        """What the kept solver saved: assertions ``parsed`` and ``reused`` over the steps so
+        far, and how many times the solver was started afresh (``rebuilds``)."""
+        c = self._cache
+        if c is None:
+            return {"parsed": 0, "reused": 0, "rebuilds": 0}
+        return {"parsed": c.parsed, "reused": c.reused, "rebuilds": c.rebuilds}
 
     def close(self) -> None:
-        """Release what the planner keeps between steps."""
+        """Free the kept solver (a later step starts a fresh one)."""
+        if self._cache is not None:
+            self._cache.close()
 
 
-def plan(problem: Problem) -> Plan:
+def plan(problem: Problem, *, _cache: SolverCache | None = None) -> Plan:
     """Plan ``problem``: infer, choose resolvers and schedule in one Z3 problem.
 
     Returns
@@ -65,11 +84,15 @@ def plan(problem: Problem) -> Plan:
     """
     t0 = time.perf_counter()
     graph = prune(unroll(problem))
-    enc = encode(graph)
+    enc = encode(graph, moment=_cache is not None)
     builder = Builder(graph)
     try:
         found = search(
-            enc, problem.settings.timeout_ms, builder.makespan, refine(enc, builder.build)
+            enc,
+            problem.settings.timeout_ms,
+            builder.makespan,
+            refine(enc, builder.build),
+            _cache,
         )
         if found.model is None:
             return _no_model(graph, found, time.perf_counter() - t0)

@@ -52,7 +52,7 @@ A, B, C = BoolVar("p", (1,)), BoolVar("r", (1, 2)), BoolVar("makespan")
         (le(0, X), "(<= 0 s7)"),
         (lt(X, -5), "(< s7 (- 5))"),
         (ge(Sub(X, Y), 1), "(>= (- s7 e7) 1)"),
-        (eq(X, Y), "(= s7 e7)"),
+        (eq(X, Y), "(and (<= s7 e7) (>= s7 e7))"),
         (Not(A), "(not p1)"),
         (And((A, B)), "(and p1 r1_2)"),
         (Or((A, Not(B))), "(or p1 (not r1_2))"),
