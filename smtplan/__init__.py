@@ -17,8 +17,8 @@ that ``import smtplan`` costs nothing)::
 
 Domains: :func:`load_domain`, :func:`parse_domain`, :func:`check_domain`.
 Scenarios: :func:`load_scenario`, :func:`build_scenario` (in code), :func:`replace`.
-Plans: :func:`plan`, :func:`drop_norm`, :func:`harden` (the :class:`Plan` and
-:class:`Contrast` answers).
+Plans: :func:`plan`, :class:`Planner` (moment after moment), :func:`drop_norm`,
+:func:`harden` (the :class:`Plan` and :class:`Contrast` answers).
 Runs: :func:`run`, with sensor sources (:class:`SensorSource`) and executors
 (:class:`Executor`) of one's own.
 Studies: :func:`load_study`, :func:`study`.
@@ -40,6 +40,7 @@ __all__ = [
     "Plan",
     "PlanActivity",
     "PlanStatus",
+    "Planner",
     "Reading",
     "Role",
     "RunResult",

@@ -57,6 +57,7 @@ from smtplan.execution.interfaces import (
 from smtplan.execution.sensors import ScriptedSensors
 from smtplan.planning.contrast import Contrast
 from smtplan.planning.plan import Outcome, Plan, PlanActivity, PlanStatus, Unplanned
+from smtplan.planning.solve import Planner as _Planner
 from smtplan.planning.violations import Violation
 from smtplan.scenario.loader import load_scenario as _load_scenario
 from smtplan.scenario.model import Scenario
@@ -80,6 +81,7 @@ __all__ = [
     "Plan",
     "PlanActivity",
     "PlanStatus",
+    "Planner",
     "Reading",
     "Role",
     "RunResult",
@@ -291,6 +293,42 @@ def plan(
         if note.severity is Severity.WARNING:
             warnings.warn(note.message, SmtPlanWarning, stacklevel=2)
     return ans.plan
+
+
+class Planner:
+    """Plans moment after moment, keeping its solver from one to the next.
+
+    For a loop of one's own (a robot, a simulator): each :meth:`plan` answers as
+    :func:`plan` would at that moment, and costs what changed since the moment before,
+    not the whole problem again.  The same sequence of calls gives the same plans in every
+    process.  Use it as a context manager, or :meth:`close` it when done.
+    """
+
+    def __init__(self) -> None:
+        self._planner = _Planner()
+
+    def plan(
+        self,
+        sc: Scenario,
+        *,
+        at: int | None = None,
+        norms: NormMode | str | None = None,
+        timeout_ms: int | None = None,
+    ) -> Plan:
+        """Infer and plan ``sc`` at ``at`` (the arguments and errors of :func:`plan`)."""
+        check_moment(sc, at, "at")
+        request = PlanRequest(at, _mode(norms), timeout_ms)
+        return self._planner(_commands.problem_for(sc, request))
+
+    def close(self) -> None:
+        """Free the kept solver (a later :meth:`plan` starts a fresh one)."""
+        self._planner.close()
+
+    def __enter__(self) -> Planner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def drop_norm(

@@ -178,6 +178,16 @@ def test_a_plan_is_typed_and_gives_its_json(office: smtplan.Scenario) -> None:
     assert p.to_json()["activities"][-1]["value"] in ("ShowNote", "OnCall", "Due")
 
 
+def test_a_planner_plans_moment_after_moment_as_plan_does(office: smtplan.Scenario) -> None:
+    with smtplan.Planner() as planner:
+        for t in (0, 1000, 1500, 4000):
+            assert planner.plan(office, at=t).to_json() | {"solve_seconds": 0, "stats": {}} == (
+                smtplan.plan(office, at=t).to_json() | {"solve_seconds": 0, "stats": {}}
+            )
+        with pytest.raises(smtplan.SmtPlanError, match="outside the scenario's time"):
+            planner.plan(office, at=70_000)
+
+
 def test_a_moment_outside_the_scenario_is_refused(office: smtplan.Scenario) -> None:
     with pytest.raises(smtplan.SmtPlanError) as err:
         smtplan.plan(office, at=70_000)
