@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from smtplan.app.bench import driver, report
+from smtplan.app.bench import driver, inference, report, targets
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -17,34 +17,45 @@ def _write(d: Path, name: str, data: dict) -> None:
     (d / f"{name}.json").write_text(json.dumps(data))
 
 
+def _case(extra: int, median: float, fresh: float) -> dict:
+    return {
+        "domain": "hospital",
+        "trial": 1,
+        "norms": "hard",
+        "extra": extra,
+        "median_ms": median,
+        "p95_ms": median + 1,
+        "first_ms": median + 2,
+        "fresh_median_ms": fresh,
+        "fresh_p95_ms": fresh + 1,
+        # the timed pass: 3 ms in Z3's checks, 1 ms encoding, of 5 ms
+        "phase_seconds": {"z3_check": 0.003, "encode": 0.001},
+        "phase_total_s": 0.005,
+    }
+
+
 def test_the_report_shows_every_measured_number_and_names_what_is_missing(
     tmp_path: Path,
 ) -> None:
-    _write(
-        tmp_path,
-        "inference",
-        {
-            "repeats": 7,
-            "steps": [
-                {
-                    "domain": "hospital",
-                    "trial": 1,
-                    "norms": "hard",
-                    "extra": e,
-                    "median_ms": m,
-                    "p95_ms": m + 1,
-                }
-                for e, m in ((0, 4.25), (8, 5.5), (32, 6.0), (128, 12.0))
-            ],
-            "lucia": {
-                "ticks": 31,
-                "solves": 15,
-                "solve_median_ms": 3.5,
-                "solve_p95_ms": 9.0,
-                "tick_median_ms": 0.04,
-            },
+    data = {
+        "repeats": 7,
+        "moments": {"first_ms": 2000, "every_ms": 50},
+        "steps": [
+            _case(e, m, f)
+            for e, m, f in ((0, 1.5, 4.25), (8, 5.5, 6.0), (32, 6.0, 7.0), (128, 12.0, 13.0))
+        ],
+        "lucia": {
+            "ticks": 31,
+            "solves": 15,
+            "solve_median_ms": 3.5,
+            "solve_p95_ms": 9.0,
+            "tick_median_ms": 0.04,
+            "phase_seconds": {"z3_check": 0.01},
+            "phase_total_s": 0.04,
         },
-    )
+    }
+    data["targets"] = inference.judge(data)
+    _write(tmp_path, "inference", data)
     _write(
         tmp_path,
         "scaling",
@@ -72,10 +83,10 @@ def test_the_report_shows_every_measured_number_and_names_what_is_missing(
     )
     text = report.report(tmp_path)
     assert "Measured on 2 cores of " in text and ", Linux-test, Python 3.11.7, Z3 " in text
-    assert "over 7 steps" in text
+    assert "at 2000, 2050, 2100, ... ms" in text and "over 7 steps" in text
     assert (
-        "| hospital | 1 | hard | 4.2 / 5.2 ms | 5.5 / 6.5 ms | 6.0 / 7.0 ms | 12.0 / 13.0 ms |"
-        in text
+        "| hospital | 1 | hard | 1.5 / 2.5 ms (4.2) | 5.5 / 6.5 ms (6.0) | 6.0 / 7.0 ms (7.0) | "
+        "12.0 / 13.0 ms (13.0) |" in text
     )
     assert "15 solves, median 3.5 ms, p95 9.0 ms" in text
     assert "| 32 | 4 | 150.2 ms | 180.0 ms | 135 | 10/12 | 234 | 97 MB |" in text
@@ -84,15 +95,29 @@ def test_the_report_shows_every_measured_number_and_names_what_is_missing(
     for missing in ("planner", "peers", "temporal", "chain", "closed_loop", "sim"):
         assert f"Not measured: no `{missing}.json`" in text
     assert "Command: `smtplan bench scaling`" in text
-    # the targets summary: the inference row misses (median 12 ms with 128 extra), scaling meets
-    assert "### Targets: 2 of 3 met" in text
-    assert "| inference | hospital: a step's median <= 5 ms and p95 <= 20 ms | 1/4 cases" in text
-    assert "| 1/4 met |" in text
-    assert "| scaling | K=32 B=4 median <= 200 ms | 150 | met |" in text
+    # the step targets, in their order: the step meets, +128 misses and says where the time goes
+    n = len(targets.HEADLINE)
+    assert f"### The cost of a planning step: 1 of {n} targets met" in text
     assert (
-        "| inference | Lucia run: a solve's median <= 5 ms, p95 <= 20 ms | 3.5 / 9.0 ms | met |"
+        f"| inference | {targets.STEP.label} | median 1.5 ms, p95 up to 2.5 ms (1 case; fresh "
+        "plan: median 4.2 ms) | met | - |" in text
+    )
+    assert (
+        f"| inference | {targets.STEP_EXTRA.label} | median 12.0 ms (1 case; fresh plan: median "
+        "13.0 ms) | **missed** | of a 12.0 ms step: Z3 checks 60%, encoding 20%, the rest (Python "
+        "around them) 20% |" in text
+    )
+    assert f"| inference | {targets.LUCIA_SOLVE.label} | 3.5 / 9.0 ms | **missed** |" in text
+    assert (
+        f"| planner | {targets.PLANNER_K[16].label} | not measured (run `smtplan bench planner`)"
         in text
     )
+    lines = [line for line in text.splitlines() if line.startswith("| ") and "|---" not in line]
+    assert [t.label for t in targets.HEADLINE] == [
+        line.split(" | ")[1] for line in lines[1 : n + 1]
+    ]
+    assert "### Other targets: 1 of 1 met" in text
+    assert "| scaling | K=32 B=4 median <= 200 ms | 150 | met |" in text
 
 
 def test_the_readme_block_is_replaced_and_nothing_else(tmp_path: Path) -> None:

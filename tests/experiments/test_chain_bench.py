@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from smtplan.app.bench import chain
+from smtplan.app.bench import chain, targets
 
 
 @pytest.mark.parametrize("mode", list(chain.Mode))
@@ -34,5 +34,6 @@ def test_the_benchmark_prints_its_rows_and_writes_them(
     assert data["targets"] == []
     assert chain.main(["--sizes", "5000", "--json", str(out)]) == 0
     (target,) = json.loads(out.read_text())["targets"]
-    assert target["target"] == "5,000 activities built forward, one constraint at a time, <= 5 s"
-    assert isinstance(target["pass"], bool) and target["value"] > 0
+    assert (target["key"], target["target"]) == ("chain", targets.CHAIN.label)
+    assert isinstance(target["pass"], bool) and target["value"].endswith(" s")
+    assert target["where"].startswith("of ") and "posting the 9,999 constraints" in target["where"]

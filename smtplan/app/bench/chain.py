@@ -30,12 +30,13 @@ from enum import StrEnum
 from pathlib import Path
 
 from smtplan.app.bench.common import run_main, write_json
+from smtplan.app.bench.targets import CHAIN, verdict
 from smtplan.temporal.stn import STN
 
 __all__ = ["Mode", "Row", "build_chain", "main"]
 
 #: The target on a 2-core machine: (mode, activities, limit in seconds).
-TARGET = ("forward", 5_000, 5.0)
+TARGET = ("forward", 5_000, CHAIN.limits[0])
 
 #: Above this many activities the quadratic modes are not run (they would take minutes).
 QUADRATIC_MAX = 2_000
@@ -51,13 +52,16 @@ class Mode(StrEnum):
 
 @dataclass
 class Row:
-    """One measurement: the seconds to build the chain and answer its bounds."""
+    """One measurement: the seconds to build the chain and answer its bounds (``build_s`` of
+    them posting the constraints, ``bounds_s`` answering every bound at the end)."""
 
     mode: Mode
     activities: int
     seconds: float
     per_constraint_us: float
     agree: bool
+    build_s: float = 0.0
+    bounds_s: float = 0.0
 
 
 def build_chain(n: int, mode: Mode) -> STN:
@@ -83,12 +87,21 @@ def measure(n: int, mode: Mode) -> Row:
     """Time building the chain and asking every bound; check them against a recomputation."""
     t0 = time.perf_counter()
     stn = build_chain(n, mode)
+    t1 = time.perf_counter()
     bounds = stn.all_bounds()
     seconds = time.perf_counter() - t0
     fresh = stn.copy()
     fresh.recompute()
     n_constraints = stn.n_constraints
-    return Row(mode, n, seconds, 1e6 * seconds / n_constraints, fresh.all_bounds() == bounds)
+    return Row(
+        mode,
+        n,
+        seconds,
+        1e6 * seconds / n_constraints,
+        fresh.all_bounds() == bounds,
+        round(t1 - t0, 4),
+        round(t0 + seconds - t1, 4),
+    )
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -120,9 +133,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     targets = []
     print("\ntargets (2-core machine):")
     if hit:
-        ok = hit[0].seconds <= limit
-        targets.append({"target": label, "value": round(hit[0].seconds, 3), "pass": ok})
-        print(f"  {'PASS' if ok else 'MISS'} {label}: {hit[0].seconds:.2f} s")
+        r = hit[0]
+        ok = r.seconds <= limit
+        where = (
+            f"of {r.seconds:.2f} s: posting the {2 * size - 1:,} constraints {r.build_s:.2f} s, "
+            f"the bounds at the end {r.bounds_s:.2f} s"
+        )
+        targets.append(verdict(CHAIN, f"{r.seconds:.2f} s", ok, where))
+        print(f"  {'PASS' if ok else 'MISS'} {label}: {r.seconds:.2f} s")
     else:
         print(f"  {label}: not measured at these sizes")
     if args.json:

@@ -28,9 +28,12 @@ Compared per problem: the in-process solve time (median of ``--repeats``), the w
 (``--runs`` subprocesses, the import of UP counted), the plan (valid? UP's ``PlanValidator``
 and, for smtplan, :mod:`smtplan.app.validator`; does it respect the norm?  which interaction
 behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's step at least
-3x faster than tamer's and 10x faster than aries' in-process, a whole ``smtplan plan`` under
-0.5 s, the same plan every run.  Writes ``figures/peers.png`` of the checkout (a quick run:
-next to the JSON).
+3x faster than tamer's and 10x faster than aries' in-process *in every run*: the comparison is
+made ``--rounds`` times (each a median of ``--repeats`` solves on both sides, the UP side in a
+fresh worker) and the smallest ratio counts; a missed one says where smtplan's solve goes (its
+phases timed on the same problem).  And the same plan every run.  (The whole ``smtplan plan``
+has its own target, measured without UP by the step benchmark.)  Writes ``figures/peers.png``
+of the checkout (a quick run: next to the JSON).
 
 UP need not be installed in the project's interpreter: ``--up-python PATH`` (or the
 environment variable ``SMTPLAN_UP_PYTHON``) runs the UP side in another one; without either,
@@ -57,7 +60,16 @@ from pathlib import Path
 from typing import Any
 
 from smtplan.app import hospitals as hg
-from smtplan.app.bench.common import checkout, figures_dir, run_main, write_json
+from smtplan.app.bench.common import (
+    PhaseTimer,
+    checkout,
+    figures_dir,
+    run_main,
+    shares,
+    where_text,
+    write_json,
+)
+from smtplan.app.bench.targets import PEERS_ARIES, PEERS_TAMER, Target, verdict
 from smtplan.app.checkout import find_checkout
 from smtplan.app.validator import validate
 from smtplan.planning.snapshot import problem_at
@@ -68,7 +80,8 @@ from smtplan.scenario.loader import load_scenario
 UP_WORKER = Path(__file__).resolve().with_name("peers_up.py")
 ENGINES = ("aries", "tamer")
 
-TARGETS = {"tamer_speedup": 3.0, "aries_speedup": 10.0, "whole_s": 0.5}
+#: the speed-up targets on trial 2: engine -> its target
+SPEEDUPS: dict[str, Target] = {"tamer": PEERS_TAMER, "aries": PEERS_ARIES}
 
 
 def situation(
@@ -352,10 +365,6 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
         )
         ax.set_ylabel(label)
         ax.grid(True, axis="y", which="both", alpha=0.3)
-    axes[1].axhline(TARGETS["whole_s"], color="grey", ls="--", lw=1)
-    axes[1].text(
-        -0.4, TARGETS["whole_s"] * 1.08, "target 0.5 s (smtplan)", fontsize=8, color="grey"
-    )
     axes[0].legend(fontsize=8)
     axes[0].set_title("smtplan vs unified-planning (aries, tamer) on the same problems")
     axes[1].set_xticks(range(len(names)), names, rotation=30, ha="right")
@@ -380,6 +389,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--up-python", help="an interpreter with unified-planning, up-aries, up-tamer")
     ap.add_argument("--repeats", type=int, default=5, help="in-process solves per problem")
     ap.add_argument("--runs", type=int, default=4, help="whole processes per problem")
+    ap.add_argument(
+        "--rounds", type=int, default=3, help="in-process comparisons of trial 2 (every run counts)"
+    )
     ap.add_argument("--limit-s", type=float, default=30.0, help="time limit per solve")
     ap.add_argument("--json", type=Path)
     ap.add_argument(
@@ -430,6 +442,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 versions.update(side.get("versions", {}))
                 if not side.get("solved"):
                     failed[(engine, b)] = k
+            if pr["name"] == "trial 2":
+                row["smtplan"]["phase_shares"] = phase_shares(pr["scenario"], pr["at"], repeats)
+                n = 2 if args.quick else args.rounds
+                row["rounds"] = rounds(python, pr, row, n, repeats, args.limit_s)
             rows.append(row)
             _print_row(row)
     print(
@@ -453,6 +469,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
                 "repeats": repeats,
                 "runs": runs,
+                "rounds": 2 if args.quick else args.rounds,
                 "limit_s": args.limit_s,
                 "rows": rows,
                 "targets": targets,
@@ -489,33 +506,71 @@ def _print_row(row: dict[str, Any]) -> None:
         )
 
 
+def rounds(
+    python: str, pr: dict[str, Any], row: dict[str, Any], n: int, repeats: int, limit_s: float
+) -> list[dict[str, Any]]:
+    """The in-process comparison of ``row`` made ``n`` times in all (its first is the row's
+    own): per round, each side's median solve in ms (None: no plan)."""
+    first = {"smtplan": row["smtplan"]["solve_ms"]}
+    first.update(
+        {e: row[e].get("solve_ms") if row.get(e, {}).get("solved") else None for e in ENGINES}
+    )
+    out = [first]
+    problem = problem_at(load_scenario(pr["scenario"]), pr["at"])
+    for _ in range(n - 1):
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            plan(problem)
+            times.append(time.perf_counter() - t0)
+        again: dict[str, Any] = {"smtplan": 1000 * statistics.median(times)}
+        for engine in ENGINES:
+            res, _, _ = run_worker(python, pr["situation"], engine, repeats, limit_s)
+            last = res["runs"][-1] if res is not None and res["runs"] else {}
+            solved = last.get("status") in ("SOLVED_SATISFICING", "SOLVED_OPTIMALLY")
+            again[engine] = (
+                1000 * statistics.median(res["solve_s"]) if res is not None and solved else None
+            )
+        out.append(again)
+    return out
+
+
+def phase_shares(scenario: Path, at: int, repeats: int) -> dict[str, float]:
+    """Where smtplan's solve of the problem goes: its phases' shares over ``repeats`` solves."""
+    problem = problem_at(load_scenario(scenario), at)
+    timer = PhaseTimer()
+    with timer.installed(), timer.measure() as phases:
+        t0 = time.perf_counter()
+        for _ in range(repeats):
+            plan(problem)
+        total = time.perf_counter() - t0
+    return shares(phases, total)
+
+
 def _targets(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     out: list[dict[str, Any]] = []
     t2 = next((r for r in rows if r["name"] == "trial 2"), None)
     if t2 is not None:
         s = t2["smtplan"]
-        for engine, key in (("tamer", "tamer_speedup"), ("aries", "aries_speedup")):
-            e = t2.get(engine, {})
-            if e.get("solved") and e.get("solve_ms"):
-                ratio = e["solve_ms"] / s["solve_ms"]
-                out.append(
-                    {
-                        "target": f"trial 2: smtplan >= {TARGETS[key]:g}x faster than {engine} "
-                        "in-process",
-                        "value": f"{ratio:.2f}x",
-                        "pass": ratio >= TARGETS[key],
-                    }
-                )
-        out.append(
-            {
-                "target": f"trial 2: whole smtplan plan < {TARGETS['whole_s']} s",
-                "value": f"{s['whole_s']:.2f} s",
-                "pass": s["whole_s"] < TARGETS["whole_s"],
-            }
-        )
+        made = t2.get("rounds") or [
+            {"smtplan": s["solve_ms"], **{e: t2.get(e, {}).get("solve_ms") for e in ENGINES}}
+        ]
+        for engine, target in SPEEDUPS.items():
+            ratios = [r[engine] / r["smtplan"] for r in made if r.get(engine) and r["smtplan"]]
+            if not ratios:
+                continue
+            worst = min(ratios)
+            shown = f"{worst:.2f}x"
+            if len(ratios) > 1:
+                shown += f" (the smallest of {len(ratios)} runs: {worst:.2f}-{max(ratios):.2f}x)"
+            peer = statistics.median(r[engine] for r in made if r.get(engine))
+            where = where_text(s.get("phase_shares", {}), f"smtplan's {s['solve_ms']:.1f} ms solve")
+            where += f"; {engine} takes {peer:.1f} ms"
+            out.append(verdict(target, shown, worst >= target.limits[0], where))
     same = all(r["smtplan"]["distinct_plans"] == 1 for r in rows)
     out.append(
         {
+            "key": "peers-same",
             "target": "smtplan: the same plan every run (every problem)",
             "value": "yes" if same else "no",
             "pass": same,

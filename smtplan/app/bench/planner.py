@@ -3,9 +3,12 @@
 For each k, a generated variant of ``testSimplePlanner.ddl`` has actuators Robot1..Robotk, each
 with a MoveTo() that needs the shared LocalizationService (by RFID, impossible for its usbport,
 or by the laser scanner), and one goal ``Robot<i>::MoveTo()`` with ``Duration[7,INF]`` per
-robot.  Prints the median plan time of 5 runs in one process and the activities in the plan, next
-to the original's measurements on this kind of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at
-128, about 6 s at 240, no plan at all for k >= 260: its fixed capacity of 500 activities).
+robot.  Prints the median plan time of 5 fresh solves (``plan``: each problem is one moment) in
+one process and the activities in the plan, next to the original's measurements on this kind
+of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at 128, about 6 s at 240, no plan at all for
+k >= 260: its fixed capacity of 500 activities), and where a solve's time goes (one more solve,
+its phases timed).  Targets: k = 16 / 64 / 256 / 1000 in <= 20 / 50 / 200 / 1500 ms.  A run of
+some sizes (``--sizes``) replaces their rows in the JSON and keeps the others.
 
     python -m smtplan.app.bench.planner [--quick] [--sizes 2 4 8] [--json PATH]
 """
@@ -20,7 +23,16 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from smtplan.app.bench.common import run_main, write_json
+from smtplan.app.bench.common import (
+    PhaseTimer,
+    merge_rows,
+    read_json,
+    run_main,
+    shares,
+    where_text,
+    write_json,
+)
+from smtplan.app.bench.targets import PLANNER_K, verdict
 from smtplan.core.settings import Settings
 from smtplan.core.why import Why
 from smtplan.ddl import parse_domain, parse_unary_constraint
@@ -28,7 +40,7 @@ from smtplan.planning.problem import Goal, Problem
 from smtplan.planning.solve import plan
 
 ORIGINAL_MS = {32: 44, 64: 154, 128: 1000, 240: 6000}
-TARGETS_MS = {64: 150, 256: 1000, 1000: 10000}
+TARGETS_MS = {k: t.limits[0] for k, t in PLANNER_K.items()}
 
 
 def domain_text(k: int) -> str:
@@ -65,6 +77,7 @@ def domain_text(k: int) -> str:
 
 
 def problem(k: int) -> Problem:
+    """The planning problem of :func:`domain_text` with ``k`` robots: a MoveTo goal each."""
     dom = parse_domain(domain_text(k), f"testSimplePlanner-k{k}.ddl")
     dur = parse_unary_constraint("Duration[7,INF]")
     goals = tuple(
@@ -82,7 +95,9 @@ def problem(k: int) -> Problem:
 
 
 def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
+    """Plan each size ``repeats`` times (and once more with its phases timed)."""
     rows = []
+    timer = PhaseTimer()
     for k in sizes:
         pr = problem(k)
         times = []
@@ -92,6 +107,10 @@ def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
             result = plan(pr)
             times.append(time.perf_counter() - t0)
         assert result is not None
+        with timer.installed(), timer.measure() as phases:
+            t0 = time.perf_counter()
+            plan(pr)
+            timed = time.perf_counter() - t0
         ms = 1000 * statistics.median(times)
         rows.append(
             {
@@ -102,19 +121,30 @@ def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
                 "optimal": result.optimal,
                 "original_ms": ORIGINAL_MS.get(k),
                 "target_ms": TARGETS_MS.get(k),
+                "phase_shares": shares(phases, timed),
             }
         )
-        target = TARGETS_MS.get(k)
-        verdict = "" if target is None else ("PASS" if ms <= target else "MISS")
         orig = ORIGINAL_MS.get(k)
         print(
             f"k={k:5d}  plan {ms:9.1f} ms  activities {len(result.activities):5d}  "
             f"{result.status:8s} optimal={result.optimal!s:5s}  original "
-            f"{'' if orig is None else str(orig) + ' ms':>8s}  "
-            f"{'' if target is None else f'target <= {target} ms ' + verdict}",
+            f"{'' if orig is None else str(orig) + ' ms':>8s}",
             flush=True,
         )
     return rows
+
+
+def judge(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The targets of the sizes measured, met or missed."""
+    out = []
+    for r in rows:
+        target = PLANNER_K.get(r["k"])
+        if target is None:
+            continue
+        where = where_text(r.get("phase_shares", {}), f"a {r['median_ms']:.0f} ms solve")
+        passed = r["median_ms"] <= target.limits[0]
+        out.append(verdict(target, f"{r['median_ms']:.0f} ms", passed, where))
+    return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -125,10 +155,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
-    sizes = args.sizes or ([2, 4, 8] if args.quick else [2, 4, 8, 16, 32, 64, 128, 256, 1000])
-    rows = run(sizes, 2 if args.quick else args.repeats)
+    sizes = args.sizes or ([2, 4, 16] if args.quick else [2, 4, 8, 16, 32, 64, 128, 256, 1000])
+    measured = run(sizes, 2 if args.quick else args.repeats)
+    rows = merge_rows(read_json(args.json).get("rows", []), measured, lambda r: r["k"])
+    targets = judge(rows)
+    for t in targets:
+        print(f"target {t['target']}: {t['value']} {'PASS' if t['pass'] else 'MISS'}")
     if args.json:
-        write_json(args.json, {"benchmark": "planner-k-robots", "rows": rows})
+        write_json(args.json, {"benchmark": "planner-k-robots", "rows": rows, "targets": targets})
     return 0
 
 

@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from smtplan.app.bench.common import run_main
+from smtplan.app.bench.targets import HEADLINE, PLANNER_K
 from smtplan.app.checkout import find_checkout, require_checkout
 
 __all__ = ["END", "SECTIONS", "START", "machine_record", "report", "update_readme", "write"]
@@ -119,34 +120,88 @@ def _machine(d: Path, root: Path | None) -> str:
     )
 
 
+def _step_cell(r: dict[str, Any]) -> str:
+    """A case's step: in a run, median / p95, and the fresh plan's median (older results
+    have only the fresh one)."""
+    cell = f"{_ms(r['median_ms'])} / {_ms(r['p95_ms'])} ms"
+    if "fresh_median_ms" in r:
+        cell += f" ({_ms(r['fresh_median_ms'])})"
+    return cell
+
+
 def _inference(data: dict[str, Any]) -> list[str]:
-    out = [
-        "One inference-and-planning step at 2 s (context inference, goals, planning and "
-        "scheduling, exact bounds), in-process, median / p95 over "
-        f"{data.get('repeats', 'repeated')} steps, with 0, 8, 32 and 128 extra irrelevant "
-        "activities in the network.  Target: median <= 5 ms, p95 <= 20 ms.",
+    every = (data.get("moments") or {}).get("every_ms")
+    out = []
+    if every is not None:
+        first = data["moments"]["first_ms"]
+        out.append(
+            "One inference-and-planning step (context inference, goals, planning and scheduling, "
+            f"exact bounds), in-process, with 0, 8, 32 and 128 extra irrelevant activities in the "
+            f"network.  In a run: one `Planner` plans the same situation at {first}, "
+            f"{first + every}, {first + 2 * every}, ... ms (the clock advances, no reading "
+            f"changes), median / p95 over {data.get('repeats', '?')} steps, the first included; "
+            f"in brackets the median of a fresh `plan` of the moment at {first} ms, from nothing "
+            "each time (as `smtplan plan`)."
+        )
+    else:
+        out.append(
+            "One inference-and-planning step at 2 s, a fresh `plan` each time, median / p95 over "
+            f"{data.get('repeats', 'repeated')} steps, with 0, 8, 32 and 128 extra irrelevant "
+            "activities in the network."
+        )
+    out += [
         "",
-        "| domain | trial | norms | +0 | +8 | +32 | +128 | target |",
-        "|---|---|---|---|---|---|---|---|",
+        "| domain | trial | norms | +0 | +8 | +32 | +128 |",
+        "|---|---|---|---|---|---|---|",
     ]
     rows: dict[tuple[str, int, str], dict[int, dict[str, Any]]] = {}
     for r in data.get("steps", []):
         rows.setdefault((r["domain"], r["trial"], r["norms"]), {})[r["extra"]] = r
     for (dom, trial, norms), by in rows.items():
-        cells = [
-            f"{_ms(by[x]['median_ms'])} / {_ms(by[x]['p95_ms'])} ms" if x in by else "-"
-            for x in (0, 8, 32, 128)
-        ]
-        met = sum(_step_ok(r) for r in by.values())
-        out.append(
-            f"| {dom} | {trial} | {norms} | " + " | ".join(cells) + f" | {met}/{len(by)} met |"
+        cells = [_step_cell(by[x]) if x in by else "-" for x in (0, 8, 32, 128)]
+        out.append(f"| {dom} | {trial} | {norms} | " + " | ".join(cells) + " |")
+    ch = data.get("choices")
+    if ch:
+        cases = "; ".join(
+            f"{r['norms']} norms {_ms(r['median_ms'])} / {_ms(r['p95_ms'])} ms (fresh "
+            f"{_ms(r['fresh_median_ms'])} ms)"
+            for r in ch.get("cases", [])
         )
-    lucia = data.get("lucia")
-    if lucia:
+        plans = "; ".join(
+            f"at {s['at'] / 1000:g} s under {s['norms']} norms "
+            + ", ".join(b.split("::")[1] for b in s["behaviours"])
+            for s in ch.get("situations", [])
+        )
         out += [
             "",
-            f"testProactivePlanningLucia.ddl with its two traces, {lucia['ticks']} ticks: "
-            f"{lucia['solves']} solves, median {_ms(lucia['solve_median_ms'])} ms, p95 "
+            f"`domains/rounds.ddl` (`{ch['scenario']}`: a reminder spoken or displayed, the "
+            "main corridor or the garden, knocking or not, each decided by a norm and the "
+            f"costs), a step in a run: {cases}.  Its plans: {plans}.",
+        ]
+    run = data.get("run")
+    if run:
+        out += [
+            "",
+            "`smtplan run` of trial 2 on `hospital-norms.ddl` in-process (the app's run wiring, "
+            f"no outputs): the summary's `solve_ms_median` in {run['runs']} runs: "
+            + ", ".join(f"{m:.1f}" for m in run["solve_ms_medians"])
+            + f" ms ({run['solves'][0]} solves a run).",
+        ]
+    proc = data.get("process")
+    if proc:
+        out += [
+            "",
+            f"The whole `smtplan plan` of trial 2 at 2 s as a process: {proc['whole_s']:.2f} s "
+            f"(median of {proc['runs']}; a bare interpreter {proc['interpreter_s']:.2f} s, "
+            f"importing the command line {proc['import_cli_s']:.2f} s).",
+        ]
+    lucia = data.get("lucia")
+    if lucia:
+        through = " through one `Planner`" if "phase_seconds" in lucia else ""
+        out += [
+            "",
+            f"testProactivePlanningLucia.ddl with its two traces{through}, {lucia['ticks']} "
+            f"ticks: {lucia['solves']} solves, median {_ms(lucia['solve_median_ms'])} ms, p95 "
             f"{_ms(lucia['solve_p95_ms'])} ms per solve; a tick without a solve "
             f"{_ms(lucia['tick_median_ms'], 3)} ms (the original: a median of 7-22 ms per "
             "tick on this run).",
@@ -157,7 +212,7 @@ def _inference(data: dict[str, Any]) -> list[str]:
 def _planner(data: dict[str, Any]) -> list[str]:
     out = [
         "The planner on testSimplePlanner.ddl generated with k robots, each with a MoveTo "
-        "goal that needs the shared LocalizationService; median of 5 solves, next to the "
+        "goal that needs the shared LocalizationService; median of 5 fresh solves, next to the "
         "original's measurements on this kind of machine (it has no plan at all from k = 260: "
         "its fixed capacity of 500 activities):",
         "",
@@ -166,7 +221,8 @@ def _planner(data: dict[str, Any]) -> list[str]:
     ]
     for r in data.get("rows", []):
         orig = f"{r['original_ms']} ms" if r.get("original_ms") else "-"
-        target = f"<= {r['target_ms']} ms" if r.get("target_ms") else "-"
+        goal = PLANNER_K.get(r["k"])
+        target = f"<= {goal.limits[0]:g} ms" if goal is not None else "-"
         out.append(
             f"| {r['k']} | {r['activities']} | {_ms(r['median_ms'])} ms | "
             f"{_ok(r.get('optimal'))} | {orig} | {target} |"
@@ -234,7 +290,17 @@ def _peers(data: dict[str, Any]) -> list[str]:
             same.append("-" if not solved or n is None else ("yes" if n == 1 else f"no ({n})"))
         cols = [*cells, *whole, ", ".join(checks), "; ".join(acts), ", ".join(same)]
         out.append(f"| {r['name']} | " + " | ".join(cols) + " |")
-
+    for r in data.get("rows", []):
+        made = r.get("rounds") or []
+        if len(made) > 1:
+            out += [
+                "",
+                f"{r['name']}, in-process, {len(made)} runs (smtplan / aries / tamer, ms): "
+                + "; ".join(
+                    " / ".join(_ms(m.get(e)) for e in ("smtplan", "aries", "tamer")) for m in made
+                )
+                + ".",
+            ]
     return out + _targets(data)
 
 
@@ -261,41 +327,15 @@ def _interaction(e: dict[str, Any]) -> str:
     return "/".join(kinds) or "-"
 
 
-def _step_ok(row: dict[str, Any]) -> bool:
-    return row["median_ms"] <= 5 and row["p95_ms"] <= 20
+#: the benchmarks whose JSON carries its targets, in the order of the other targets' table
+_JUDGED = ("inference", "planner", "scaling", "peers", "chain", "closed_loop", "temporal", "study")
 
 
-def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
-    """Every target of every benchmark: (benchmark, target, measured, met)."""
-    out: list[tuple[str, str, str, bool]] = []
-    inf = _load(d, "inference")
-    if inf:
-        rows = inf.get("steps", [])
-        for dom in dict.fromkeys(r["domain"] for r in rows):
-            mine = [r for r in rows if r["domain"] == dom]
-            medians = [r["median_ms"] for r in mine]
-            out.append(
-                (
-                    "inference",
-                    f"{dom}: a step's median <= 5 ms and p95 <= 20 ms",
-                    f"{sum(map(_step_ok, mine))}/{len(mine)} cases; medians "
-                    f"{min(medians):.1f}-{max(medians):.1f} ms",
-                    all(map(_step_ok, mine)),
-                )
-            )
-        luc = inf.get("lucia")
-        if luc:
-            ok = luc["solve_median_ms"] <= 5 and luc["solve_p95_ms"] <= 20
-            shown = f"{luc['solve_median_ms']:.1f} / {luc['solve_p95_ms']:.1f} ms"
-            out.append(
-                ("inference", "Lucia run: a solve's median <= 5 ms, p95 <= 20 ms", shown, ok)
-            )
-    for r in (_load(d, "planner") or {}).get("rows", []):
-        if r.get("target_ms"):
-            label = f"k = {r['k']} robots in <= {r['target_ms']} ms"
-            ok = r["median_ms"] <= r["target_ms"]
-            out.append(("planner", label, f"{r['median_ms']:.0f} ms", ok))
-    for name in ("scaling", "peers", "temporal", "chain", "study"):
+def _verdicts(d: Path) -> list[dict[str, Any]]:
+    """Every target of every benchmark: ``benchmark``, ``target``, ``value``, ``pass`` and
+    where known ``key`` and ``where``."""
+    out: list[dict[str, Any]] = []
+    for name in _JUDGED:
         for t in (_load(d, name) or {}).get("targets", []):
             label = t["target"]
             if name == "temporal":
@@ -304,42 +344,68 @@ def _verdicts(d: Path) -> list[tuple[str, str, str, bool]]:
                 )
             val = t["value"]
             shown = f"{val:.3g}" if isinstance(val, float) else str(val)
-            out.append((name, label, shown, bool(t["pass"])))
-    cl = (_load(d, "closed_loop") or {}).get("long_run")
-    if cl:
-        ratio = cl["last_hour_median_ms"] / max(cl["first_hour_median_ms"], 1e-9)
-        rate, rss = cl["sim_s_per_wall_s"], cl["peak_rss_mb"]
-        out += [
-            (
-                "closed_loop",
-                "last hour's median tick <= 1.5x the first's",
-                f"{ratio:.2f}x",
-                ratio <= 1.5,
-            ),
-            ("closed_loop", "peak memory < 300 MB", f"{rss:.0f} MB", rss < 300),
-            ("closed_loop", ">= 1,000 simulated s per wall s", f"{rate:.0f}", rate >= 1000),
-        ]
+            out.append({**t, "benchmark": name, "target": label, "value": shown})
     for name, v in ((_load(d, "sim") or {}).get("variants") or {}).items():
         rate = v["summary"]["min_sim_s_per_wall_s"]
-        out.append(("sim", f"{name}: >= 50x real time (slowest trial)", f"{rate:.0f}x", rate >= 50))
+        out.append(
+            {
+                "benchmark": "sim",
+                "target": f"{name}: >= 50x real time (slowest trial)",
+                "value": f"{rate:.0f}x",
+                "pass": rate >= 50,
+            }
+        )
     for t in (_load(d, "ros") or {}).get("targets", []):
-        out.append(("ros", t["target"], str(t["value"]), bool(t["pass"])))
+        out.append({**t, "benchmark": "ros", "value": str(t["value"])})
     return out
+
+
+def _verdict_word(passed: bool) -> str:
+    return "met" if passed else "**missed**"
 
 
 def _summary(d: Path) -> list[str]:
     rows = _verdicts(d)
+    by_key = {r["key"]: r for r in rows if r.get("key")}
+    head = [by_key.get(t.key) for t in HEADLINE]
     if not rows:
         return []
-    met = sum(ok for *_, ok in rows)
+    measured = [r for r in head if r is not None]
     out = [
         "",
-        f"### Targets: {met} of {len(rows)} met",
+        f"### The cost of a planning step: {sum(bool(r['pass']) for r in measured)} of "
+        f"{len(HEADLINE)} targets met",
         "",
-        "| benchmark | target | measured | |",
-        "|---|---|---|---|",
+        "Each missed target says where the time goes, as its benchmark measured it (the shares "
+        "of a step's phases, or of a process).",
+        "",
+        "| benchmark | target | measured | | where the time goes |",
+        "|---|---|---|---|---|",
     ]
-    out += [f"| {b} | {t} | {m} | {'met' if ok else '**missed**'} |" for b, t, m, ok in rows]
+    for t, r in zip(HEADLINE, head, strict=True):
+        if r is None:
+            missing = f"not measured (run `smtplan bench {t.benchmark}`)"
+            out.append(f"| {t.benchmark} | {t.label} | {missing} | - | |")
+            continue
+        where = "-" if r["pass"] else r.get("where") or "-"
+        out.append(
+            f"| {t.benchmark} | {t.label} | {r['value']} | {_verdict_word(r['pass'])} | {where} |"
+        )
+    headline_keys = {t.key for t in HEADLINE}
+    others = [r for r in rows if r.get("key") not in headline_keys]
+    if others:
+        met = sum(bool(r["pass"]) for r in others)
+        out += [
+            "",
+            f"### Other targets: {met} of {len(others)} met",
+            "",
+            "| benchmark | target | measured | |",
+            "|---|---|---|---|",
+        ]
+        out += [
+            f"| {r['benchmark']} | {r['target']} | {r['value']} | {_verdict_word(r['pass'])} |"
+            for r in others
+        ]
     return out
 
 
@@ -393,11 +459,11 @@ def _closed_loop(data: dict[str, Any]) -> list[str]:
     return [
         f"A {r['hours']:.0f} h closed-loop run of the hospital (a child skips school every "
         f"10 minutes): {r['ticks']} ticks in {r['wall_s']:.1f} s, "
-        f"{r['sim_s_per_wall_s']:.0f} simulated s per wall s; tick p99 in the first hour "
-        f"{r['first_hour_p99_ms']:.1f} ms, in the last {r['last_hour_p99_ms']:.1f} ms (the "
-        f"tick's cost does not grow with the run); {r['solves']} solves, "
-        f"{r['live_activities_at_end']} live activities at the end, peak RSS "
-        f"{r['peak_rss_mb']:.0f} MB.",
+        f"{r['sim_s_per_wall_s']:.0f} simulated s per wall s; the median tick in the first "
+        f"hour {r['first_hour_median_ms']:.4f} ms, in the last {r['last_hour_median_ms']:.4f} "
+        f"ms; p99 {r['first_hour_p99_ms']:.1f} and {r['last_hour_p99_ms']:.1f} ms; "
+        f"{r['solves']} solves, {r['live_activities_at_end']} live activities at the end, peak "
+        f"RSS {r['peak_rss_mb']:.0f} MB.",
     ]
 
 

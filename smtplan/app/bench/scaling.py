@@ -17,12 +17,16 @@ per size, over ``--samples`` children starting to skip (default 12):
 * every plan the loop adopted, checked by the independent validator
   (:mod:`smtplan.app.validator`): every instance must pass.
 
-Each size runs in its own subprocess (so the peak memory is that size's).  Targets: K = 32
-with B = 4 at a median step of <= 200 ms; cost growing no faster than linearly in the number
-of activities between K = 8 and K = 64 (the exponent of a least-squares fit of
-log(latency) against log(activities), per B).  Writes ``figures/scaling_children.png`` and
-``figures/scaling_robots.png`` of the checkout (a quick run, or one outside a checkout: next
-to the JSON).  Needs nothing but the package.
+Each size runs in its own subprocess (so the peak memory is that size's), its closed loop
+planning through one :class:`~smtplan.planning.solve.Planner`; a full run also measures
+K = 128 with B = 16.  Targets: K = 64 with B = 8 at a median step of <= 150 ms; K = 128 with
+B = 16 at <= 1 s with every plan validated; K = 32 with B = 4 at <= 200 ms; cost growing no
+faster than linearly in the number of activities between K = 8 and K = 64 (the exponent of a
+least-squares fit of log(latency) against log(activities), per B).  A missed step target says
+where the step's time goes (its median phases).  A run of some sizes (``--children``,
+``--robots``) replaces their rows in the JSON and keeps the others.  Writes
+``figures/scaling_children.png`` and ``figures/scaling_robots.png`` of the checkout (a quick
+run, or one outside a checkout: next to the JSON).  Needs nothing but the package.
 
     python -m smtplan.app.bench.scaling [--quick] [--children 1 2 4] [--robots 1 2]
                                         [--samples 12] [--json PATH]
@@ -40,91 +44,36 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from smtplan.app.bench.common import (
+    PhaseTimer,
     figures_dir,
+    merge_rows,
     peak_rss_mb,
     percentile,
+    read_json,
     run_main,
+    shares,
+    where_text,
     write_json,
 )
+from smtplan.app.bench.targets import SCALING_K64, SCALING_K128, Target, verdict
 from smtplan.app.checkout import find_checkout
 
 CHILDREN = (1, 2, 4, 8, 16, 32, 64)
 ROBOTS = (1, 2, 4, 8)
+#: sizes measured besides the grid CHILDREN x ROBOTS (a full run)
+EXTRA_SIZES = ((128, 16),)
 TARGET = {"children": 32, "robots": 4, "median_ms": 200.0}
+#: the targets of the cost of a step: (K, B) -> its target
+STEP_TARGETS: dict[tuple[int, int], Target] = {(64, 8): SCALING_K64, (128, 16): SCALING_K128}
 FIT_RANGE = (8, 64)
 
 
 # -- one size (runs in a subprocess) ----------------------------------------------------------
-
-
-class PhaseTimer:
-    """Time the planner's phases by wrapping its functions (what exists is wrapped).
-
-    The phases are smtplan's ``unroll``/``prune`` (candidate activities), ``encode`` (the Z3
-    problem as text), Z3's ``from_string``/``check``/``model`` and the plan's ``build`` (the
-    chosen network and its bounds).  Whatever the planner no longer has is skipped.
-    """
-
-    def __init__(self) -> None:
-        self.totals: dict[str, float] = {}
-        self._undo: list[Callable[[], None]] = []
-
-    def _wrap(self, owner: Any, name: str, phase: str) -> None:
-        original = getattr(owner, name, None)
-        if original is None:
-            return
-        totals = self.totals
-
-        def timed(*args: Any, **kwargs: Any) -> Any:
-            t0 = time.perf_counter()
-            try:
-                return original(*args, **kwargs)
-            finally:
-                totals[phase] = totals.get(phase, 0.0) + time.perf_counter() - t0
-
-        setattr(owner, name, timed)
-        self._undo.append(lambda: setattr(owner, name, original))
-
-    def install(self) -> None:
-        """Wrap the phases."""
-        import z3
-
-        from smtplan.planning import build, solve
-
-        self._wrap(solve, "unroll", "unroll")
-        self._wrap(solve, "prune", "prune")
-        self._wrap(solve, "encode", "encode")
-        self._wrap(build, "build", "build")
-        self._wrap(z3.Solver, "from_string", "z3_parse")
-        # the planner checks and reads models through Z3's C API (smtplan.encode.smt calls
-        # these module functions), the Python methods are left for other callers
-        self._wrap(z3, "Z3_solver_check_assumptions", "z3_check")
-        self._wrap(z3.Solver, "check", "z3_check")
-        self._wrap(z3, "Z3_solver_get_model", "z3_model")
-        self._wrap(z3, "Z3_model_to_string", "z3_model")
-        self._wrap(z3, "Z3_model_eval", "z3_model")
-        self._wrap(z3.Solver, "model", "z3_model")
-
-    def uninstall(self) -> None:
-        """Restore the wrapped functions."""
-        while self._undo:
-            self._undo.pop()()
-
-    @contextmanager
-    def measure(self) -> Iterator[dict[str, float]]:
-        """Collect the phase times of the code inside the block into the yielded dict."""
-        self.totals.clear()
-        out: dict[str, float] = {}
-        try:
-            yield out
-        finally:
-            out.update(self.totals)
 
 
 def run_size(
@@ -137,18 +86,19 @@ def run_size(
     from smtplan.execution.executive import Executive
     from smtplan.execution.executors import BuiltinExecutor
     from smtplan.execution.sensors import ScriptedSensors
-    from smtplan.planning.solve import plan
+    from smtplan.planning.solve import Planner
     from smtplan.scenario.loader import load_scenario
 
     spec = hg.spec_for(children, robots, seed=seed)
     gen = hg.generate(spec, episodes=samples, timeout_ms=timeout_ms)
     _, scenario_path = gen.write(workdir)
     sc = load_scenario(scenario_path)
+    planner = Planner()  # one per run: a step's cost may follow what changed since the last
     ex = Executive(
         ExecutiveConfig.from_scenario(sc),
         ScriptedSensors(sc.readings()),
         BuiltinExecutor(),
-        planner=plan,
+        planner=planner,
     )
     timer = PhaseTimer()
     timer.install()
@@ -209,6 +159,7 @@ def run_size(
         t += sc.tick
     wall = time.perf_counter() - wall0
     timer.uninstall()
+    planner.close()
     solve = [s["solve_ms"] for s in steps]
     tick = [s["tick_ms"] for s in steps]
     phase_names = sorted({k for s in steps for k in s["phases_ms"]})
@@ -304,10 +255,6 @@ def _row_line(r: dict[str, Any]) -> str:
         return f"K={r['children']:3d} B={r['robots']}  ERROR {r['error']}"
     ph = r["phases_median_ms"]
     z3_ms = sum(v for k, v in ph.items() if k.startswith("z3"))
-    verdict = ""
-    if r["children"] == TARGET["children"] and r["robots"] == TARGET["robots"]:
-        ok = r["median_ms"] <= TARGET["median_ms"]
-        verdict = f"  target <= {TARGET['median_ms']:.0f} ms {'PASS' if ok else 'MISS'}"
     valid = "valid" if r["validation_failures"] == 0 else f"{r['validation_failures']} INVALID"
     if r.get("behaviour_mismatches"):
         valid += f", {r['behaviour_mismatches']} unexpected behaviour(s)"
@@ -317,7 +264,7 @@ def _row_line(r: dict[str, Any]) -> str:
         f"opt {'yes' if r['optimal'] else 'NO '}  replans {r['other_replans_median_ms'] or 0:7.1f}"
         f" ms  unroll {ph.get('unroll', 0) + ph.get('prune', 0):6.1f} encode "
         f"{ph.get('encode', 0):6.1f} z3 {z3_ms:6.1f} build {ph.get('build', 0):6.1f}  "
-        f"rss {r['peak_rss_mb']:5.0f} MB  {r['plans_validated']} plans {valid}{verdict}"
+        f"rss {r['peak_rss_mb']:5.0f} MB  {r['plans_validated']} plans {valid}"
     )
 
 
@@ -434,65 +381,41 @@ def main(argv: Sequence[str] | None = None) -> int:
         row = run_size(k, b, args.samples, args.seed, args.timeout_ms, workdir)
         print(json.dumps(row))
         return 0
-    children = args.children or ([1, 2, 4] if args.quick else list(CHILDREN))
-    robots = args.robots or ([1, 2] if args.quick else list(ROBOTS))
+    sizes = _sizes(args.children, args.robots, args.quick)
     samples = 3 if args.quick and args.samples == 12 else args.samples
     print(
         f"closed-loop skipping-school step, {samples} samples per size, planner time limit "
         f"{args.timeout_ms} ms, seed {args.seed}, {os.cpu_count()} cores",
         flush=True,
     )
-    rows = []
-    for k in children:
-        for b in robots:
-            row = measure(k, b, samples, args.seed, args.timeout_ms, args.limit_s)
-            rows.append(row)
-            print(_row_line(row), flush=True)
-    ok = [r for r in rows if "error" not in r]
-    exps = {b: fit_exponent(ok, b) for b in robots}
-    targets = []
-    target_row = next(
-        (r for r in ok if r["children"] == TARGET["children"] and r["robots"] == TARGET["robots"]),
-        None,
+    measured = []
+    for k, b in sizes:
+        row = measure(k, b, samples, args.seed, args.timeout_ms, args.limit_s)
+        measured.append(row)
+        print(_row_line(row), flush=True)
+    # sizes measured before and not now are kept (a run of some sizes updates its rows)
+    earlier = read_json(args.json)
+    same_setup = all(
+        earlier.get(k) == v
+        for k, v in (("samples", samples), ("seed", args.seed), ("timeout_ms", args.timeout_ms))
     )
-    if target_row is not None:
-        passed = target_row["median_ms"] <= TARGET["median_ms"]
-        targets.append(
-            {
-                "target": f"K={TARGET['children']} B={TARGET['robots']} median <= "
-                f"{TARGET['median_ms']:.0f} ms",
-                "value": round(target_row["median_ms"], 1),
-                "pass": passed,
-            }
-        )
-        print(
-            f"target K={TARGET['children']} B={TARGET['robots']}: median "
-            f"{target_row['median_ms']:.1f} ms <= {TARGET['median_ms']:.0f} ms: "
-            f"{'PASS' if passed else 'MISS'}"
-        )
-    for b, e in exps.items():
-        if e is None:
-            continue
-        passed = e <= 1.0
-        targets.append(
-            {
-                "target": f"B={b}: exponent of latency in activities, K={FIT_RANGE[0]}.."
-                f"{FIT_RANGE[1]}, <= 1",
-                "value": round(e, 2),
-                "pass": passed,
-            }
-        )
-        print(
-            f"B={b}: latency ~ activities^{e:.2f} for K = {FIT_RANGE[0]}..{FIT_RANGE[1]} "
-            f"(target <= 1.00): {'PASS' if passed else 'MISS'}"
-        )
-    invalid = sum(r.get("validation_failures", 0) for r in ok)
-    plans = sum(r.get("plans_validated", 0) for r in ok)
+    rows = merge_rows(
+        earlier.get("rows", []) if same_setup else [],
+        measured,
+        lambda r: (r["children"], r["robots"]),
+    )
+    ok = [r for r in rows if "error" not in r]
+    exps = {b: fit_exponent(ok, b) for b in sorted({r["robots"] for r in ok})}
+    targets = judge(ok, exps)
+    for t in targets:
+        print(f"target {t['target']}: {t['value']} {'PASS' if t['pass'] else 'MISS'}")
+    invalid = sum(r.get("validation_failures", 0) for r in measured if "error" not in r)
+    plans = sum(r.get("plans_validated", 0) for r in measured if "error" not in r)
     print(
         f"validator: {plans} plans checked, {invalid} problem(s)"
         + ("" if invalid == 0 else " (see the JSON: validation_problems)")
     )
-    errors = [r for r in rows if "error" in r]
+    errors = [r for r in measured if "error" in r]
     figures = figures_dir(args.figures, args.quick, args.json, find_checkout())
     if not args.no_plots and ok and figures is not None:
         plot(ok, figures / "scaling_children.png", figures / "scaling_robots.png")
@@ -512,6 +435,68 @@ def main(argv: Sequence[str] | None = None) -> int:
             },
         )
     return 1 if invalid or errors else 0
+
+
+def _sizes(
+    children: Sequence[int] | None, robots: Sequence[int] | None, quick: bool
+) -> list[tuple[int, int]]:
+    """The sizes to run: the grid given (default: CHILDREN x ROBOTS and EXTRA_SIZES; quick:
+    a few small ones)."""
+    ks = children or ([1, 2, 4] if quick else list(CHILDREN))
+    bs = robots or ([1, 2] if quick else list(ROBOTS))
+    grid = [(k, b) for k in ks for b in bs]
+    if children is None and robots is None and not quick:
+        grid += [s for s in EXTRA_SIZES if s not in grid]
+    return grid
+
+
+def row_where(row: dict[str, Any]) -> str:
+    """Where a size's skipping-school step goes (its median phases, of its median step)."""
+    total = row.get("median_ms") or 0.0
+    return where_text(shares(row.get("phases_median_ms", {}), total), f"a {total:.0f} ms step")
+
+
+def judge(ok: Sequence[dict[str, Any]], exps: dict[int, float | None]) -> list[dict[str, Any]]:
+    """The targets met or missed by the rows measured (those of sizes not measured are left
+    out): the step targets, K = 32 with B = 4, and the exponents."""
+    by_size = {(r["children"], r["robots"]): r for r in ok}
+    targets = []
+    for size, target in STEP_TARGETS.items():
+        r = by_size.get(size)
+        if r is None or r.get("median_ms") is None:
+            continue
+        valid = r.get("validation_failures", 0) == 0 and r.get("plans_validated", 0) > 0
+        passed = r["median_ms"] <= target.limits[0] and (target is not SCALING_K128 or valid)
+        shown = f"{r['median_ms']:.0f} ms"
+        if target is SCALING_K128:
+            bad = r.get("validation_failures", 0)
+            shown += f", {r.get('plans_validated', 0)} plans validated" + (
+                f" ({bad} problems)" if bad else ""
+            )
+        targets.append(verdict(target, shown, passed, row_where(r)))
+    r = by_size.get((int(TARGET["children"]), int(TARGET["robots"])))
+    if r is not None and r.get("median_ms") is not None:
+        targets.append(
+            {
+                "target": f"K={TARGET['children']} B={TARGET['robots']} median <= "
+                f"{TARGET['median_ms']:.0f} ms",
+                "value": round(r["median_ms"], 1),
+                "pass": r["median_ms"] <= TARGET["median_ms"],
+                "where": row_where(r),
+            }
+        )
+    for b, e in exps.items():
+        if e is None:
+            continue
+        targets.append(
+            {
+                "target": f"B={b}: exponent of latency in activities, K={FIT_RANGE[0]}.."
+                f"{FIT_RANGE[1]}, <= 1",
+                "value": round(e, 2),
+                "pass": e <= 1.0,
+            }
+        )
+    return targets
 
 
 if __name__ == "__main__":
