@@ -116,8 +116,11 @@ def test_the_report_shows_every_measured_number_and_names_what_is_missing(
     assert [t.label for t in targets.HEADLINE] == [
         line.split(" | ")[1] for line in lines[1 : n + 1]
     ]
-    assert "### Other targets: 1 of 1 met" in text
+    # the generated hospitals are judged again from their rows, by today's targets
+    assert "### Other targets: 2 of 2 met" in text
     assert "| scaling | K=32 B=4 median <= 200 ms | 150 | met |" in text
+    exponent = "B=4: exponent of latency in activities, K=8..64, <= 1"
+    assert f"| scaling | {exponent} | 0.79 | met |" in text
 
 
 def test_the_readme_block_is_replaced_and_nothing_else(tmp_path: Path) -> None:

@@ -564,8 +564,10 @@ def _targets(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             if len(ratios) > 1:
                 shown += f" (the smallest of {len(ratios)} runs: {worst:.2f}-{max(ratios):.2f}x)"
             peer = statistics.median(r[engine] for r in made if r.get(engine))
-            where = where_text(s.get("phase_shares", {}), f"smtplan's {s['solve_ms']:.1f} ms solve")
-            where += f"; {engine} takes {peer:.1f} ms"
+            of = f"smtplan's {s['solve_ms']:.1f} ms solve"
+            parts = [where_text(s.get("phase_shares", {}), of)]
+            parts.append(f"{engine} takes {peer:.1f} ms")
+            where = "; ".join(p for p in parts if p)
             out.append(verdict(target, shown, worst >= target.limits[0], where))
     same = all(r["smtplan"]["distinct_plans"] == 1 for r in rows)
     out.append(

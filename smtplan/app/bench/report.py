@@ -25,6 +25,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from smtplan.app.bench import peers, scaling
 from smtplan.app.bench.common import run_main
 from smtplan.app.bench.targets import HEADLINE, PLANNER_K
 from smtplan.app.checkout import find_checkout, require_checkout
@@ -260,7 +261,7 @@ def _scaling(data: dict[str, Any]) -> list[str]:
             + ", ".join(f"B={b}: {_ms(e, 2)}" for b, e in exps.items())
             + " (below 1: growing less than linearly).",
         ]
-    return out + _targets(data)
+    return out + _targets({"targets": _judged("scaling", data)})
 
 
 def _peers(data: dict[str, Any]) -> list[str]:
@@ -301,7 +302,7 @@ def _peers(data: dict[str, Any]) -> list[str]:
                 )
                 + ".",
             ]
-    return out + _targets(data)
+    return out + _targets({"targets": _judged("peers", data)})
 
 
 def _unsolved(e: dict[str, Any], data: dict[str, Any]) -> str:
@@ -331,12 +332,25 @@ def _interaction(e: dict[str, Any]) -> str:
 _JUDGED = ("inference", "planner", "scaling", "peers", "chain", "closed_loop", "temporal", "study")
 
 
+def _judged(name: str, data: dict[str, Any]) -> list[dict[str, Any]]:
+    """A benchmark's targets: judged again from its rows where they are all it needs (the
+    generated hospitals, the peers: so that results of an earlier version are judged by
+    today's targets), else as the benchmark wrote them."""
+    if name == "scaling" and data.get("rows"):
+        ok = [r for r in data["rows"] if "error" not in r]
+        exps = {int(b): e for b, e in (data.get("exponents") or {}).items()}
+        return scaling.judge(ok, exps)
+    if name == "peers" and data.get("rows"):
+        return peers._targets(data["rows"])
+    return list(data.get("targets", []))
+
+
 def _verdicts(d: Path) -> list[dict[str, Any]]:
     """Every target of every benchmark: ``benchmark``, ``target``, ``value``, ``pass`` and
     where known ``key`` and ``where``."""
     out: list[dict[str, Any]] = []
     for name in _JUDGED:
-        for t in (_load(d, name) or {}).get("targets", []):
+        for t in _judged(name, _load(d, name) or {}):
             label = t["target"]
             if name == "temporal":
                 label = (
