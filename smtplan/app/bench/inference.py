@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import os
 import statistics
 import subprocess
 import sys
@@ -267,12 +268,18 @@ def run_trial(root: Path, runs: int, timer: PhaseTimer) -> dict[str, Any]:
 
 def _wall(cmd: Sequence[str], cwd: Path, runs: int) -> tuple[list[float], list[str]]:
     """The wall seconds of ``runs`` runs of ``cmd`` (after one to warm the disk cache), and
-    what each printed."""
-    subprocess.run(cmd, cwd=cwd, capture_output=True, check=False)
+    what each printed.
+
+    The processes may write and read Python's bytecode cache, as an installed package's do
+    (an environment with ``PYTHONDONTWRITEBYTECODE`` set would compile every module at every
+    start: a third more on importing the command line); the first run writes it.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    subprocess.run(cmd, cwd=cwd, capture_output=True, check=False, env=env)
     times, outs = [], []
     for _ in range(runs):
         t0 = time.perf_counter()
-        done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=False)
+        done = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, check=False, env=env)
         times.append(time.perf_counter() - t0)
         if done.returncode != 0:
             tail = (done.stderr.strip().splitlines() or ["?"])[-1]
