@@ -437,11 +437,19 @@ class STN:
 
     def _checked(self, item: Item) -> Constraint:
         u, v, lo, hi, label = item
-        u, v = operator.index(u), operator.index(v)
-        self._check_point(u)
-        self._check_point(v)
-        lo = None if lo is None else operator.index(lo)
-        hi = None if hi is None else operator.index(hi)
+        # plain ints (the usual case) need no conversion
+        if type(u) is not int:
+            u = operator.index(u)
+        if type(v) is not int:
+            v = operator.index(v)
+        n = len(self._db)
+        if not (0 <= u < n and 0 <= v < n):
+            self._check_point(u)
+            self._check_point(v)
+        if lo is not None and type(lo) is not int:
+            lo = operator.index(lo)
+        if hi is not None and type(hi) is not int:
+            hi = operator.index(hi)
         return Constraint(u, v, lo, hi, label)
 
     def _commit(self, cids: list[int]) -> list[int]:
@@ -470,8 +478,7 @@ class STN:
     def _new_constraint(self, c: Constraint) -> int:
         cid = self._next_cid
         self._next_cid += 1
-        label = c.label if c.label is not None else f"c{cid}"
-        self._cons[cid] = Constraint(c.u, c.v, c.lo, c.hi, label)
+        self._cons[cid] = c if c.label is not None else c._replace(label=f"c{cid}")
         self._slog.append((-1, -1, cid))  # marks the constraint record for rollback
         return cid
 
@@ -594,24 +601,53 @@ class STN:
         """Add a large batch: insert every edge, then propagate the earliest times once."""
         cids = []
         new_edges: list[tuple[int, int, int]] = []
+        cons, slog, pair, out, inn = self._cons, self._slog, self._pair, self._out, self._in
+        cid = self._next_cid
         for c in checked:
-            cid = self._new_constraint(c)
+            # the bookkeeping of _new_constraint and _insert_edge, inlined (a plan's network
+            # is a few hundred constraints built in one batch, several times a step)
+            u, v, lo, hi, label = c
+            cons[cid] = c if label is not None else c._replace(label=f"c{cid}")
+            slog.append((-1, -1, cid))
             cids.append(cid)
-            if (c.lo is not None and c.hi is not None and c.lo > c.hi) or (
-                c.u == c.v and ((c.lo is not None and c.lo > 0) or (c.hi is not None and c.hi < 0))
-            ):
-                raise _WaveFailed
-            if c.u == c.v:
+            if u == v or (lo is not None and hi is not None and lo > hi):
+                if u != v or (lo is not None and lo > 0) or (hi is not None and hi < 0):
+                    self._next_cid = cid + 1
+                    raise _WaveFailed
+                cid += 1
                 continue
-            for x, y, w in _edges(c):
-                if self._insert_edge(x, y, w, cid):
-                    new_edges.append((x, y, w))
+            if hi is not None:
+                slog.append((u, v, cid))
+                ids = pair.get((u, v))
+                if ids is None:
+                    pair[u, v] = [cid]
+                    out[u][v] = inn[v][u] = hi
+                    new_edges.append((u, v, hi))
+                else:
+                    ids.append(cid)
+                    if hi < out[u][v]:
+                        out[u][v] = inn[v][u] = hi
+                        new_edges.append((u, v, hi))
+            if lo is not None:
+                slog.append((v, u, cid))
+                ids = pair.get((v, u))
+                if ids is None:
+                    pair[v, u] = [cid]
+                    out[v][u] = inn[u][v] = -lo
+                    new_edges.append((v, u, -lo))
+                else:
+                    ids.append(cid)
+                    if -lo < out[v][u]:
+                        out[v][u] = inn[u][v] = -lo
+                        new_edges.append((v, u, -lo))
+            cid += 1
+        self._next_cid = cid
         db = self._db
         h = self._h
         seeds = []
         parent: dict[int, int] = {}
         for x, y, _ in new_edges:
-            dist = self._out[x][y] + db[y]
+            dist = out[x][y] + db[y]
             if dist < db[x]:
                 if x == 0 or (h is not None and dist < -h):
                     raise _WaveFailed
@@ -621,7 +657,7 @@ class STN:
                 parent[x] = y
         if seeds:
             self._wave_back(seeds, log=True, parent=parent)
-        self._pend.extend((x, y) for x, y, _ in new_edges)
+        self._pend.extend([(x, y) for x, y, _ in new_edges])
         return cids
 
     def _wave_back(
@@ -1000,6 +1036,33 @@ def symbolic_differences(
     ValueError
         As :func:`relation_constraints`.
     """
+    try:
+        key: Hashable = (id(spec), tuple(bounds), horizon)
+        hit = _DIFFS.get(key)
+    except TypeError:  # bounds written as lists: computed every time
+        key, hit = None, None
+    if hit is not None and hit[0] is spec:
+        return list(hit[1])
+    out = _differences(spec, bounds, horizon)
+    if key is not None:
+        if len(_DIFFS) >= _DIFFS_MAX:
+            _DIFFS.clear()
+        _DIFFS[key] = (spec, tuple(out))
+    return out
+
+
+#: the differences of each (relation, bound groups, horizon) seen, kept with the relation (a
+#: key is its id: the relation is checked to be the same object); a pure function's memo,
+#: cleared when full, so it changes no answer and stays bounded
+_DIFFS: dict[Hashable, tuple[RelationSpec, tuple[tuple[str, str, int | None, int | None], ...]]]
+_DIFFS = {}
+_DIFFS_MAX = 4096
+
+
+def _differences(
+    spec: RelationSpec, bounds: Sequence[tuple[int | None, int | None]], horizon: int | None
+) -> list[tuple[str, str, int | None, int | None]]:
+    """:func:`symbolic_differences`, computed."""
     groups = _bound_groups(spec, bounds, horizon)
     out: list[tuple[str, str, int | None, int | None]] = []
     for d in spec.diffs:
