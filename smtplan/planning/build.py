@@ -127,19 +127,21 @@ class _Network:
 
     def post(self, spec: ConstraintSpec, a: int, b: int | None, why: Why) -> None:
         """Add a constraint between nodes (mapped to their representatives' activity ids)."""
-        ra = self.ids.get(self.representative(a))
-        rb = self.ids.get(self.representative(b)) if b is not None else None
-        if ra is None or (b is not None and rb is None):
+        rep = self.rep
+        ra = self.ids.get(rep[a] if a in rep else self.representative(a))
+        if ra is None:
             return
-        if b is not None and ra == rb:
-            return
+        if b is None:
+            rb = None
+        else:
+            rb = self.ids.get(rep[b] if b in rep else self.representative(b))
+            if rb is None or ra == rb:
+                return
         key = (spec.type, spec.bounds, ra, rb)
         if key in self._seen:
             return
         self._seen.add(key)
-        self.constraints.append(
-            PlanConstraint(ConstraintSpec(spec.type, spec.bounds, spec.args, spec.pos), ra, rb, why)
-        )
+        self.constraints.append(PlanConstraint(spec, ra, rb, why))
 
     def may_hold(self, nid: int, bounds: Mapping[int, tuple[Bounds, Bounds]], t: int) -> bool:
         """Whether the node's activity may last until ``t`` in the plan's network (its latest
@@ -764,9 +766,10 @@ def _bounds(
     earliest schedule (start and end of each activity)."""
     bounds: dict[int, tuple[Bounds, Bounds]] = {}
     est: dict[int, tuple[int, int]] = {}
+    every = stn.all_bounds()
     for aid, iv in intervals.items():
-        sb = stn.bounds(iv.start)
-        eb = stn.bounds(iv.end)
+        sb = every[iv.start]
+        eb = every[iv.end]
         bounds[aid] = (sb, eb)
         est[aid] = (sb[0], eb[0])
     return bounds, est
