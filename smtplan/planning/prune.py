@@ -50,10 +50,17 @@ def prune(graph: Graph) -> Graph:
             return False
         return all(possible[c] or nodes[c].optional_goal for c in res.children.values())
 
+    # existing activities that are neither children nor alternatives never change: the
+    # fixpoint passes go over the others only (a long past would be scanned once per pass)
+    varying = [
+        n
+        for n in nodes
+        if n.parent is not None or n.obligation is not None or n.needs_justification
+    ]
     changed = True
     while changed:
         changed = False
-        for node in nodes:
+        for node in varying:
             if not possible[node.nid]:
                 continue
             if node.parent is not None and not possible[node.parent]:

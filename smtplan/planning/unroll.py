@@ -279,6 +279,7 @@ class _Unroller:
         self._existing_by_ref: dict[ActivityRef, list[int]] = {}
         self._effects_by_ref: dict[ActivityRef, list[int]] = {}
         self._others_by_ref: dict[ActivityRef, list[int]] = {}
+        self._roles: dict[str, Role] = {}  # by variable
         # the evidence each committed inference rests on, by its value: a new inference of
         # the value may not rest on it again (one context, one inference)
         self._evidence: dict[ActivityRef, set[int]] = {}
@@ -302,7 +303,10 @@ class _Unroller:
         return node.nid
 
     def _new(self, ref: ActivityRef, kind: NodeKind, why: Why, **kw: object) -> int:
-        return self._add(Node(-1, ref, self.d.role(ref.variable), kind, why, **kw))  # type: ignore[arg-type]
+        role = self._roles.get(ref.variable)
+        if role is None:
+            role = self._roles[ref.variable] = self.d.role(ref.variable)
+        return self._add(Node(-1, ref, role, kind, why, **kw))  # type: ignore[arg-type]
 
     def run(self) -> Graph:
         for ex in self.p.existing:
@@ -348,8 +352,12 @@ class _Unroller:
         """
         if self.p.norms is NormMode.OFF:
             return False
-        new = range(self._scanned, len(self.g.nodes))
-        self._scanned = len(self.g.nodes)
+        nodes = self.g.nodes
+        # the new nodes by value, in id order: one pass over them for all the norms
+        new: dict[ActivityRef, list[int]] = {}
+        for i in range(self._scanned, len(nodes)):
+            new.setdefault(nodes[i].ref, []).append(i)
+        self._scanned = len(nodes)
         made = False
         for norm in self.d.norms:
             windows = self._windows_ahead(norm.name)
@@ -357,14 +365,18 @@ class _Unroller:
                 continue
             values = self._obliged_values(norm)
             old_c = list(self._seen_triggers.get((norm.name, norm.context), []))
-            new_c = [i for i in new if self._is_trigger(i, norm.context, norm.name)]
+            new_c = [
+                i for i in new.get(norm.context, ()) if self._is_trigger(i, norm.context, norm.name)
+            ]
             self._seen_triggers[(norm.name, norm.context)] = old_c + new_c
             pairs: list[tuple[int, int | None]]
             if norm.scope is None:
                 pairs = [(c, None) for c in new_c]
             else:
                 old_s = list(self._seen_triggers.get((norm.name, norm.scope), []))
-                new_s = [i for i in new if self._is_trigger(i, norm.scope, norm.name)]
+                new_s = [
+                    i for i in new.get(norm.scope, ()) if self._is_trigger(i, norm.scope, norm.name)
+                ]
                 self._seen_triggers[(norm.name, norm.scope)] = old_s + new_s
                 pairs = [(c, sc) for c in new_c for sc in old_s + new_s]
                 pairs += [(c, sc) for c in old_c for sc in new_s]
