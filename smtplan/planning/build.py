@@ -27,10 +27,11 @@ from smtplan.core.norms import NormMode, Weight
 from smtplan.core.refs import Role
 from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
-from smtplan.ddl.model import ConstraintSpec
+from smtplan.ddl.model import ConstraintSpec, Operator
 from smtplan.planning.encoder import Model, NormInstance
 from smtplan.planning.plan import PlanActivity, PlanConstraint
 from smtplan.planning.problem import Existing, Origin
+from smtplan.planning.templates import applies_while
 from smtplan.planning.unroll import (
     Graph,
     Node,
@@ -38,7 +39,6 @@ from smtplan.planning.unroll import (
     Obligation,
     ResolverKind,
     anchored,
-    applies_while,
     condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
@@ -260,14 +260,14 @@ def build(graph: Graph, m: Model) -> Built:
             continue
         if node.role is Role.ACTUATOR:
             b.post(_spec("Release", (p.now, None)), node.nid, None, now_why)
-        for spec, x, y, why in resolver_constraints(node, res):
+        for spec, x, y, why in resolver_constraints(graph, node, res):
             if m.present(x) and (y is None or m.present(y)):
                 b.post(spec, x, y, why)
     # obligations: the norm's constraints on the chosen alternative
     for ob in graph.obligations:
         for a in ob.alternatives:
             if m.present(a):
-                for spec, x, y, why in obligation_constraints(ob, a):
+                for spec, x, y, why in obligation_constraints(graph, ob, a):
                     b.post(spec, x, y, why)
     # the model's choices for every disjunction
     for x, y, why in m.enc.exclusive_pairs:
@@ -429,7 +429,7 @@ def _keep_apart(
     if w1 is not None and s(f) >= w1:
         b.post(_spec("Release", (w1, None)), f, None, why)
         return
-    for spec, x, y, cwhy in condition_constraints(inst.norm, c, sc):
+    for spec, x, y, cwhy in condition_constraints(b.g, inst.norm, c, sc):
         broken = _broken_difference(spec, x, y, s, e, b.p.horizon)
         if broken is not None:
             _post_difference(b, *broken, cwhy)
@@ -449,7 +449,7 @@ def _keep_due(b: _Network, ob: Obligation, m: Model) -> None:
         for y in ob.triggers:
             if x != y:
                 _post_difference(b, x, "S", y, "E", 1, None, why)
-    for spec, cx, cy, cwhy in condition_constraints(ob.norm, ob.context, ob.scope):
+    for spec, cx, cy, cwhy in condition_constraints(b.g, ob.norm, ob.context, ob.scope):
         b.post(spec, cx, cy, cwhy)
     for w0, w1 in ob.windows:
         if all((w1 is None or m.s(x) < w1) and (w0 <= 0 or w0 < m.e(x)) for x in ob.triggers):
@@ -810,7 +810,7 @@ def _activities(
         links: list[tuple[str, int]] = []
         res = node.resolvers[k] if k is not None else None
         if res is not None and res.op is not None and res.kind is ResolverKind.EXPAND:
-            op_index = dom.operators.index(res.op)
+            op_index = _operator_index(graph, res.op)
             for key, child in res.children.items():
                 if m.present(child):
                     links.append((key, b.ids[b.representative(child)]))
@@ -818,7 +818,7 @@ def _activities(
             pk = m.chosen(node.parent)
             pres = graph.node(node.parent).resolvers[pk] if pk is not None else None
             if pres is not None and pres.op is not None:
-                op_index = dom.operators.index(pres.op)
+                op_index = _operator_index(graph, pres.op)
                 for key, child in pres.children.items():
                     if m.present(child):
                         links.append((key, b.ids[b.representative(child)]))
@@ -861,6 +861,12 @@ def _activities(
         if parent is None or not m.present(parent) or not b.may_hold(parent, bounds, p.now):
             moot.append(key)
     return tuple(out), cost, tuple(moot)
+
+
+def _operator_index(graph: Graph, op: Operator) -> int:
+    """The position of an operator among the domain's."""
+    index = graph.templates.operator(op).index
+    return index if index >= 0 else graph.problem.domain.operators.index(op)
 
 
 def plan_key(

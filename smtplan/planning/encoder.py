@@ -75,13 +75,13 @@ from smtplan.encode.terms import (
     sub,
 )
 from smtplan.planning.problem import Problem, Status, apart
+from smtplan.planning.templates import applies_while
 from smtplan.planning.unroll import (
     Graph,
     Node,
     NodeKind,
     Obligation,
     ResolverKind,
-    applies_while,
     condition_constraints,
     goal_parent_constraints,
     obligation_constraints,
@@ -338,6 +338,9 @@ class _Encoder:
         self.now = self.p.now
         # what constraints say "now" with: the moment itself, or its variable
         self.now_t: IntTerm = NOW if moment else self.now
+        # the labels every node of a kind shares (made once per step, not once per node)
+        self._now_why = Why("now", f"robot behaviours cannot start before now ({self.now})")
+        self._horizon_why = Why("horizon", f"the horizon ({self.H} ms)")
         # the live nodes in id order, and indexed by value and by timeline: the scans by
         # value below (norms, persistence) were quadratic (a third of encoding 3,800 nodes)
         self.nodes: list[Node] = list(graph)
@@ -413,7 +416,7 @@ class _Encoder:
             if node.kind is NodeKind.HEAD and node.role is Role.ACTUATOR:
                 self.hard(
                     implies(self.enc.p(node.nid), ge(self.s(node.nid), self.now_t)),
-                    Why("now", f"robot behaviours cannot start before now ({self.now})"),
+                    self._now_why,
                 )
         for nid in g.hypotheses:
             self._hypothesis(g.node(nid))
@@ -441,7 +444,7 @@ class _Encoder:
         self.smt.declare(s, e)
         self.smt.add(le(0, s))
         self.smt.add(le(s, e))
-        self.hard(le(e, self.H), Why("horizon", f"the horizon ({self.H} ms)"))
+        self.hard(le(e, self.H), self._horizon_why)
         if node.optional:
             self._presence(nid)
 
@@ -576,7 +579,7 @@ class _Encoder:
         if node.role is Role.ACTUATOR and res.kind in (ResolverKind.EXPAND, ResolverKind.PRIMITIVE):
             self.hard(
                 implies(lit, ge(self.s(nid), self.now_t)),
-                Why("now", f"robot behaviours cannot start before now ({self.now})"),
+                self._now_why,
             )
         if res.kind is ResolverKind.PRIMITIVE:
             return
@@ -589,7 +592,7 @@ class _Encoder:
             self.smt.add(implies(self.enc.p(child), lit))
             if not cnode.optional_goal:
                 self.smt.add(implies(lit, self.enc.p(child)))
-        for spec, a, b, why in resolver_constraints(node, res):
+        for spec, a, b, why in resolver_constraints(self.g, node, res):
             # a constraint on a goal that may stay unplanned holds only if it is planned
             guard = [lit] + [
                 self.enc.p(i) for i in (a, b) if i is not None and self.g.node(i).optional_goal
@@ -784,7 +787,7 @@ class _Encoder:
         """Whether a context (and scope) meet the norm's conditions (see
         :func:`~smtplan.planning.violations.conditions`)."""
         atoms: list[BoolTerm] = []
-        for spec, x, y, _ in condition_constraints(norm, c, sc):
+        for spec, x, y, _ in condition_constraints(self.g, norm, c, sc):
             atoms.extend(self.atoms(spec, x, y))
         return and_(*atoms)
 
@@ -902,7 +905,7 @@ class _Encoder:
             lits = [self.enc.p(a) for a in ob.alternatives]
             for a, lit in zip(ob.alternatives, lits, strict=True):
                 self.hard(implies(lit, due), why)
-                for spec, x, y, cwhy in obligation_constraints(ob, a):
+                for spec, x, y, cwhy in obligation_constraints(self.g, ob, a):
                     self.hard(implies(lit, and_(*self.atoms(spec, x, y))), cwhy)
             # at most one alternative is planned per obligation
             self.smt.add(at_most_one(lits))

@@ -44,18 +44,18 @@ once.
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
 from smtplan.core.errors import PlanningError
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef, Role
-from smtplan.core.relations import RELATIONS
 from smtplan.core.why import Why
-from smtplan.ddl.model import ConstraintSpec, Domain, Operator, Requirement, SocialNorm
+from smtplan.ddl.model import ConstraintSpec, Domain, Operator, SocialNorm
 from smtplan.planning.problem import Existing, Goal, Problem, Status
-from smtplan.planning.violations import conditions, placements, windows_of
+from smtplan.planning.templates import Obliged, Placing, Templates, templates
+from smtplan.planning.violations import windows_of
 
 __all__ = [
     "Graph",
@@ -65,11 +65,9 @@ __all__ = [
     "Resolver",
     "ResolverKind",
     "anchored",
-    "applies_while",
     "condition_constraints",
     "goal_parent_constraints",
     "obligation_constraints",
-    "obligation_why",
     "resolver_constraints",
     "unroll",
 ]
@@ -199,19 +197,6 @@ def anchored(goal_key: str, chain: str) -> str:
     return f"{goal_key}/{chain}" if chain else goal_key
 
 
-def applies_while(norm: SocialNorm) -> str:
-    """When a norm applies, in words: ``C holds`` or ``C and S hold``."""
-    if norm.scope is not None:
-        return f"{norm.context} and {norm.scope} hold"
-    return f"{norm.context} holds"
-
-
-def obligation_why(norm: SocialNorm, values: Sequence[ActivityRef]) -> Why:
-    """The label of an obligation of ``norm`` to plan one of ``values``."""
-    what = " or ".join(str(v) for v in values)
-    return Why("norm", f"norm {norm.name} obliges {what} while {applies_while(norm)}", norm.pos)
-
-
 @dataclass
 class Graph:
     """The unrolled candidates of one problem."""
@@ -251,6 +236,11 @@ class Graph:
         return self.nodes[nid]
 
     @property
+    def templates(self) -> Templates:
+        """The compiled templates of the problem's domain."""
+        return templates(self.problem.domain)
+
+    @property
     def obligation_by_key(self) -> dict[str, Obligation]:
         """The obligations by goal key (the first of a key: the others are alternatives of
         it, exclusive with it, and named alike)."""
@@ -272,10 +262,10 @@ class _Unroller:
     def __init__(self, problem: Problem) -> None:
         self.p = problem
         self.d: Domain = problem.domain
+        self.t = templates(problem.domain)
         self.g = Graph(problem)
         self.queue: list[int] = []
         self._resolved = 0  # how many of the queue are resolved
-        self._whys: dict[tuple[int, str], Why] = {}  # by (id of operator, requirement key)
         self._existing_by_ref: dict[ActivityRef, list[int]] = {}
         self._effects_by_ref: dict[ActivityRef, list[int]] = {}
         self._others_by_ref: dict[ActivityRef, list[int]] = {}
@@ -363,7 +353,7 @@ class _Unroller:
             windows = self._windows_ahead(norm.name)
             if not norm.obliged or not windows:
                 continue
-            values = self._obliged_values(norm)
+            obliged = self.t.obliged(norm)
             old_c = list(self._seen_triggers.get((norm.name, norm.context), []))
             new_c = [
                 i for i in new.get(norm.context, ()) if self._is_trigger(i, norm.context, norm.name)
@@ -381,7 +371,7 @@ class _Unroller:
                 pairs = [(c, sc) for c in new_c for sc in old_s + new_s]
                 pairs += [(c, sc) for c in old_c for sc in new_s]
             for cid, sid in sorted(pairs, key=lambda x: (x[0], -1 if x[1] is None else x[1])):
-                self._obligation(norm, cid, sid, windows, values)
+                self._obligation(norm, cid, sid, windows, obliged)
                 made = True
         return made
 
@@ -391,7 +381,7 @@ class _Unroller:
         cid: int,
         sid: int | None,
         windows: tuple[tuple[int, int | None], ...],
-        values: list[ActivityRef],
+        obliged: Obliged,
     ) -> None:
         nids = (cid,) if sid is None else (cid, sid)
         anchors = tuple(self._anchor(self.g.nodes[n]) for n in nids)
@@ -406,13 +396,13 @@ class _Unroller:
             self._new(
                 ref,
                 NodeKind.OBLIGATION,
-                obligation_why(norm, [ref]),
+                why,
                 goal_key=key,
                 obligation=index,
                 path=(ref,),
                 norms=above,
             )
-            for ref in values
+            for ref, why in zip(obliged.values, obliged.alternative_whys, strict=True)
         )
         planned = any(t.existing is None and t.kind is not NodeKind.HYPOTHESIS for t in triggers)
         self.g.obligations.append(
@@ -423,25 +413,12 @@ class _Unroller:
                 windows,
                 alts,
                 key,
-                obligation_why(norm, values),
+                obliged.why,
                 planned,
                 tags,
                 anchors,
             )
         )
-
-    def _obliged_values(self, norm: SocialNorm) -> list[ActivityRef]:
-        """The values an obligation may be met with: those of its patterns, in order."""
-        values: list[ActivityRef] = []
-        for pat in norm.obliged:
-            if pat.ref is not None:
-                cands = [pat.ref]
-            else:
-                cands = [pd.ref for pd in self.d.properties if self.d.matches(pat, pd.ref)]
-            for ref in cands:
-                if ref not in values:
-                    values.append(ref)
-        return values
 
     def _is_trigger(self, nid: int, ref: ActivityRef, norm: str) -> bool:
         """Whether a node may make a norm's context or scope hold from now on."""
@@ -491,16 +468,10 @@ class _Unroller:
         )
 
     def _hypotheses(self) -> None:
-        """One hypothesis per context value heading an operator, unless it is current."""
-        seen: set[ActivityRef] = set()
-        for op in self.d.operators:
-            ref = op.head
-            if self.d.role(ref.variable) is not Role.CONTEXT or ref in seen:
-                continue
-            seen.add(ref)
+        """A hypothesis for every context value heading an operator, unless it is current."""
+        for ref, why in self.t.context_heads:
             if ref in self.p.current_contexts:
                 continue
-            why = Why("inference", f"{ref} may be inferred now", op.pos)
             nid = self._new(ref, NodeKind.HYPOTHESIS, why, path=(ref,))
             self.g.hypotheses.append(nid)
 
@@ -690,36 +661,25 @@ class _Unroller:
             norms=parent.norms,
         )
 
-    def _req_why(self, op: Operator, req: Requirement) -> Why:
-        """The label of an operator's requirement (made once: thousands of nodes share it)."""
-        key = (id(op), req.key)
-        why = self._whys.get(key)
-        if why is None:
-            why = self._whys[key] = Why(
-                "domain", f"{req.key} {req.ref} of operator {op.head}", req.pos
-            )
-        return why
-
     def _expand(self, node: Node, op: Operator) -> Resolver:
         res = Resolver(ResolverKind.EXPAND, op=op)
         index = len(node.resolvers)
-        for req in op.requirements:
+        for req, why in self.t.operator(op).requirements:
             kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
-            why = self._req_why(op, req)
             res.children[req.key] = self._child(node, index, req.ref, kind, req.key, why)
         return res
 
     def _achieve(self, node: Node, op: Operator, effect_key: str) -> Resolver:
         index = len(node.resolvers)
         res = Resolver(ResolverKind.ACHIEVE, op=op, effect_key=effect_key)
-        why = Why("domain", f"operator {op.head} achieving {node.ref}", op.pos)
+        tpl = self.t.operator(op)
+        why = tpl.achieving[effect_key]
         res.head = self._child(node, index, op.head, NodeKind.HEAD, "Head", why)
         head = self.g.nodes[res.head]
-        for req in op.requirements:
+        for req, rwhy in tpl.requirements:
             if req.key == effect_key:
                 continue
             kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
-            rwhy = self._req_why(op, req)
             res.children[req.key] = self._child(head, index, req.ref, kind, req.key, rwhy)
             # children hang off the new head but are created by this node's resolver
             self.g.nodes[res.children[req.key]].parent = node.nid
@@ -729,13 +689,15 @@ class _Unroller:
 Placed = tuple[ConstraintSpec, int, int | None, Why]
 
 
-def _placed(spec: ConstraintSpec, ids: list[int], why: Why) -> Placed:
-    """A constraint with its arguments mapped to node ids (the second only if binary)."""
-    two = len(ids) > 1 and RELATIONS[spec.type].arity == 2
-    return (spec, ids[0], ids[1] if two else None, why)
+def _place(placing: Placing, ids: Mapping[str, int]) -> Placed:
+    """A compiled constraint with its arguments mapped to node ids (the second only if
+    binary)."""
+    spec = placing.spec
+    args = spec.args
+    return (spec, ids[args[0]], ids[args[1]] if placing.binary else None, placing.why)
 
 
-def resolver_constraints(node: Node, res: Resolver) -> list[Placed]:
+def resolver_constraints(graph: Graph, node: Node, res: Resolver) -> list[Placed]:
     """The operator constraints an expansion or effect expansion posts, on node ids."""
     op = res.op
     if op is None:
@@ -745,14 +707,8 @@ def resolver_constraints(node: Node, res: Resolver) -> list[Placed]:
     keymap: dict[str, int] = dict(res.children)
     if res.effect_key is not None:
         keymap[res.effect_key] = node.nid
-    return [
-        _placed(
-            spec,
-            [head if a == "Head" else keymap[a] for a in spec.args],
-            Why("domain", f"{spec} in operator {op.head}", spec.pos),
-        )
-        for spec in op.constraints
-    ]
+    keymap["Head"] = head
+    return [_place(c, keymap) for c in graph.templates.operator(op).constraints]
 
 
 def goal_parent_constraints(graph: Graph, node: Node) -> list[Placed]:
@@ -770,7 +726,8 @@ def goal_parent_constraints(graph: Graph, node: Node) -> list[Placed]:
     op = graph.problem.domain.operators[goal.operator]
     links = dict(pex.links)
     out = []
-    for spec in op.constraints:
+    for placing in graph.templates.operator(op).constraints:
+        spec = placing.spec
         if goal.req_key not in spec.args:
             continue
         ids: list[int] = []
@@ -784,45 +741,50 @@ def goal_parent_constraints(graph: Graph, node: Node) -> list[Placed]:
             else:
                 break
         else:
-            out.append(_placed(spec, ids, Why("domain", f"{spec} in operator {op.head}", spec.pos)))
+            out.append((spec, ids[0], ids[1] if placing.binary else None, placing.why))
     return out
 
 
-def obligation_constraints(ob: Obligation, alternative: int) -> list[Placed]:
+def obligation_constraints(graph: Graph, ob: Obligation, alternative: int) -> list[Placed]:
     """A norm's constraints that place one alternative of an obligation (those that name
     ``Obliged``): ``Obliged``, ``Context`` and ``Scope`` name the alternative, the context
     trigger and the scope trigger."""
-    return _norm_constraints(ob.norm, placements(ob.norm), alternative, ob.context, ob.scope)
+    placings = graph.templates.norm(ob.norm).placements
+    return _norm_constraints(ob.norm, placings, alternative, ob.context, ob.scope)
 
 
-def condition_constraints(norm: SocialNorm, context: int, scope: int | None) -> list[Placed]:
+def condition_constraints(
+    graph: Graph, norm: SocialNorm, context: int, scope: int | None
+) -> list[Placed]:
     """A norm's conditions on a context and a scope (its constraints that do not name
     ``Obliged``: a pair that breaks them makes no period in which the norm applies)."""
-    return _norm_constraints(norm, conditions(norm), None, context, scope)
+    return _norm_constraints(norm, graph.templates.norm(norm).conditions, None, context, scope)
 
 
 def _norm_constraints(
     norm: SocialNorm,
-    specs: Sequence[ConstraintSpec],
+    placings: Sequence[Placing],
     obliged: int | None,
     context: int,
     scope: int | None,
 ) -> list[Placed]:
+    if not placings:
+        return []
     nodes = {"Context": context}
     if obliged is not None:
         nodes["Obliged"] = obliged
     if scope is not None:
         nodes["Scope"] = scope
     out = []
-    for spec in specs:
+    for placing in placings:
+        spec = placing.spec
         missing = [a for a in spec.args if a not in nodes]
         if missing:
             # the DDL reader refuses these; a norm built in code may still have them
             raise PlanningError(
                 f"{spec} of norm {norm.name} relates {missing[0]}, which the norm lacks"
             )
-        ids = [nodes[a] for a in spec.args]
-        out.append(_placed(spec, ids, Why("norm", f"{spec} of norm {norm.name}", spec.pos)))
+        out.append(_place(placing, nodes))
     return out
 
 
