@@ -437,19 +437,22 @@ class STN:
 
     def _checked(self, item: Item) -> Constraint:
         u, v, lo, hi, label = item
-        # plain ints (the usual case) need no conversion
-        if type(u) is not int:
-            u = operator.index(u)
-        if type(v) is not int:
-            v = operator.index(v)
         n = len(self._db)
-        if not (0 <= u < n and 0 <= v < n):
-            self._check_point(u)
-            self._check_point(v)
-        if lo is not None and type(lo) is not int:
-            lo = operator.index(lo)
-        if hi is not None and type(hi) is not int:
-            hi = operator.index(hi)
+        if (
+            type(u) is int
+            and type(v) is int
+            and 0 <= u < n
+            and 0 <= v < n
+            and (lo is None or type(lo) is int)
+            and (hi is None or type(hi) is int)
+        ):
+            # plain ints, the usual case: nothing to convert (nor the keyword constructor)
+            return tuple.__new__(Constraint, (u, v, lo, hi, label))
+        u, v = operator.index(u), operator.index(v)
+        self._check_point(u)
+        self._check_point(v)
+        lo = None if lo is None else operator.index(lo)
+        hi = None if hi is None else operator.index(hi)
         return Constraint(u, v, lo, hi, label)
 
     def _commit(self, cids: list[int]) -> list[int]:
@@ -1014,12 +1017,13 @@ def relation_constraints(
         raise ValueError(f"{spec.name} relates two intervals; only one was given")
     if spec.arity == 1 and b is not None and b != a:
         raise ValueError(f"{spec.name} is unary: it constrains one interval, not two")
-    pts = {"AS": a.start, "AE": a.end, "O": STN.ORIGIN}
-    if b is not None:
-        pts.update(BS=b.start, BE=b.end)
-    return [
-        (pts[x], pts[y], lo, hi) for x, y, lo, hi in symbolic_differences(spec, bounds, horizon)
-    ]
+    # the points in the order of _POINT: AS AE BS BE O (a unary relation names no B point)
+    pts = (
+        (a.start, a.end, a.start, a.end, STN.ORIGIN)
+        if b is None
+        else (a.start, a.end, b.start, b.end, STN.ORIGIN)
+    )
+    return [(pts[x], pts[y], lo, hi) for x, y, lo, hi in _memoised(spec, bounds, horizon)[1]]
 
 
 def symbolic_differences(
@@ -1036,27 +1040,40 @@ def symbolic_differences(
     ValueError
         As :func:`relation_constraints`.
     """
+    return list(_memoised(spec, bounds, horizon)[0])
+
+
+Diff = tuple[str, str, int | None, int | None]
+#: a difference over the points numbered as in :data:`_POINT`
+IndexedDiff = tuple[int, int, int | None, int | None]
+_POINT = {"AS": 0, "AE": 1, "BS": 2, "BE": 3, "O": 4}
+
+#: the differences of each (relation, bound groups, horizon) seen, by name and by point
+#: number, kept with the relation (a key is its id: the relation is checked to be the same
+#: object); a pure function's memo, cleared when full, so it changes no answer and stays
+#: bounded
+_DIFFS: dict[Hashable, tuple[RelationSpec, tuple[Diff, ...], tuple[IndexedDiff, ...]]] = {}
+_DIFFS_MAX = 4096
+
+
+def _memoised(
+    spec: RelationSpec, bounds: Sequence[tuple[int | None, int | None]], horizon: int | None
+) -> tuple[tuple[Diff, ...], tuple[IndexedDiff, ...]]:
+    """The differences of a relation, by point name and by point number (memoised)."""
     try:
         key: Hashable = (id(spec), tuple(bounds), horizon)
         hit = _DIFFS.get(key)
     except TypeError:  # bounds written as lists: computed every time
         key, hit = None, None
     if hit is not None and hit[0] is spec:
-        return list(hit[1])
-    out = _differences(spec, bounds, horizon)
+        return hit[1], hit[2]
+    named = tuple(_differences(spec, bounds, horizon))
+    indexed = tuple((_POINT[x], _POINT[y], lo, hi) for x, y, lo, hi in named)
     if key is not None:
         if len(_DIFFS) >= _DIFFS_MAX:
             _DIFFS.clear()
-        _DIFFS[key] = (spec, tuple(out))
-    return out
-
-
-#: the differences of each (relation, bound groups, horizon) seen, kept with the relation (a
-#: key is its id: the relation is checked to be the same object); a pure function's memo,
-#: cleared when full, so it changes no answer and stays bounded
-_DIFFS: dict[Hashable, tuple[RelationSpec, tuple[tuple[str, str, int | None, int | None], ...]]]
-_DIFFS = {}
-_DIFFS_MAX = 4096
+        _DIFFS[key] = (spec, named, indexed)
+    return named, indexed
 
 
 def _differences(
