@@ -96,7 +96,19 @@ class Built:
 
 
 def _spec(type_: str, *bounds: tuple[int | None, int | None]) -> ConstraintSpec:
-    return ConstraintSpec(type_, tuple(bounds), ())
+    """The spec of a constraint the plan posts (one object per type and bounds: a spec is
+    immutable, and a network posts thousands of them)."""
+    key = (type_, bounds)
+    spec = _SPECS.get(key)
+    if spec is None:
+        if len(_SPECS) >= _SPECS_MAX:
+            _SPECS.clear()
+        spec = _SPECS[key] = ConstraintSpec(type_, bounds, ())
+    return spec
+
+
+_SPECS: dict[tuple[str, tuple[tuple[int | None, int | None], ...]], ConstraintSpec] = {}
+_SPECS_MAX = 4096
 
 
 class _Network:
