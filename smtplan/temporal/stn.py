@@ -437,6 +437,17 @@ class STN:
 
     def _checked(self, item: Item) -> Constraint:
         u, v, lo, hi, label = item
+        n = len(self._db)
+        if (
+            type(u) is int
+            and type(v) is int
+            and 0 <= u < n
+            and 0 <= v < n
+            and (lo is None or type(lo) is int)
+            and (hi is None or type(hi) is int)
+        ):
+            # plain ints, the usual case: nothing to convert (nor the keyword constructor)
+            return tuple.__new__(Constraint, (u, v, lo, hi, label))
         u, v = operator.index(u), operator.index(v)
         self._check_point(u)
         self._check_point(v)
@@ -470,8 +481,7 @@ class STN:
     def _new_constraint(self, c: Constraint) -> int:
         cid = self._next_cid
         self._next_cid += 1
-        label = c.label if c.label is not None else f"c{cid}"
-        self._cons[cid] = Constraint(c.u, c.v, c.lo, c.hi, label)
+        self._cons[cid] = c if c.label is not None else c._replace(label=f"c{cid}")
         self._slog.append((-1, -1, cid))  # marks the constraint record for rollback
         return cid
 
@@ -594,24 +604,53 @@ class STN:
         """Add a large batch: insert every edge, then propagate the earliest times once."""
         cids = []
         new_edges: list[tuple[int, int, int]] = []
+        cons, slog, pair, out, inn = self._cons, self._slog, self._pair, self._out, self._in
+        cid = self._next_cid
         for c in checked:
-            cid = self._new_constraint(c)
+            # the bookkeeping of _new_constraint and _insert_edge, inlined (a plan's network
+            # is a few hundred constraints built in one batch, several times a step)
+            u, v, lo, hi, label = c
+            cons[cid] = c if label is not None else c._replace(label=f"c{cid}")
+            slog.append((-1, -1, cid))
             cids.append(cid)
-            if (c.lo is not None and c.hi is not None and c.lo > c.hi) or (
-                c.u == c.v and ((c.lo is not None and c.lo > 0) or (c.hi is not None and c.hi < 0))
-            ):
-                raise _WaveFailed
-            if c.u == c.v:
+            if u == v or (lo is not None and hi is not None and lo > hi):
+                if u != v or (lo is not None and lo > 0) or (hi is not None and hi < 0):
+                    self._next_cid = cid + 1
+                    raise _WaveFailed
+                cid += 1
                 continue
-            for x, y, w in _edges(c):
-                if self._insert_edge(x, y, w, cid):
-                    new_edges.append((x, y, w))
+            if hi is not None:
+                slog.append((u, v, cid))
+                ids = pair.get((u, v))
+                if ids is None:
+                    pair[u, v] = [cid]
+                    out[u][v] = inn[v][u] = hi
+                    new_edges.append((u, v, hi))
+                else:
+                    ids.append(cid)
+                    if hi < out[u][v]:
+                        out[u][v] = inn[v][u] = hi
+                        new_edges.append((u, v, hi))
+            if lo is not None:
+                slog.append((v, u, cid))
+                ids = pair.get((v, u))
+                if ids is None:
+                    pair[v, u] = [cid]
+                    out[v][u] = inn[u][v] = -lo
+                    new_edges.append((v, u, -lo))
+                else:
+                    ids.append(cid)
+                    if -lo < out[v][u]:
+                        out[v][u] = inn[u][v] = -lo
+                        new_edges.append((v, u, -lo))
+            cid += 1
+        self._next_cid = cid
         db = self._db
         h = self._h
         seeds = []
         parent: dict[int, int] = {}
         for x, y, _ in new_edges:
-            dist = self._out[x][y] + db[y]
+            dist = out[x][y] + db[y]
             if dist < db[x]:
                 if x == 0 or (h is not None and dist < -h):
                     raise _WaveFailed
@@ -621,7 +660,7 @@ class STN:
                 parent[x] = y
         if seeds:
             self._wave_back(seeds, log=True, parent=parent)
-        self._pend.extend((x, y) for x, y, _ in new_edges)
+        self._pend.extend([(x, y) for x, y, _ in new_edges])
         return cids
 
     def _wave_back(
@@ -978,12 +1017,13 @@ def relation_constraints(
         raise ValueError(f"{spec.name} relates two intervals; only one was given")
     if spec.arity == 1 and b is not None and b != a:
         raise ValueError(f"{spec.name} is unary: it constrains one interval, not two")
-    pts = {"AS": a.start, "AE": a.end, "O": STN.ORIGIN}
-    if b is not None:
-        pts.update(BS=b.start, BE=b.end)
-    return [
-        (pts[x], pts[y], lo, hi) for x, y, lo, hi in symbolic_differences(spec, bounds, horizon)
-    ]
+    # the points in the order of _POINT: AS AE BS BE O (a unary relation names no B point)
+    pts = (
+        (a.start, a.end, a.start, a.end, STN.ORIGIN)
+        if b is None
+        else (a.start, a.end, b.start, b.end, STN.ORIGIN)
+    )
+    return [(pts[x], pts[y], lo, hi) for x, y, lo, hi in _memoised(spec, bounds, horizon)[1]]
 
 
 def symbolic_differences(
@@ -1000,6 +1040,46 @@ def symbolic_differences(
     ValueError
         As :func:`relation_constraints`.
     """
+    return list(_memoised(spec, bounds, horizon)[0])
+
+
+Diff = tuple[str, str, int | None, int | None]
+#: a difference over the points numbered as in :data:`_POINT`
+IndexedDiff = tuple[int, int, int | None, int | None]
+_POINT = {"AS": 0, "AE": 1, "BS": 2, "BE": 3, "O": 4}
+
+#: the differences of each (relation, bound groups, horizon) seen, by name and by point
+#: number, kept with the relation (a key is its id: the relation is checked to be the same
+#: object); a pure function's memo, cleared when full, so it changes no answer and stays
+#: bounded
+_DIFFS: dict[Hashable, tuple[RelationSpec, tuple[Diff, ...], tuple[IndexedDiff, ...]]] = {}
+_DIFFS_MAX = 4096
+
+
+def _memoised(
+    spec: RelationSpec, bounds: Sequence[tuple[int | None, int | None]], horizon: int | None
+) -> tuple[tuple[Diff, ...], tuple[IndexedDiff, ...]]:
+    """The differences of a relation, by point name and by point number (memoised)."""
+    try:
+        key: Hashable = (id(spec), tuple(bounds), horizon)
+        hit = _DIFFS.get(key)
+    except TypeError:  # bounds written as lists: computed every time
+        key, hit = None, None
+    if hit is not None and hit[0] is spec:
+        return hit[1], hit[2]
+    named = tuple(_differences(spec, bounds, horizon))
+    indexed = tuple((_POINT[x], _POINT[y], lo, hi) for x, y, lo, hi in named)
+    if key is not None:
+        if len(_DIFFS) >= _DIFFS_MAX:
+            _DIFFS.clear()
+        _DIFFS[key] = (spec, named, indexed)
+    return named, indexed
+
+
+def _differences(
+    spec: RelationSpec, bounds: Sequence[tuple[int | None, int | None]], horizon: int | None
+) -> list[tuple[str, str, int | None, int | None]]:
+    """:func:`symbolic_differences`, computed."""
     groups = _bound_groups(spec, bounds, horizon)
     out: list[tuple[str, str, int | None, int | None]] = []
     for d in spec.diffs:
