@@ -80,15 +80,26 @@ class Latency:
 
     sensor_to_goal: list[float] = field(default_factory=list)
     result_to_dispatch: list[float] = field(default_factory=list)
-    #: every sample: the input, the goal it led to, the latency (ms), in order
+    #: every sample: the input, the goal it led to, the latency (ms), how much of it the input
+    #: waited for the step that took it (``wait_ms``; the rest is that step's and those up
+    #: to the goal), the input's wall time; in order
     samples: list[dict[str, Any]] = field(default_factory=list)
 
-    def add(self, cause: Input, goal: str, sent_wall: float) -> None:
+    def add(self, cause: Input, goal: str, sent_wall: float, taken_wall: float) -> None:
+        """Count ``goal``, sent at ``sent_wall``, as the reaction to ``cause``, which the step
+        begun at ``taken_wall`` took (wall s)."""
         ms = round((sent_wall - cause.wall) * 1000, 3)
         kind = cause.kind
         (self.sensor_to_goal if kind == InputKind.SENSOR else self.result_to_dispatch).append(ms)
         self.samples.append(
-            {"input": kind, "what": cause.label, "goal": goal, "ms": ms, "wall": cause.wall}
+            {
+                "input": kind,
+                "what": cause.label,
+                "goal": goal,
+                "ms": ms,
+                "wait_ms": round(max(0.0, taken_wall - cause.wall) * 1000, 3),
+                "wall": cause.wall,
+            }
         )
 
 

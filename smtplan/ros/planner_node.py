@@ -13,7 +13,14 @@ The loop steps the executive at the scenario's ticks of the run's time (ms since
 started, :class:`~smtplan.ros.clock.RunClock`) and, in between, as soon as something happens:
 a sensor message or a goal's result (taken in the millisecond after it arrived), a planned
 behaviour's earliest start, a running goal's timeout.  So a reaction does not wait for the
-next tick, and the latencies are those of the planner, not of the tick.  The run ends at
+next tick, and the latencies are those of the planner, not of the tick.  The executive may
+run :data:`LEAD_MS` ahead of ROS time, so that what arrived is taken at once: a simulated
+clock moves in the simulator's steps (20 ms of its time), and waiting for the next one to
+show the millisecond after a message would add a step of the simulator to every reaction.
+The latched topics are published when the loop is idle, after every step that was due: a
+goal is never held up by them.  The node plans through one
+:class:`~smtplan.planning.solve.Planner` for the whole run (what it keeps between steps
+serves every step), closed when the node closes.  The run ends at
 ``--end`` (or the scenario's end, else its horizon), at Ctrl-C or SIGTERM, or when ROS shuts
 the node down; the goals still running are then cancelled and the outputs written (a run that
 did not reach its end is marked ``interrupted``, exit status 130).
@@ -40,7 +47,7 @@ from smtplan.execution.events import EventLog
 from smtplan.execution.executive import Executive
 from smtplan.execution.runrecord import RunRecord
 from smtplan.planning.snapshot import problem_at
-from smtplan.planning.solve import plan as solve_plan
+from smtplan.planning.solve import Planner
 from smtplan.ros.bridge import Input, Latency, RosExecutor, RosSensors
 from smtplan.ros.clock import RunClock
 from smtplan.ros.config import (
@@ -56,6 +63,7 @@ from smtplan.ros.messages import behaviour_types, message_class
 from smtplan.scenario.model import Scenario
 
 __all__ = [
+    "LEAD_MS",
     "MasterWatch",
     "NodeFailed",
     "PlannerOptions",
@@ -72,6 +80,8 @@ _IDLE_S = 0.05
 _SIM_POLL_S = 0.001
 #: how often (wall s) the node asks whether the master still answers
 MASTER_POLL_S = 1.0
+#: how far (ms) the executive may run ahead of ROS time to take what arrived at once
+LEAD_MS = 1
 
 
 class NodeFailed(SmtPlanError):
@@ -188,8 +198,14 @@ class _Node:
         self.log = EventLog(self.outdir / "events.jsonl" if self.outdir is not None else None)
         for diag in scenario.diagnostics:
             self.log.emit(0, "warning", text=str(diag))
-        # the first solve loads and warms the solver: done before the robot can start
-        solve_plan(problem_at(scenario, 0, norms=options.norms))
+        #: the run's planner: every step plans through it (closed in :meth:`close`)
+        self.planner = Planner()
+        try:
+            # the first solve loads and warms the solver: done before the robot can start
+            self.planner(problem_at(scenario, 0, norms=options.norms))
+        except BaseException:
+            self.planner.close()
+            raise
         self.sim_time = bool(rospy.get_param("/use_sim_time", False))
         self.clock = RunClock(rospy.get_time, stall_s=STALL_S if self.sim_time else None)
         self.wake = threading.Event()
@@ -204,7 +220,8 @@ class _Node:
             self.config.timelines_topic, String, queue_size=1, latch=True
         )
         self.latency = Latency()
-        self._cause: tuple[Input, int] | None = None
+        #: the last input taken and not yet followed by a goal: it, the step's time and wall
+        self._cause: tuple[Input, int, float] | None = None
         self._published_plan: Any = None
         self._published_events = -1
         self._stall_logged = False
@@ -244,7 +261,7 @@ class _Node:
     def run(self, end: int) -> bool:
         """Run the executive to ``end`` (ms); whether it got there."""
         cfg = ExecutiveConfig.from_scenario(self.scenario, self.options.norms)
-        ex = self.ex = Executive(cfg, self.sensors, self.executor, self.log, planner=solve_plan)
+        ex = self.ex = Executive(cfg, self.sensors, self.executor, self.log, planner=self.planner)
         self.clock.start()
         self._start_wall = time.time()
         self.watch.start()
@@ -256,16 +273,19 @@ class _Node:
             now = self.clock.now_ms()
             self._stall_warning(now)
             self._master_warning(now)
-            due = min(next_tick, self._next_due(ex, last), end)
-            if now < due:
-                self.wake.wait(self._sleep_s(due - now))
+            due = max(min(next_tick, self._next_due(ex, last), end), last + 1)
+            if due > now + LEAD_MS:
+                # idle: the topics catch up with the steps made
+                self._publish(ex)
+                self.wake.wait(self._sleep_s(due - now - LEAD_MS))
                 continue
-            t = min(max(now, last + 1), end)
+            t = min(max(now, due), end)
             self._step(ex, t)
             last = t
             while next_tick <= t:
                 next_tick += cfg.tick
             if t >= end:
+                self._publish(ex)
                 return True
         return False
 
@@ -289,21 +309,21 @@ class _Node:
         return min(times, default=sys.maxsize)
 
     def _step(self, ex: Executive, t: int) -> None:
+        began = time.time()
         ex.step(t)
         taken = [*self.sensors.taken, *self.executor.taken]
         if taken:
-            self._cause = (max(taken, key=lambda i: i.wall), t)
+            self._cause = (max(taken, key=lambda i: i.wall), t, began)
         sent = self.executor.take_sent()
         if sent and self._cause is not None:
-            cause, taken_at = self._cause
+            cause, taken_at, taken_wall = self._cause
             # a goal sent within a tick of the input it followed is the reaction to it (later,
             # it was scheduled to start then); an input that arrived before the run started
             # (a latched message) waited for the run, not for the planner
             if t - taken_at <= ex.cfg.tick and cause.wall >= self._start_wall:
                 for goal, wall in sent:
-                    self.latency.add(cause, goal, wall)
+                    self.latency.add(cause, goal, wall, taken_wall)
             self._cause = None
-        self._publish(ex)
 
     def _stall_warning(self, now: int) -> None:
         stalled = self.clock.stalled
@@ -379,6 +399,7 @@ class _Node:
             # unregistering asks the master; without one it could only warn, once a topic
             self.sensors.close()
             self.executor.close()
+        self.planner.close()
         self.log.close()
 
 

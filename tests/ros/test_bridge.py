@@ -35,12 +35,14 @@ def test_results_as_feedback(
 
 def test_latency_by_kind_of_input() -> None:
     lat = Latency()
-    lat.add(
-        Input(InputKind.SENSOR, "ChildLocation=Corridor", 20400, 10.0), "EscortTo::School", 10.0125
-    )
-    lat.add(Input(InputKind.RESULT, "RobotMoveTo::Bedroom: SUCCEEDED", 12800, 20.0), "X::Y", 20.004)
+    sensor = Input(InputKind.SENSOR, "ChildLocation=Corridor", 20400, 10.0)
+    lat.add(sensor, "EscortTo::School", 10.0125, 10.002)
+    result = Input(InputKind.RESULT, "RobotMoveTo::Bedroom: SUCCEEDED", 12800, 20.0)
+    lat.add(result, "X::Y", 20.004, 20.0)
     assert lat.sensor_to_goal == [12.5] and lat.result_to_dispatch == [4.0]
     assert [s["goal"] for s in lat.samples] == ["EscortTo::School", "X::Y"]
+    # how long each input waited for the step that took it: part of its latency
+    assert [s["wait_ms"] for s in lat.samples] == [2.0, 0.0]
 
 
 def test_timelines_of_a_run() -> None:
