@@ -213,8 +213,10 @@ class _WorldNode:
         if record and self.bag is not None:
             self.bag.write(pub.resolved_name, msg, _ros_time(self.rospy, self.world.now))
 
-    def _event(self, what: str, **fields: Any) -> None:
-        self.log.emit(self.world.now, "ros", what=what, wall=round(time.time(), 6), **fields)
+    def _event(self, what: str, wall: float | None = None, /, **fields: Any) -> None:
+        """A ``ros`` event at the wall time ``wall`` (s; None: now)."""
+        wall = time.time() if wall is None else wall
+        self.log.emit(self.world.now, "ros", what=what, wall=round(wall, 6), **fields)
 
     def publish_readings(self) -> None:
         for reading in self.world.take_readings():
@@ -234,9 +236,14 @@ class _WorldNode:
                     f"{exc}",
                 )
                 continue
+            # the wall time before publishing: the planner may have the message before
+            # publish returns (rospy yields the rest of the thread's quantum to send it)
+            wall = time.time()
             self._out(pub, msg)
             self.counts["published"] += 1
-            self._event("published", sensor=spec.sensor, value=reading.value, topic=spec.topic)
+            self._event(
+                "published", wall, sensor=spec.sensor, value=reading.value, topic=spec.topic
+            )
 
     def publish_clock(self) -> None:
         from rosgraph_msgs.msg import Clock

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from smtplan.app.bench.ros import latencies
 from smtplan.app.run import run_scenario
 from smtplan.ros.master import Roscore, set_param, spawn, stop
 from smtplan.scenario.loader import load_scenario
@@ -76,6 +77,12 @@ def test_a_trial_through_ros_dispatches_as_run_sim(
     assert goals == summary["dispatched"]
     results = [e["status"] for e in world_events if e.get("what") == "result"]
     assert results == ["SUCCEEDED"] * len(goals)
+    # every reaction to a message is measured from the world's publishing it (stamped before
+    # it went out), and its wait for the step that took it is part of it
+    samples = summary["ros"]["latency"]["samples"]
+    lat = latencies(summary, world_events)
+    assert len(lat["sensor_to_goal"]) == sum(s["input"] == "sensor" for s in samples) > 0
+    assert all(0 <= s["wait_ms"] <= s["ms"] for s in samples), samples
     # the bag: rosbag's own tool reads it, with the sensors, the pose and the action traffic
     info = subprocess.run(["rosbag", "info", "--yaml", str(bag)], capture_output=True, text=True)
     assert info.returncode == 0, info.stderr
