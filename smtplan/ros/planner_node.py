@@ -15,8 +15,8 @@ a sensor message or a goal's result (taken in the millisecond after it arrived),
 behaviour's earliest start, a running goal's timeout.  So a reaction does not wait for the
 next tick, and the latencies are those of the planner, not of the tick.  The executive may
 run :data:`LEAD_MS` ahead of ROS time, so that what arrived is taken at once: a simulated
-clock moves in the simulator's steps (20 ms of its time), and waiting for the next one to
-show the millisecond after a message would add a step of the simulator to every reaction.
+clock moves in the simulator's steps (20 ms of its time in smtplan's world), and waiting for
+the next one to show the millisecond after a message would add a step to every reaction.
 The latched topics are published when the loop is idle, after every step that was due: a
 goal is never held up by them.  The node plans through one
 :class:`~smtplan.planning.solve.Planner` for the whole run (what it keeps between steps

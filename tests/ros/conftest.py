@@ -12,10 +12,13 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
+from subprocess import CompletedProcess
 
 import pytest
+
+from smtplan.ros.master import spawn, stop
 
 ROOT = Path(__file__).resolve().parents[2]
 TRIALS = ROOT / "experiments" / "trials"
@@ -111,3 +114,13 @@ def wait_for(predicate: object, timeout_s: float, what: str) -> None:
         if time.monotonic() > deadline:
             pytest.fail(f"timed out waiting for {what}")
         time.sleep(0.05)
+
+
+def run_beside(robot: str, cmd: list[str], env: Mapping[str, str]) -> CompletedProcess[str]:
+    """Run ``cmd`` (a planner node) to its end while the Python script ``robot`` plays the
+    robot, in ``env`` (a master's); the robot is stopped after it."""
+    robot_proc = spawn([sys.executable, "-c", robot], env)
+    try:
+        return subprocess.run(cmd, env=dict(env), capture_output=True, text=True, timeout=90)
+    finally:
+        stop(robot_proc)

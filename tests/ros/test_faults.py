@@ -13,7 +13,14 @@ from pathlib import Path
 import pytest
 
 from smtplan.ros.master import Roscore, free_port, master_uri, set_param, spawn, stop
-from tests.ros.conftest import TRIALS, read_events, requires_ros, smtplan_cmd, wait_for
+from tests.ros.conftest import (
+    TRIALS,
+    read_events,
+    requires_ros,
+    run_beside,
+    smtplan_cmd,
+    wait_for,
+)
 
 pytestmark = [requires_ros, pytest.mark.slow]
 
@@ -234,18 +241,11 @@ def test_a_dropped_goal_times_out_and_is_sent_again(
     out = tmp_path / "out"
     with Roscore(log=tmp_path / "roscore.log") as core:
         set_param("/use_sim_time", True, core.uri)
-        env = core.env()
-        robot = spawn([sys.executable, "-c", DROPPING_ROBOT], env)
-        try:
-            planner = subprocess.run(
-                smtplan_cmd("ros", TRIAL2, "--out", out, "--end", 125000, "--wait-s", 5),
-                env=env,
-                capture_output=True,
-                text=True,
-                timeout=90,
-            )
-        finally:
-            stop(robot)
+        planner = run_beside(
+            DROPPING_ROBOT,
+            smtplan_cmd("ros", TRIAL2, "--out", out, "--end", 125000, "--wait-s", 5),
+            core.env(),
+        )
     assert planner.returncode == 0, planner.stderr
     assert len(planner.stdout.splitlines()) == 1
     evs = read_events(out / "events.jsonl")

@@ -5,14 +5,13 @@ simulated clock's next step."""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from smtplan.ros.master import Roscore, set_param, spawn, stop
-from tests.ros.conftest import TRIALS, read_events, requires_ros, smtplan_cmd
+from smtplan.ros.master import Roscore, set_param
+from tests.ros.conftest import TRIALS, read_events, requires_ros, run_beside, smtplan_cmd
 
 pytestmark = [requires_ros, pytest.mark.slow]
 
@@ -91,19 +90,12 @@ def test_one_planner_per_run_and_messages_taken_at_once(
     out, made = tmp_path / "out", tmp_path / "planners.json"
     with Roscore(log=tmp_path / "roscore.log") as core:
         set_param("/use_sim_time", True, core.uri)
-        env = core.env()
-        robot = spawn([sys.executable, "-c", BUSY_ROBOT], env)
-        try:
-            node_args = smtplan_cmd("ros", TRIALS / "trial2.toml", "--out", out, "--end", 4000)
-            planner = subprocess.run(
-                [sys.executable, "-c", RECORDING_NODE, str(made), *node_args[3:]],
-                env=env,
-                capture_output=True,
-                text=True,
-                timeout=90,
-            )
-        finally:
-            stop(robot)
+        node_args = smtplan_cmd("ros", TRIALS / "trial2.toml", "--out", out, "--end", 4000)
+        planner = run_beside(
+            BUSY_ROBOT,
+            [sys.executable, "-c", RECORDING_NODE, str(made), *node_args[3:]],
+            core.env(),
+        )
     assert planner.returncode == 0, planner.stderr
     summary = json.loads((out / "summary.json").read_text())
     # one planner: the warming solve before the run, then every step of the run; closed once
