@@ -249,3 +249,21 @@ def test_runs_are_also_parquet_with_typed_columns_where_pyarrow_is(tmp_path: Pat
         "time_to_success_ms": [3000, None],
         "ratio": [0.5, 2.0],
     }
+
+
+@pytest.mark.parametrize(
+    ("n", "workers"), [(0, 2), (1, 2), (7, 2), (64, 2), (400, 2), (400, 7), (30, 1)]
+)
+def test_dask_batches_keep_every_task_in_order_and_end_in_single_runs(n: int, workers: int) -> None:
+    from smtplan.app.study.execute import Task
+
+    tasks = [Task(index=i, situation=None, values=(), key=f"k{i}") for i in range(n)]
+    got = pools.batches(tasks, workers)
+    assert [t for b in got for t in b] == tasks
+    sizes = [len(b) for b in got]
+    assert all(1 <= s <= pools.MAX_BATCH for s in sizes)
+    assert sizes == sorted(sizes, reverse=True)  # they shrink towards the end
+    if n >= 4 * workers:
+        assert sizes[-4 * workers :] == [1] * (4 * workers)  # the tail is single runs
+    if n >= 8 * 4 * workers:
+        assert sizes[0] == pools.MAX_BATCH and len(got) < n / 2

@@ -25,6 +25,13 @@ results do not depend on it.
 A run that raises inside :func:`execute` is already a record with its error.  A task that Dask
 itself loses (a worker that dies) becomes such a record here, marked ``lost`` so that it is
 not cached: run the study again and it is retried.
+
+On Dask a task carries a few runs (:func:`batches`): the scheduler and the workers' event loops
+spend about 10 ms of CPU on every task, which on a machine of two cores is taken from the
+runs themselves (400 single-run tasks of the randomised study: 2 workers did 1.73-1.76 times
+the work of one).  The batches shrink towards the end, so that no worker is left with a long
+one while the other idles; their records arrive together, so a study stopped halfway redoes
+at most the batches that were running.
 """
 
 from __future__ import annotations
@@ -125,6 +132,29 @@ def _execute_on_a_worker(job: Job, task: Task) -> dict[str, Any]:
     """:func:`execute` in a worker process, its malloc loosened first."""
     loosen_malloc()
     return execute(job, task)
+
+
+#: the most runs one Dask task carries (see the module docstring)
+MAX_BATCH = 8
+
+
+def batches(tasks: Sequence[Task], workers: int) -> list[list[Task]]:
+    """The tasks in order, cut into batches of at most :data:`MAX_BATCH` runs, each at most a
+    quarter of what is left per worker (so the last ones are single runs)."""
+    out: list[list[Task]] = []
+    i, n = 0, len(tasks)
+    while i < n:
+        size = max(1, min(MAX_BATCH, (n - i) // (4 * max(1, workers))))
+        out.append(list(tasks[i : i + size]))
+        i += size
+    return out
+
+
+def _execute_batch_on_a_worker(job: Job, batch: Sequence[Task]) -> list[dict[str, Any]]:
+    """:func:`execute` of every task of a batch in a worker process, its malloc loosened
+    first."""
+    loosen_malloc()
+    return [execute(job, t) for t in batch]
 
 
 def _cores() -> int:
@@ -242,33 +272,35 @@ def _run_dask(
     try:
         n = len(client.scheduler_info().get("workers", {})) or workers
         shared = client.scatter(job, broadcast=True)
+        groups = batches(tasks, n)
         futures = [
             client.submit(
-                _execute_on_a_worker,
+                _execute_batch_on_a_worker,
                 shared,
-                t,
-                key=f"smtplan-run-{t.index}-{t.key[:16]}",
+                batch,
+                key=f"smtplan-runs-{batch[0].index}-{batch[-1].index}-{batch[0].key[:16]}",
                 pure=False,
             )
-            for t in tasks
+            for batch in groups
         ]
-        by_key = {f.key: t for f, t in zip(futures, tasks, strict=True)}
+        by_key = {f.key: batch for f, batch in zip(futures, groups, strict=True)}
         for f in dask_completed(futures):
             if f.status == "finished":
-                done(f.result())
+                for record in f.result():
+                    done(record)
             else:
-                t = by_key[f.key]
                 lost = f.exception()
-                done(
-                    {
-                        "index": t.index,
-                        "key": t.key,
-                        "error": " ".join(f"{type(lost).__name__}: {lost}".split()),
-                        "outcome": None,
-                        "timing": {},
-                        "lost": True,
-                    }
-                )
+                for t in by_key[f.key]:
+                    done(
+                        {
+                            "index": t.index,
+                            "key": t.key,
+                            "error": " ".join(f"{type(lost).__name__}: {lost}".split()),
+                            "outcome": None,
+                            "timing": {},
+                            "lost": True,
+                        }
+                    )
             f.release()
         return n
     finally:
