@@ -5,7 +5,8 @@ simulator publishes as fast as it runs.  :class:`RunClock` turns it into the exe
 clock: milliseconds since :meth:`RunClock.start`, never decreasing.  A simulated clock can
 stop: its publisher died.  Then the run does not freeze (goals must still time out, so that
 the executive replans and the run ends): once ROS time has not moved for ``stall_s`` seconds
-of wall time, the clock goes on from where it stopped at the rate it last ran, and
+of wall time, the clock goes on from where it stopped at the rate it last ran (or, if it stopped
+before a rate could be measured, at its rate since the start), and
 :attr:`RunClock.stalled` says since when (the node logs it).  If ROS time moves again and
 passes the run's time, the clock follows it again.
 """
@@ -50,6 +51,8 @@ class RunClock:
         self._last_ros = 0.0
         self._last_wall = 0.0
         self._rate = 1.0
+        self._measured = False  # a rate has been measured over FIRST_RATE_S at least
+        self._start_wall = 0.0
         self._rate_mark: tuple[float, float] = (0.0, 0.0)
         self._returned = 0
         #: the run's time (ms) at which ROS time stopped moving (None: it moves)
@@ -60,6 +63,7 @@ class RunClock:
         now = self._ros()
         wall = self._wall()
         self.origin = now
+        self._start_wall = wall
         self._last_ros, self._last_wall = now, wall
         self._rate_mark = (now, wall)
         return now
@@ -79,6 +83,7 @@ class RunClock:
             if wall - mark_wall >= self.FIRST_RATE_S:
                 # measured over the last window (until one has passed, over what there is)
                 self._rate = (ros - mark_ros) / (wall - mark_wall)
+                self._measured = True
             if wall - mark_wall >= self.RATE_WINDOW_S:
                 self._rate_mark = (ros, wall)
         t = self.ms_of(self._last_ros)
@@ -86,6 +91,13 @@ class RunClock:
         if self.stall_s is not None and silent > self.stall_s:
             if self.stalled is None:
                 self.stalled = t
+                if not self._measured and self._last_wall > self._start_wall:
+                    # it stopped before a rate could be measured: the rate since the start
+                    # (a world killed in its first wall milliseconds ran fast, not at 1x)
+                    assert self.origin is not None
+                    self._rate = (self._last_ros - self.origin) / (
+                        self._last_wall - self._start_wall
+                    )
             t += int((silent - self.stall_s) * self._rate * 1000)
         elif t > self._returned:
             self.stalled = None

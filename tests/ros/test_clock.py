@@ -77,3 +77,17 @@ def test_the_rate_is_known_early() -> None:
     assert c.rate == pytest.approx(20.0)
     t.wall += 1.5
     assert c.now_ms() == 2000 + 10_000
+
+
+def test_a_clock_that_stops_before_its_rate_is_measured_goes_on_at_its_rate_so_far() -> None:
+    t = Times()
+    c = t.clock(2.0)
+    c.start()
+    for _ in range(4):  # 1 s of ROS time in 0.04 s of wall time: too short to measure a rate
+        t.ros += 0.25
+        t.wall += 0.01
+        c.now_ms()
+    assert c.now_ms() == 1000 and c.rate == 1.0
+    t.wall += 3.0  # silent for a second past the stall time: it ran at 25x so far
+    assert abs(c.now_ms() - 26_000) <= 1 and c.stalled == 1000
+    assert c.rate == pytest.approx(25.0)
