@@ -38,8 +38,8 @@ from typing import IO, TYPE_CHECKING, Any
 from smtplan.app import commands as _commands
 from smtplan.app import scenarios as _scenarios
 from smtplan.app.commands import PlanAnswer, PlanRequest, RunRequest
-from smtplan.app.notes import check_moment
-from smtplan.core.errors import ScenarioError, Severity, SmtPlanError, SourcePos
+from smtplan.app.notes import check_moment, norms_note
+from smtplan.core.errors import Diagnostic, ScenarioError, Severity, SmtPlanError, SourcePos
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef, Reading, Role
 from smtplan.ddl import load_domain as _load_domain
@@ -289,10 +289,15 @@ def plan(
     """
     check_moment(sc, at, "at")
     ans = answer(sc, at=at, norms=norms, timeout_ms=timeout_ms)
-    for note in ans.notes:
-        if note.severity is Severity.WARNING:
-            warnings.warn(note.message, SmtPlanWarning, stacklevel=2)
+    _warn(ans.notes, stacklevel=3)
     return ans.plan
+
+
+def _warn(notes: Sequence[Diagnostic | None], stacklevel: int) -> None:
+    """The warnings among ``notes``, as :class:`SmtPlanWarning`s."""
+    for note in notes:
+        if note is not None and note.severity is Severity.WARNING:
+            warnings.warn(note.message, SmtPlanWarning, stacklevel=stacklevel)
 
 
 class Planner:
@@ -318,6 +323,7 @@ class Planner:
         """Infer and plan ``sc`` at ``at`` (the arguments and errors of :func:`plan`)."""
         check_moment(sc, at, "at")
         request = PlanRequest(at, _mode(norms), timeout_ms)
+        _warn([norms_note(sc, request.norms)], stacklevel=3)
         return self._planner(_commands.problem_for(sc, request))
 
     def close(self) -> None:

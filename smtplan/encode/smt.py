@@ -369,8 +369,7 @@ class SolverCache:
 
     def close(self) -> None:
         """Free the solver (a later session starts a fresh one)."""
-        if self._z is not None:
-            self._z = None  # the last reference to the context: Z3 frees it here
+        self._z = None  # the last reference to the context: Z3 frees it here
         self._reset()
 
     def _stale(self, problem: SmtProblem) -> bool:

@@ -207,6 +207,10 @@ def test_a_norm_mode_on_a_domain_without_norms_warns() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         smtplan.plan(sc, at=2000)
+    with smtplan.Planner() as planner, pytest.warns(smtplan.SmtPlanWarning) as caught_too:
+        planner.plan(sc, at=2000, norms="off")
+    assert [str(w.message) for w in caught_too] == [str(w.message) for w in caught]
+    assert caught_too[0].filename == __file__  # pointed at the caller, as plan's is
 
 
 def test_contrastive_questions(office: smtplan.Scenario) -> None:
