@@ -255,6 +255,14 @@ class Domain:
         return out
 
     @cached_property
+    def _having(self) -> dict[tuple[str, str], frozenset[ActivityRef]]:
+        out: dict[tuple[str, str], set[ActivityRef]] = {}
+        for ref, attrs in self._properties.items():
+            for attr in attrs.items():
+                out.setdefault(attr, set()).add(ref)
+        return {k: frozenset(v) for k, v in out.items()}
+
+    @cached_property
     def _costs(self) -> dict[ActivityRef, Weight]:
         return {c.ref: c.cost for c in self.costs}
 
@@ -285,11 +293,14 @@ class Domain:
 
     def matches(self, pattern: Pattern, ref: ActivityRef) -> bool:
         """Whether an activity with value ``ref`` matches a norm pattern."""
+        return ref in self.matching(pattern)
+
+    def matching(self, pattern: Pattern) -> frozenset[ActivityRef]:
+        """Every value that matches a norm pattern (as :meth:`matches` decides), at once."""
         if pattern.ref is not None:
-            return pattern.ref == ref
+            return frozenset((pattern.ref,))
         assert pattern.attribute is not None
-        attr, val = pattern.attribute
-        return self._properties.get(ref, {}).get(attr) == val
+        return self._having.get(pattern.attribute, frozenset())
 
     def resource(self, name: str) -> Resource | None:
         for r in self.resources:

@@ -528,7 +528,12 @@ class _Encoder:
         lits: list[BoolVar] = []
         live = []
         alive = [k for k in range(len(node.resolvers)) if not self.g.is_dead(nid, k)]
-        single = len(alive) == 1 and not node.blocked and not self.explain
+        # an expansion never made (a sensor value it needs cannot be met) is blocked: it can
+        # be alive only in the unpruned graph of explanations, which must name why
+        whys = [*node.blocked, *(node.resolvers[k].missing for k in alive)]
+        blocked_whys = [w for w in whys if w is not None]
+        alive = [k for k in alive if node.resolvers[k].missing is None]
+        single = len(alive) == 1 and not blocked_whys and not self.explain
         for k in alive:
             res = node.resolvers[k]
             live.append(res)
@@ -545,7 +550,7 @@ class _Encoder:
                 self.smt.add(implies(lit, p))
             self._resolver(node, k, lit)
         blocked_lits = []
-        for j, why in enumerate(node.blocked):
+        for j, why in enumerate(blocked_whys):
             blocked = _blocked_var(nid, j)
             self.smt.declare(blocked)
             blocked_lits.append(blocked)
@@ -796,8 +801,12 @@ class _Encoder:
         every room share theirs)."""
         found = self._matched.get(pattern)
         if found is None:
-            dom = self.p.domain
-            found = self._matched[pattern] = [r for r in self.by_ref if dom.matches(pattern, r)]
+            values = self.p.domain.matching(pattern)
+            if len(values) < len(self.by_ref):
+                found = [r for r in values if r in self.by_ref]
+            else:
+                found = [r for r in self.by_ref if r in values]
+            self._matched[pattern] = found
         return found
 
     def _norms(self) -> None:

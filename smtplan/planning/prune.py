@@ -44,7 +44,7 @@ def prune(graph: Graph) -> Graph:
     def res_ok(node: Node, res: Resolver) -> bool:
         if res.kind is ResolverKind.UNIFY:
             return res.target is not None and possible[res.target]
-        if over_capacity(res):
+        if res.missing is not None or over_capacity(res):
             return False
         if res.head is not None and not possible[res.head]:
             return False

@@ -15,6 +15,12 @@ actuator      behaviours done for the same goal; earlier nodes yes        yes   
 undeclared    existing facts; planned effects                  yes        yes       no
 ============  ===============================================  =========  ========  =========
 
+An expansion whose operator requires a sensor value that nothing can meet (no reading of it,
+no planned effect, no operator achieving it) is not unrolled: it is kept as a resolver that
+says why (:attr:`Resolver.missing`) and has no candidates under it.  Pruning would remove them
+all again; on a hospital with a hypothesis per child and robot, they were nine in ten of the
+candidates.
+
 Values match exactly (the original tests substrings).  An undeclared component may use the
 current state (a fact or observation) and planned effects, which the original cannot (its
 ``TestCausalPlanning`` fails for that reason), but two planned requirements on it are never
@@ -48,11 +54,11 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
-from smtplan.core.errors import PlanningError
+from smtplan.core.errors import PlanningError, SourcePos
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.why import Why
-from smtplan.ddl.model import ConstraintSpec, Domain, Operator, SocialNorm
+from smtplan.ddl.model import ConstraintSpec, Domain, Operator, Requirement, SocialNorm
 from smtplan.planning.problem import Existing, Goal, Problem, Status
 from smtplan.planning.templates import Obliged, Placing, Templates, templates
 from smtplan.planning.violations import windows_of
@@ -106,6 +112,11 @@ class Resolver:
     expansion: the node takes effect ``effect_key`` of ``op``, ``head`` is the new head node,
     ``children`` the op's other keys) or ``PRIMITIVE`` (an actuator value no operator has as
     head, accepted as it is).
+
+    ``missing`` marks an expansion that was not made because the operator requires a sensor
+    value nothing can meet (never observed, no operator achieves it): it has no children,
+    can never be chosen, and says why (what the unmet requirement's node would have said).
+    Its slot is kept, so the indices of the node's other resolvers do not depend on it.
     """
 
     kind: ResolverKind
@@ -114,6 +125,7 @@ class Resolver:
     effect_key: str | None = None
     head: int | None = None
     children: dict[str, int] = field(default_factory=dict)
+    missing: Why | None = None
 
     @property
     def new(self) -> bool:
@@ -273,6 +285,9 @@ class _Unroller:
         # the evidence each committed inference rests on, by its value: a new inference of
         # the value may not rest on it again (one context, one inference)
         self._evidence: dict[ActivityRef, set[int]] = {}
+        # sensor values by whether they may go unobserved; the reasons of expansions not made
+        self._sensor: dict[ActivityRef, bool] = {}
+        self._unobserved: dict[tuple[ActivityRef, ActivityRef, SourcePos | None], Why] = {}
         for ex in problem.existing:
             if ex.status is Status.INFERRED:
                 self._evidence.setdefault(ex.ref, set()).update(i for _, i in ex.links)
@@ -565,12 +580,8 @@ class _Unroller:
             by = f", required by {self.g.nodes[node.parent].ref},"
         pos = node.why.pos
         if role is Role.SENSOR:
-            return Why(
-                "evidence",
-                f"{node.ref}{by} has not been observed (a sensor value can "
-                "only be met by a reading)",
-                pos,
-            )
+            parent = self.g.nodes[node.parent].ref if node.parent is not None else None
+            return _unobserved(node.ref, parent, pos)
         if role is Role.CONTEXT:
             return Why("evidence", f"no operator infers {node.ref}{by.rstrip(',')}", pos)
         return Why(
@@ -583,10 +594,13 @@ class _Unroller:
     def _unify_targets(self, node: Node) -> list[int]:
         """Existing activities and earlier nodes this node may be merged with.
 
-        Every existing candidate is offered, except, to the requirements of a hypothesis, the
-        evidence a committed inference of the same value rests on: one context, one inference
-        until its evidence ends (a committed inference's end is open, so the same readings
-        would otherwise justify the inference again after it at every replan).  Among the
+        Every existing candidate is offered, except, to the requirements of an inference (a
+        hypothesis, or a context value required and expanded by its operators), the evidence
+        a committed inference of the same value rests on: one context, one inference until
+        its evidence ends (a committed inference's end is open, so the same readings would
+        otherwise justify the inference again after it at every replan; and a behaviour that
+        needs the context is served by the committed inference, not by a second one resting
+        on the same readings).  Among the
         other candidates of the same value only
         the first :data:`UNIFY_FIRST` and the nearest :data:`UNIFY_NEAR` earlier ones, so the
         encoding stays linear in the number of nodes (a value needed by a thousand robots is
@@ -598,7 +612,7 @@ class _Unroller:
         used: set[int] = set()
         if node.parent is not None and node.kind is NodeKind.REQUIREMENT:
             parent = self.g.nodes[node.parent]
-            if parent.kind is NodeKind.HYPOTHESIS:
+            if parent.role is Role.CONTEXT:
                 used = self._evidence.get(parent.ref, set())
         for other in self._existing_by_ref.get(node.ref, ()):
             ex = self.g.nodes[other].existing
@@ -662,12 +676,74 @@ class _Unroller:
         )
 
     def _expand(self, node: Node, op: Operator) -> Resolver:
+        requirements = self.t.operator(op).requirements
+        missing = self._unmet_sensor(node, requirements)
+        if missing is not None:
+            return Resolver(ResolverKind.EXPAND, op=op, missing=missing)
         res = Resolver(ResolverKind.EXPAND, op=op)
         index = len(node.resolvers)
-        for req, why in self.t.operator(op).requirements:
+        for req, why in requirements:
             kind = NodeKind.EFFECT if req.effect else NodeKind.REQUIREMENT
             res.children[req.key] = self._child(node, index, req.ref, kind, req.key, why)
         return res
+
+    def _unmet_sensor(
+        self, node: Node, requirements: Sequence[tuple[Requirement, Why]]
+    ) -> Why | None:
+        """Why an expansion of ``node`` with these requirements can never be chosen, if one
+        of them is a sensor value that nothing can meet: no reading of it (that the node may
+        use as evidence), no planned effect of it so far, and no operator achieving it.
+
+        Such a requirement's node would be left without resolvers, and the expansion with
+        it, whatever else it needs: the expansion is not made (a hospital's hypotheses, one
+        per child and robot, would otherwise unroll thousands of candidates that pruning
+        removes again).  The reason is the one the requirement's node would give.  A node
+        past the depth bound, or one that would be blocked as a new activity, is left to
+        the general path (which reports it as it always has).
+        """
+        if node.depth + 1 > self.p.settings.max_depth:
+            return None
+        effects: set[ActivityRef] = set()
+        for req, why in requirements:
+            ref = req.ref
+            if req.effect:
+                effects.add(ref)
+                continue
+            if not self._unobservable(ref) or ref in effects or self._effects_by_ref.get(ref):
+                continue
+            if node.role is Role.CONTEXT and ref in self._existing_by_ref:
+                # only readings a committed inference of the value rests on: not evidence
+                used = self._evidence.get(node.ref, set())
+                nodes = self.g.nodes
+                if any(nodes[i].existing.id not in used for i in self._existing_by_ref[ref]):  # type: ignore[union-attr]
+                    continue
+            elif ref in self._existing_by_ref:
+                continue
+            path = (*node.path, ref)
+            if any(op.head not in path for op, _ in self.d.achievers(ref)):
+                continue
+            goal = self._root_goal(node)
+            if goal is not None and ref in goal.excluded:
+                continue  # the node would be blocked as excluded: said so there
+            key = (ref, node.ref, why.pos)
+            out = self._unobserved.get(key)
+            if out is None:
+                out = self._unobserved[key] = _unobserved(ref, node.ref, why.pos)
+            return out
+        return None
+
+    def _unobservable(self, ref: ActivityRef) -> bool:
+        """Whether ``ref`` is a sensor value that may lack a reading (not unavailable: an
+        unavailable value's node says so itself)."""
+        known = self._sensor.get(ref)
+        if known is None:
+            role = self._roles.get(ref.variable)
+            if role is None:
+                role = self._roles[ref.variable] = self.d.role(ref.variable)
+            known = self._sensor[ref] = (
+                role is Role.SENSOR and ref not in self.p.settings.unavailable
+            )
+        return known
 
     def _achieve(self, node: Node, op: Operator, effect_key: str) -> Resolver:
         index = len(node.resolvers)
@@ -786,6 +862,16 @@ def _norm_constraints(
             )
         out.append(_place(placing, nodes))
     return out
+
+
+def _unobserved(ref: ActivityRef, parent: ActivityRef | None, pos: SourcePos | None) -> Why:
+    """Why a sensor value (required by ``parent``, if any) cannot be met."""
+    by = f", required by {parent}," if parent is not None else ""
+    return Why(
+        "evidence",
+        f"{ref}{by} has not been observed (a sensor value can only be met by a reading)",
+        pos,
+    )
 
 
 def _holds_from(ex: Existing, now: int) -> bool:

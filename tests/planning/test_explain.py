@@ -35,6 +35,25 @@ def test_a_goal_beyond_a_resources_capacity_says_so() -> None:
     assert [c.kind for c in u.causes] == ["resource"]
 
 
+def test_a_goal_whose_operator_needs_a_reading_never_made_names_it() -> None:
+    # Robot::Wave's only operator needs Place::Room, which no reading or operator provides:
+    # the expansion is not unrolled, and the reason is still the missing reading
+    from smtplan.ddl import parse_domain
+    from tests.planning.tiny import DDL
+
+    ddl = DDL.replace(
+        "(Operator (Head Robot::Wave) (RequiredResource arm(2)))",
+        "(Operator (Head Robot::Wave) (RequiredState req1 Place::Room))",
+    ).format(norm="")
+    p = replace(problem(goal("Wave")), domain=parse_domain(ddl, "tiny.ddl"))
+    (u,) = _unplanned(p)
+    assert u.reason == (
+        "Place::Room, required by Robot::Wave, has not been observed (a sensor value can only "
+        "be met by a reading) (tiny.ddl:10)"
+    )
+    assert [c.kind for c in u.causes] == ["evidence"]
+
+
 def test_a_goal_blocked_by_a_hard_norm_names_the_norm_and_the_reading() -> None:
     # the greeting is forbidden in the hall, which lasts through the horizon
     (u,) = _unplanned(problem(goal(), norm=NORM))

@@ -3,6 +3,8 @@ why, what pruning drops or sets aside."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from smtplan.core.errors import PlanningError
@@ -10,7 +12,7 @@ from smtplan.core.refs import ActivityRef
 from smtplan.core.settings import Settings
 from smtplan.planning.prune import prune
 from smtplan.planning.unroll import Graph, NodeKind, ResolverKind, unroll
-from tests.planning.tiny import goal, problem
+from tests.planning.tiny import DDL, goal, problem
 
 
 def _table(g: Graph) -> list[tuple[str, NodeKind, list[tuple[ResolverKind, int | None]]]]:
@@ -35,14 +37,32 @@ def test_the_candidates_of_a_small_problem() -> None:
     assert all(not n.blocked for n in g.nodes)
 
 
-def test_a_sensor_value_that_was_never_observed_blocks_with_its_reason() -> None:
+def test_a_sensor_value_that_was_never_observed_blocks_its_expansion_with_its_reason() -> None:
+    # nothing can meet the sensor value: the expansion that needs it is not made (no
+    # candidates under it), and it says why, as the requirement's node would have
     g = unroll(problem(goal(), existing=()))
-    (hall,) = [n for n in g.nodes if n.ref == ActivityRef("Place", "Hall")]
-    assert hall.resolvers == []
-    assert [str(w) for w in hall.blocked] == [
+    assert not [n for n in g.nodes if n.ref == ActivityRef("Place", "Hall")]
+    (busy,) = [n for n in g.nodes if n.kind is NodeKind.HYPOTHESIS]
+    (res,) = busy.resolvers
+    assert (res.kind, res.children, busy.blocked) == (ResolverKind.EXPAND, {}, [])
+    assert str(res.missing) == (
         "Place::Hall, required by Mood::Busy, has not been observed (a sensor value can only "
         "be met by a reading) (tiny.ddl:6)"
-    ]
+    )
+    assert prune(g).dead == {(busy.nid, 0)}
+
+
+def test_a_sensor_value_an_operator_achieves_is_still_expanded() -> None:
+    # a planned effect could meet the value: the requirement is made, and achieved
+    from smtplan.ddl import parse_domain
+
+    walk = "(PlanningOperator (Head Robot::Wave) (AchievedState eff1 Place::Hall))"
+    p = problem(goal(), existing=())
+    p = replace(p, domain=parse_domain(DDL.format(norm=walk), "tiny.ddl"))
+    g = unroll(p)
+    (hall,) = [n for n in g.nodes if n.ref == ActivityRef("Place", "Hall")]
+    assert [r.kind for r in hall.resolvers] == [ResolverKind.ACHIEVE]
+    assert all(r.missing is None for n in g.nodes for r in n.resolvers)
 
 
 def test_an_unavailable_value_is_blocked_instead_of_expanded() -> None:
@@ -71,8 +91,9 @@ def test_pruning_drops_what_rests_on_evidence_never_observed() -> None:
     g = prune(full)
     # the hypothesis Mood::Busy needs Place::Hall, which was never observed
     assert g.hypotheses == [] and g.dead == {(0, 0)}
-    assert g.alive == {1, 3}  # Robot::Greet and the Robot::Walk it needs
-    assert g.full is full and [n.nid for n in full] == [0, 1, 2, 3]
+    assert g.alive == {1, 2}  # Robot::Greet and the Robot::Walk it needs
+    # the unpruned graph keeps the hypothesis (its expansion says why it cannot be made)
+    assert g.full is full and [n.nid for n in full] == [0, 1, 2]
 
 
 def test_pruning_drops_an_expansion_beyond_a_resources_capacity() -> None:
