@@ -20,8 +20,9 @@ plan's network:
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Hashable, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Hashable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from operator import attrgetter
 
 from smtplan.core.norms import NormMode, Weight
 from smtplan.core.refs import Role
@@ -61,7 +62,16 @@ from smtplan.temporal.stn import (
     symbolic_differences,
 )
 
-__all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key", "plan_key"]
+__all__ = [
+    "Builder",
+    "Built",
+    "PassiveCache",
+    "build",
+    "known",
+    "makespan",
+    "obligation_key",
+    "plan_key",
+]
 
 _BEFORE = "BeforeOrMeets"
 
@@ -181,11 +191,25 @@ def build(graph: Graph, m: Model) -> Built:
         If the network is inconsistent: facts that no choice touches (kept out of the
         encoding) contradict each other.
     """
+    return _build(graph, m, None, [n for n in graph if n.nid not in graph.passive])
+
+
+def _build(graph: Graph, m: Model, base: _Passive | None, alive: Sequence[Node]) -> Built:
+    """:func:`build`, with the passive part of the network taken from ``base`` when given
+    (``alive``: the graph's nodes that are not passive, in order).
+
+    With ``base`` the passive activities, their constraints and bounds are the ones it holds,
+    and the network starts as a copy of its network: nothing a model decides touches them.
+    Where that does not hold (a constraint of the model's network joins a passive activity,
+    or the network is inconsistent) the network is built again without ``base``, so the
+    answer, and the explanation of an inconsistency, are those of building it whole.
+    """
     p = graph.problem
     b = _Network(graph, m)
-    present = [n for n in graph if m.present(n.nid)] + [
-        graph.node(i) for i in sorted(graph.passive)
-    ]
+    present = [n for n in alive if m.present(n.nid)]
+    n_alive = len(present)
+    if base is None:
+        present += [graph.node(i) for i in sorted(graph.passive)]
     next_id = (
         p.first_new_id
         if p.first_new_id is not None
@@ -199,6 +223,10 @@ def build(graph: Graph, m: Model) -> Built:
         else:
             b.ids[node.nid] = next_id
             next_id += 1
+    if base is not None:
+        if not base.ongoing.isdisjoint(n.ref.variable for n in present if n.existing is None):
+            return _build(graph, m, None, alive)  # a new activity may end an ongoing one
+        b.ids.update(base.ids)
     now_why = Why("now", f"robot behaviours cannot start before now ({p.now})")
     # existing activities: bounds, persistence and their constraints
     for node in present:
@@ -207,11 +235,9 @@ def build(graph: Graph, m: Model) -> Built:
             continue
         why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
-            if node.nid in graph.passive:  # not in the model: its assumed end, as encoded
-                exp = ex.expected_end
-                end = exp if exp is not None and exp > p.now else p.horizon
-            else:
-                end = m.e(node.nid)
+            # a passive one is not in the model: its assumed end, as encoded
+            passive = node.nid in graph.passive
+            end = _assumed_end(ex, p.now, p.horizon) if passive else m.e(node.nid)
             cut = [
                 c
                 for c in present
@@ -229,8 +255,16 @@ def build(graph: Graph, m: Model) -> Built:
                     None,
                     Why("reading", f"{ex.ref} is ongoing and assumed to last", why.pos),
                 )
+    among = iter(base.among) if base is not None else None
+    if base is not None:
+        b.constraints.extend(base.constraints)
     for ec in p.constraints:
         a = graph.by_existing.get(ec.frm)
+        if among is not None and a in graph.passive:
+            c = next(among)
+            if c is not None:
+                b.constraints.append(c)
+            continue
         z = graph.by_existing.get(ec.to) if ec.to is not None else None
         if a is None or not m.present(a) or (ec.to is not None and (z is None or not m.present(z))):
             continue
@@ -296,13 +330,20 @@ def build(graph: Graph, m: Model) -> Built:
         if m.true(oi.due) and not any(m.present(x) for x in oi.obligation.alternatives):
             _keep_due(b, oi.obligation, m)
     # the network, free of resource peaks in every schedule, and its bounds
-    stn, intervals = _network(b, p.horizon)
-    _no_peaks(b, m, stn, intervals)
-    violations = _violations(b, m, stn, intervals)
-    bounds, _ = _bounds(stn, intervals)
-    activities, cost, moot = _activities(graph, m, b, bounds)
+    try:
+        net = _network(b, p.horizon, base)
+        _no_peaks(b, m, net)
+        violations = _violations(b, m, net)
+    except NegativeCycleError:
+        if base is None:
+            raise
+        return _build(graph, m, None, alive)
+    if net.joined:
+        return _build(graph, m, None, alive)
+    bounds = net.bounds()
+    activities, cost, moot = _activities(graph, m, b, net, bounds, present[:n_alive])
     retracted = tuple(
-        n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
+        n.existing.id for n in alive if n.existing is not None and not m.present(n.nid)
     )
     return Built(
         activities,
@@ -313,10 +354,17 @@ def build(graph: Graph, m: Model) -> Built:
         moot,
         b.ids,
         bounds,
-        stn,
-        intervals,
+        net.stn,
+        net.intervals,
         b.representative,
     )
+
+
+def _assumed_end(ex: Existing, now: int, horizon: int) -> int:
+    """The end an ongoing reading left out of the encoding is assumed to have, as encoded:
+    the expected end if it is still to come, else the horizon."""
+    exp = ex.expected_end
+    return exp if exp is not None and exp > now else horizon
 
 
 class _NoModel:
@@ -341,18 +389,18 @@ def known(graph: Graph) -> Built | None:
         assert ex is not None
         why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
-            exp = ex.expected_end
-            end = exp if exp is not None and exp > p.now else p.horizon
-            b.post(_spec("Deadline", (end, end)), node.nid, None, why)
+            b.post(
+                _spec("Deadline", (_assumed_end(ex, p.now, p.horizon),) * 2), node.nid, None, why
+            )
     for ec in p.constraints:
         x, z = graph.by_existing.get(ec.frm), graph.by_existing.get(ec.to) if ec.to else None
         if x is not None and (ec.to is None or z is not None):
             b.post(ec.spec, x, z, ec.why)
     try:
-        stn, intervals = _network(b, p.horizon)
+        net = _network(b, p.horizon, None)
     except NegativeCycleError:
         return None
-    bounds, _ = _bounds(stn, intervals)
+    bounds = net.bounds()
     activities = []
     for node in nodes:
         ex = node.existing
@@ -369,8 +417,8 @@ def known(graph: Graph) -> Built | None:
         (),
         b.ids,
         bounds,
-        stn,
-        intervals,
+        net.stn,
+        net.intervals,
         b.representative,
     )
 
@@ -547,7 +595,7 @@ def _held(b: _Network, nid: int, est: Mapping[int, tuple[int, int]]) -> Held:
     return Held(aid, b.g.node(nid).ref, *est[aid])
 
 
-def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> list[Violation]:
+def _violations(b: _Network, m: Model, net: _Net) -> list[Violation]:
     """The violations of the plan, with their times in its earliest schedule (by the rule of
     :mod:`~smtplan.planning.violations`).
 
@@ -558,10 +606,12 @@ def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval])
     """
     p = b.p
     weights = dict(p.settings.norm_weights)
-    est = {aid: (stn.earliest(iv.start), stn.earliest(iv.end)) for aid, iv in intervals.items()}
-    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    est = net.earliest()
+    nid_of = {aid: nid for nid, aid in b.ids.items() if aid in net.own}
     if p.norms is NormMode.OFF:
         acts = [Held(aid, b.g.node(nid).ref, *est[aid]) for aid, nid in sorted(nid_of.items())]
+        if net.base is not None:
+            acts = sorted(acts + list(net.base.held), key=attrgetter("id"))
         judged = {aid for aid, nid in nid_of.items() if b.g.node(nid).existing is None}
         return measure(
             p.domain, acts, judged=judged, windows=p.norm_windows, weights=weights,
@@ -591,8 +641,7 @@ def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval])
             return est[b.ids[b.representative(nid)]][1]
 
         _keep_apart(b, inst, s_, e_)
-        for c in b.constraints[before:]:
-            stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+        net.add(b.constraints[before:])
     for oi in m.enc.obligations:
         ob = oi.obligation
         if not m.true(oi.due) or any(m.present(a) for a in ob.alternatives):
@@ -649,7 +698,7 @@ def _resource_pairs(b: _Network, m: Model) -> None:
                 b.order(x, y, why)
 
 
-def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> None:
+def _no_peaks(b: _Network, m: Model, net: _Net) -> None:
     """Make every schedule of the network free of resource peaks.
 
     While some set of present users of a resource that together exceed its capacity can
@@ -668,7 +717,7 @@ def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -
             continue
         why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
         while True:
-            peak = _peak(stn, intervals, [(aid, a) for aid, a, _ in users], r.capacity)
+            peak = _peak(net.stn, net.intervals, [(aid, a) for aid, a, _ in users], r.capacity)
             if peak is None:
                 break
             nodes = [users[i][2] for i in peak]
@@ -684,8 +733,7 @@ def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -
                 break
             before = len(b.constraints)
             b.order(*apart, why)
-            for c in b.constraints[before:]:
-                stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+            net.add(b.constraints[before:])
 
 
 def _peak(
@@ -729,16 +777,9 @@ def _peak(
 def _can_overlap(stn: STN, members: list[Interval]) -> bool:
     """Whether some schedule of ``stn`` has the intervals pairwise overlapping (strictly, in
     integer time: each starts before every other ends); the network is left as it was."""
-    items: list[tuple[int, int, int | None, int | None, Hashable]] = [
+    return stn.admits(
         (x.start, y.end, 1, None, "overlap") for x, y in itertools.permutations(members, 2)
-    ]
-    try:
-        cids = stn.add_constraints(items)
-    except NegativeCycleError:
-        return False
-    for cid in cids:
-        stn.remove_constraint(cid)
-    return True
+    )
 
 
 def _goal_parent_constraints(b: _Network, node: Node) -> None:
@@ -758,53 +799,104 @@ def _edges_of(
     ]
 
 
-def _network(b: _Network, horizon: int) -> tuple[STN, dict[int, Interval]]:
-    """The temporal network of the constraints posted so far, with each activity's interval."""
-    stn = STN(horizon)
-    intervals: dict[int, Interval] = {}
+class _Net:
+    """The temporal network of a plan under construction: the STN, the interval of each
+    activity, and the passive part it started from (None: it holds every activity)."""
+
+    def __init__(self, stn: STN, intervals: dict[int, Interval], base: _Passive | None) -> None:
+        self.stn = stn
+        self.intervals = intervals
+        self.base = base
+        #: the activities whose bounds this network computes (not the passive part's)
+        self.own = intervals.keys() - base.aids if base is not None else intervals.keys()
+        #: whether a constraint joins the passive part to the rest (its bounds would not hold)
+        self.joined = False
+
+    def add(self, constraints: Sequence[PlanConstraint]) -> None:
+        """Post constraints of the plan, each at once."""
+        passive = self.base.aids if self.base is not None else ()
+        for c in constraints:
+            if c.frm in passive or c.to in passive:
+                self.joined = True
+            self.stn.add_constraints(_edges_of(c, self.intervals, self.stn.horizon))
+
+    def earliest(self) -> dict[int, tuple[int, int]]:
+        """The earliest schedule: each activity's earliest start and end."""
+        stn = self.stn
+        base = self.base
+        est = dict(base.est) if base is not None else {}
+        for aid in self.own:
+            iv = self.intervals[aid]
+            est[aid] = (stn.earliest(iv.start), stn.earliest(iv.end))
+        return est
+
+    def bounds(self) -> dict[int, tuple[Bounds, Bounds]]:
+        """Exact bounds of every activity's start and end (shortest paths), by activity id."""
+        stn = self.stn
+        if self.base is None:
+            every = stn.all_bounds()
+            return {aid: (every[iv.start], every[iv.end]) for aid, iv in self.intervals.items()}
+        fixed = self.base.bounds
+        return {
+            aid: fixed[aid] if aid in fixed else (stn.bounds(iv.start), stn.bounds(iv.end))
+            for aid, iv in self.intervals.items()
+        }
+
+
+def _network(b: _Network, horizon: int, base: _Passive | None) -> _Net:
+    """The temporal network of the constraints posted so far, with each activity's interval
+    (from a copy of the passive part's network, when given, adding the rest)."""
     edges: list[tuple[int, int, int | None, int | None, Hashable]] = []
-    for aid in sorted(b.ids.values()):
-        intervals[aid] = add_interval(stn, f"a{aid}", batch=edges)
+    if base is None:
+        stn = STN(horizon)
+        intervals = {
+            aid: add_interval(stn, f"a{aid}", batch=edges) for aid in sorted(b.ids.values())
+        }
+        for c in b.constraints:
+            edges.extend(_edges_of(c, intervals, horizon))
+        stn.add_constraints(edges)
+        return _Net(stn, intervals, None)
+    stn = base.network.copy()
+    own = {
+        aid: add_interval(stn, f"a{aid}", batch=edges)
+        for aid in sorted(aid for aid in b.ids.values() if aid not in base.aids)
+    }
+    merged = base.intervals | own
+    net = _Net(stn, {aid: merged[aid] for aid in sorted(merged)}, base)
+    fixed, passive = base.fixed, base.aids
     for c in b.constraints:
-        edges.extend(_edges_of(c, intervals, horizon))
+        if id(c) in fixed:
+            continue
+        if c.frm in passive or c.to in passive:
+            net.joined = True
+        edges.extend(_edges_of(c, net.intervals, horizon))
     stn.add_constraints(edges)
-    return stn, intervals
-
-
-def _bounds(
-    stn: STN, intervals: dict[int, Interval]
-) -> tuple[dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
-    """Exact bounds of every activity in the chosen network (shortest paths), and its
-    earliest schedule (start and end of each activity)."""
-    bounds: dict[int, tuple[Bounds, Bounds]] = {}
-    est: dict[int, tuple[int, int]] = {}
-    every = stn.all_bounds()
-    for aid, iv in intervals.items():
-        sb = every[iv.start]
-        eb = every[iv.end]
-        bounds[aid] = (sb, eb)
-        est[aid] = (sb[0], eb[0])
-    return bounds, est
+    return net
 
 
 def _activities(
-    graph: Graph, m: Model, b: _Network, bounds: dict[int, tuple[Bounds, Bounds]]
+    graph: Graph,
+    m: Model,
+    b: _Network,
+    net: _Net,
+    bounds: dict[int, tuple[Bounds, Bounds]],
+    present: Sequence[Node],
 ) -> tuple[tuple[PlanActivity, ...], Weight, tuple[str, ...]]:
+    """The plan's activities by id (``present``: the model's present nodes that are not
+    passive), the cost of its behaviours, and the goals it leaves moot."""
     p = graph.problem
     dom = p.domain
     out: list[PlanActivity] = []
     cost: Weight = 0
     moot: list[str] = []
-    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    nid_of = {aid: nid for nid, aid in b.ids.items() if aid in net.own}
 
     def key_of(node: Node) -> str | None:
         k = node.goal_key
         return None if k is None else plan_key(graph, b.ids, b.representative, k)
 
     served: dict[int, list[str]] = {}
-    for node in graph:
-        if not m.present(node.nid):
-            continue
+    for node in present:
         rep = b.representative(node.nid)
         key = key_of(node)
         if rep in b.ids and key is not None and key not in served.setdefault(rep, []):
@@ -872,6 +964,8 @@ def _activities(
         parent = graph.by_existing.get(node.goal.parent)
         if parent is None or not m.present(parent) or not b.may_hold(parent, bounds, p.now):
             moot.append(key)
+    if net.base is not None:  # two runs sorted by id: merged in linear time
+        out = sorted(out + list(net.base.activities), key=attrgetter("id"))
     return tuple(out), cost, tuple(moot)
 
 
@@ -928,23 +1022,164 @@ def makespan(built: Built) -> int | None:
     return max(ends) if ends else None
 
 
+@dataclass(frozen=True)
+class _Passive:
+    """The part of a step's plan networks that no model changes: the passive activities (see
+    :func:`~smtplan.planning.prune.prune`) with their bounds and the constraints among them.
+
+    Nothing a model decides touches them, so every model's network has the same passive part,
+    and its bounds are those of the part alone: the bounds of a point depend only on the
+    points it is joined to by constraints (paths to and from the origin).  ``constraints`` are
+    what the plan posts for the passive activities (their known bounds, an ongoing reading's
+    assumed end), ``among`` what it posts for each constraint of the problem on them, in
+    order (None: a duplicate, not posted again), and ``fixed`` the ids of those objects.
+    ``ids`` maps the nodes of the graph it serves to activity ids; the rest holds for every
+    graph with the same ``key`` (the passive records, their assumed ends, the constraints on
+    them, the domain and the horizon), so a run's steps can share it.
+    """
+
+    key: tuple[Hashable, ...]
+    ids: dict[int, int]
+    aids: frozenset[int]
+    #: the variables of the ongoing readings among them (a new activity on one may end it)
+    ongoing: frozenset[str]
+    constraints: tuple[PlanConstraint, ...]
+    among: tuple[PlanConstraint | None, ...]
+    fixed: frozenset[int]
+    network: STN
+    intervals: dict[int, Interval]
+    bounds: dict[int, tuple[Bounds, Bounds]]
+    est: dict[int, tuple[int, int]]
+    activities: tuple[PlanActivity, ...]
+    held: tuple[Held, ...]
+
+
+def _passive_key(graph: Graph) -> tuple[Hashable, ...]:
+    """What the passive part of a graph's networks is made of (see :class:`_Passive`)."""
+    p = graph.problem
+    records = tuple(graph.node(i).existing for i in sorted(graph.passive))
+    ends = tuple(_assumed_end(ex, p.now, p.horizon) for ex in records if ex and ex.ongoing)
+    on = tuple(ec for ec in p.constraints if graph.by_existing.get(ec.frm) in graph.passive)
+    return (p.domain, p.horizon, records, ends, on)
+
+
+def _passive_part(graph: Graph, key: tuple[Hashable, ...]) -> _Passive | None:
+    """The passive part of the graph's networks, built as :func:`build` builds it; None if
+    it is not apart from the rest (a constraint joins it to an activity that is not
+    passive) or is inconsistent (then a build without it explains why)."""
+    p = graph.problem
+    passive = graph.passive
+    b = _Network(graph, _NoModel())  # type: ignore[arg-type]
+    nodes = [graph.node(i) for i in sorted(passive)]
+    for node in nodes:
+        assert node.existing is not None
+        b.ids[node.nid] = node.existing.id
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        why = _known_bounds(b, node.nid, ex)
+        if ex.ongoing:
+            b.post(
+                _spec("Deadline", (_assumed_end(ex, p.now, p.horizon),) * 2),
+                node.nid,
+                None,
+                Why("reading", f"{ex.ref} is ongoing and assumed to last", why.pos),
+            )
+    own = tuple(b.constraints)
+    among: list[PlanConstraint | None] = []
+    for ec in p.constraints:
+        a = graph.by_existing.get(ec.frm)
+        if a not in passive:
+            continue
+        z = graph.by_existing.get(ec.to) if ec.to is not None else None
+        if z is not None and z not in passive:
+            return None
+        before = len(b.constraints)
+        if ec.to is None or z is not None:
+            b.post(ec.spec, a, z, ec.why)
+        among.append(b.constraints[-1] if len(b.constraints) > before else None)
+    try:
+        net = _network(b, p.horizon, None)
+    except NegativeCycleError:
+        return None
+    bounds = net.bounds()
+    est = net.earliest()
+    acts = []
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        acts.append(_existing_activity(node, ex, ex.id, *bounds[ex.id]))
+    acts.sort(key=attrgetter("id"))
+    return _Passive(
+        key,
+        b.ids,
+        frozenset(b.ids.values()),
+        frozenset(n.ref.variable for n in nodes if n.existing and n.existing.ongoing),
+        own,
+        tuple(among),
+        frozenset(id(c) for c in b.constraints),
+        net.stn,
+        net.intervals,
+        bounds,
+        est,
+        tuple(acts),
+        tuple(Held(a.id, a.ref, *est[a.id]) for a in acts),
+    )
+
+
+class PassiveCache:
+    """The passive part of the plan networks of a run's steps, kept from one step to the next.
+
+    Consecutive steps of a run mostly share their passive activities (the past that nothing
+    can touch any more): a step whose passive part is the one before's reuses its constraints,
+    activities, bounds and network instead of building them again.  One part is kept, the
+    last; a :class:`Builder` without a cache keeps its own for the models of one step.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple[Hashable, ...] | None = None
+        self._part: _Passive | None = None
+
+    def part(self, graph: Graph) -> _Passive | None:
+        """The passive part of ``graph``'s networks (None: it has none, or it must be built
+        with the rest)."""
+        if not graph.passive:
+            return None
+        key = _passive_key(graph)
+        if key != self._key:
+            self._key, self._part = key, _passive_part(graph, key)
+        part = self._part
+        if part is None:
+            return None
+        ids = {nid: graph.node(nid).existing.id for nid in graph.passive}  # type: ignore[union-attr]
+        return part if ids == part.ids else replace(part, ids=ids)
+
+
 class Builder:
     """Builds the networks of one graph's models, keeping the last.
 
     The search measures every model it finds by the makespan of its plan, and the plan of the
-    last model it keeps is the answer: building it once serves both.
+    last model it keeps is the answer: building it once serves both.  The passive part of the
+    networks is built once (or taken from ``passive``, a run's cache) and shared by all.
     """
 
-    def __init__(self, graph: Graph) -> None:
+    def __init__(self, graph: Graph, passive: PassiveCache | None = None) -> None:
         self.graph = graph
         self._last: tuple[Model, Built] | None = None
+        self._cache = passive if passive is not None else PassiveCache()
+        self._base: _Passive | None = None
+        self._alive: list[Node] | None = None
 
     def build(self, m: Model) -> Built:
         """The network of ``m`` (see :func:`build`)."""
         last = self._last
         if last is not None and last[0].res is m.res:
             return last[1]
-        built = build(self.graph, m)
+        graph = self.graph
+        if self._alive is None:
+            self._base = self._cache.part(graph)
+            self._alive = [n for n in graph if n.nid not in graph.passive]
+        built = _build(graph, m, self._base, self._alive)
         self._last = (m, built)
         return built
 

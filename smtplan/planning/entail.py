@@ -30,7 +30,7 @@ from smtplan.planning.build import Built
 from smtplan.planning.encoder import Encoding, Model, ObligationInstance
 from smtplan.planning.unroll import Graph
 from smtplan.planning.violations import conditions
-from smtplan.temporal.stn import STN, NegativeCycleError, symbolic_differences
+from smtplan.temporal.stn import STN, symbolic_differences
 
 __all__ = ["refine"]
 
@@ -146,10 +146,4 @@ def _may_be_due(graph: Graph, m: Model, built: Built, oi: ObligationInstance) ->
 
 def _consistent(stn: STN, items: list[tuple[int, int, int | None, int | None, Hashable]]) -> bool:
     """Whether the network admits the extra constraints too (it is left as it was)."""
-    try:
-        cids = stn.add_constraints(items)
-    except NegativeCycleError:
-        return False
-    for cid in reversed(cids):
-        stn.remove_constraint(cid)
-    return True
+    return stn.admits(items)

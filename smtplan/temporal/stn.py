@@ -364,6 +364,27 @@ class STN:
             self._rollback()
             raise
 
+    def admits(self, items: Iterable[Item]) -> bool:
+        """Whether the network stays consistent with the constraints ``items`` added too.
+
+        ``items`` are as for :meth:`add_constraints`.  The network is left exactly as it was
+        (every bound, and the ids the next constraints get): the additions are propagated,
+        then rolled back through the undo log, so a question costs what the additions touch,
+        not a recomputation, and a rejection is not explained.
+        """
+        checked = [self._checked(item) for item in items]
+        n_edges = sum((c.lo is not None) + (c.hi is not None) for c in checked)
+        try:
+            if n_edges > _WAVE_MIN_EDGES:
+                self._add_wave(checked)
+            else:
+                self._add_each(checked)
+        except (_WaveFailed, _Rejected):
+            return False
+        finally:
+            self._rollback()
+        return True
+
     def remove_constraint(self, cid: int) -> None:
         """Remove constraint ``cid`` and loosen the bounds accordingly.
 
