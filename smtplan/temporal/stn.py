@@ -199,8 +199,9 @@ class STN:
         # Distance graph: _out[x][y] = _in[y][x] = the least weight of the edges x -> y.
         self._out: list[dict[int, int]] = [{}]
         self._in: list[dict[int, int]] = [{}]
-        # The constraints that post each edge x -> y (parallel constraints are all kept).
-        self._pair: dict[tuple[int, int], list[int]] = {}
+        # The constraints that post each edge x -> y (parallel constraints are all kept; a
+        # tuple, replaced on a change, so that a copy of the network shares them).
+        self._pair: dict[tuple[int, int], tuple[int, ...]] = {}
         # _db[p] = d(p, O) <= 0 (earliest time -_db[p]); _df[p] = d(O, p) (latest time).
         self._db: list[int] = [0]
         self._df: list[float] = [0]
@@ -422,7 +423,7 @@ class STN:
         new._names = list(self._names)
         new._out = [d.copy() for d in self._out]
         new._in = [d.copy() for d in self._in]
-        new._pair = {k: list(v) for k, v in self._pair.items()}
+        new._pair = dict(self._pair)
         new._db = list(self._db)
         new._df = list(self._df)
         new._pend = list(self._pend)
@@ -512,11 +513,11 @@ class STN:
         key = (x, y)
         cids = self._pair.get(key)
         if cids is None:
-            self._pair[key] = [cid]
+            self._pair[key] = (cid,)
             self._out[x][y] = w
             self._in[y][x] = w
             return True
-        cids.append(cid)
+        self._pair[key] = (*cids, cid)
         if w < self._out[x][y]:
             self._out[x][y] = w
             self._in[y][x] = w
@@ -526,8 +527,8 @@ class STN:
     def _remove_edge(self, x: int, y: int, cid: int) -> int | None:
         """Remove edge ``x -> y`` of constraint ``cid``; return the new least weight, if any."""
         key = (x, y)
-        cids = self._pair[key]
-        cids.remove(cid)
+        cids = tuple(c for c in self._pair[key] if c != cid)
+        self._pair[key] = cids
         if not cids:
             del self._pair[key]
             del self._out[x][y]
@@ -644,11 +645,11 @@ class STN:
                 slog.append((u, v, cid))
                 ids = pair.get((u, v))
                 if ids is None:
-                    pair[u, v] = [cid]
+                    pair[u, v] = (cid,)
                     out[u][v] = inn[v][u] = hi
                     new_edges.append((u, v, hi))
                 else:
-                    ids.append(cid)
+                    pair[u, v] = (*ids, cid)
                     if hi < out[u][v]:
                         out[u][v] = inn[v][u] = hi
                         new_edges.append((u, v, hi))
@@ -656,11 +657,11 @@ class STN:
                 slog.append((v, u, cid))
                 ids = pair.get((v, u))
                 if ids is None:
-                    pair[v, u] = [cid]
+                    pair[v, u] = (cid,)
                     out[v][u] = inn[u][v] = -lo
                     new_edges.append((v, u, -lo))
                 else:
-                    ids.append(cid)
+                    pair[v, u] = (*ids, cid)
                     if -lo < out[v][u]:
                         out[v][u] = inn[u][v] = -lo
                         new_edges.append((v, u, -lo))
@@ -887,10 +888,10 @@ class STN:
         key = (x, y)
         cids = self._pair.get(key)
         if cids is None:
-            self._pair[key] = [cid]
+            self._pair[key] = (cid,)
             self._out[x][y] = self._in[y][x] = w
         else:
-            cids.append(cid)
+            self._pair[key] = (*cids, cid)
             if w < self._out[x][y]:
                 self._out[x][y] = self._in[y][x] = w
 
