@@ -31,7 +31,7 @@ from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec, Operator
 from smtplan.planning.encoder import Model, NormInstance
 from smtplan.planning.plan import PlanActivity, PlanConstraint
-from smtplan.planning.problem import Existing, Origin
+from smtplan.planning.problem import Existing, ExistingConstraint, Origin
 from smtplan.planning.templates import applies_while
 from smtplan.planning.unroll import (
     Graph,
@@ -191,25 +191,39 @@ def build(graph: Graph, m: Model) -> Built:
         If the network is inconsistent: facts that no choice touches (kept out of the
         encoding) contradict each other.
     """
-    return _build(graph, m, None, [n for n in graph if n.nid not in graph.passive])
+    return _build(graph, m, _Step(graph, None), whole=True)
 
 
-def _build(graph: Graph, m: Model, base: _Passive | None, alive: Sequence[Node]) -> Built:
-    """:func:`build`, with the passive part of the network taken from ``base`` when given
-    (``alive``: the graph's nodes that are not passive, in order).
+class _Step:
+    """What the networks of one graph's models share: the nodes that are not passive (in
+    order), the passive ones (by node id), the part of those taken whole from ``base`` and
+    the others (built with each network)."""
 
-    With ``base`` the passive activities, their constraints and bounds are the ones it holds,
-    and the network starts as a copy of its network: nothing a model decides touches them.
-    Where that does not hold (a constraint of the model's network joins a passive activity,
-    or the network is inconsistent) the network is built again without ``base``, so the
-    answer, and the explanation of an inconsistency, are those of building it whole.
+    def __init__(self, graph: Graph, base: _Passive | None) -> None:
+        self.alive = [n for n in graph if n.nid not in graph.passive]
+        self.passive = [graph.node(i) for i in sorted(graph.passive)]
+        self.base = base
+        self.rest = (
+            self.passive if base is None else [n for n in self.passive if n.nid not in base.ids]
+        )
+
+
+def _build(graph: Graph, m: Model, step: _Step, *, whole: bool = False) -> Built:
+    """:func:`build`, with part of the passive activities taken from the step's ``base``
+    (unless ``whole``).
+
+    Their constraints, records and bounds are the ones the base holds, and the network
+    starts as a copy of its network: nothing a model decides touches them.  Where that does
+    not hold (a constraint of the model's network joins one of them, or the network is
+    inconsistent) the network is built again whole, so the answer, and the explanation of an
+    inconsistency, are those of building it whole.
     """
     p = graph.problem
     b = _Network(graph, m)
-    present = [n for n in alive if m.present(n.nid)]
+    base = None if whole else step.base
+    present = [n for n in step.alive if m.present(n.nid)]
     n_alive = len(present)
-    if base is None:
-        present += [graph.node(i) for i in sorted(graph.passive)]
+    present += step.passive if base is None else step.rest
     next_id = (
         p.first_new_id
         if p.first_new_id is not None
@@ -224,14 +238,15 @@ def _build(graph: Graph, m: Model, base: _Passive | None, alive: Sequence[Node])
             b.ids[node.nid] = next_id
             next_id += 1
     if base is not None:
-        if not base.ongoing.isdisjoint(n.ref.variable for n in present if n.existing is None):
-            return _build(graph, m, None, alive)  # a new activity may end an ongoing one
         b.ids.update(base.ids)
     now_why = Why("now", f"robot behaviours cannot start before now ({p.now})")
     # existing activities: bounds, persistence and their constraints
-    for node in present:
+    for node in present[:n_alive] + step.passive:
         ex = node.existing
         if ex is None:
+            continue
+        if base is not None and node.nid in base.ids:
+            b.constraints.extend(base.posted[ex.id])
             continue
         why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
@@ -256,11 +271,9 @@ def _build(graph: Graph, m: Model, base: _Passive | None, alive: Sequence[Node])
                     Why("reading", f"{ex.ref} is ongoing and assumed to last", why.pos),
                 )
     among = iter(base.among) if base is not None else None
-    if base is not None:
-        b.constraints.extend(base.constraints)
     for ec in p.constraints:
         a = graph.by_existing.get(ec.frm)
-        if among is not None and a in graph.passive:
+        if among is not None and a in base.ids:  # type: ignore[union-attr]
             c = next(among)
             if c is not None:
                 b.constraints.append(c)
@@ -337,13 +350,13 @@ def _build(graph: Graph, m: Model, base: _Passive | None, alive: Sequence[Node])
     except NegativeCycleError:
         if base is None:
             raise
-        return _build(graph, m, None, alive)
+        return _build(graph, m, step, whole=True)
     if net.joined:
-        return _build(graph, m, None, alive)
+        return _build(graph, m, step, whole=True)
     bounds = net.bounds()
     activities, cost, moot = _activities(graph, m, b, net, bounds, present[:n_alive])
     retracted = tuple(
-        n.existing.id for n in alive if n.existing is not None and not m.present(n.nid)
+        n.existing.id for n in step.alive if n.existing is not None and not m.present(n.nid)
     )
     return Built(
         activities,
@@ -1024,26 +1037,26 @@ def makespan(built: Built) -> int | None:
 
 @dataclass(frozen=True)
 class _Passive:
-    """The part of a step's plan networks that no model changes: the passive activities (see
-    :func:`~smtplan.planning.prune.prune`) with their bounds and the constraints among them.
+    """The part of a step's plan networks that no model changes and time does not move: the
+    passive activities (see :func:`~smtplan.planning.prune.prune`) apart from ongoing
+    readings, with their bounds and the constraints among them.
 
-    Nothing a model decides touches them, so every model's network has the same passive part,
-    and its bounds are those of the part alone: the bounds of a point depend only on the
-    points it is joined to by constraints (paths to and from the origin).  ``constraints`` are
-    what the plan posts for the passive activities (their known bounds, an ongoing reading's
-    assumed end), ``among`` what it posts for each constraint of the problem on them, in
-    order (None: a duplicate, not posted again), and ``fixed`` the ids of those objects.
-    ``ids`` maps the nodes of the graph it serves to activity ids; the rest holds for every
-    graph with the same ``key`` (the passive records, their assumed ends, the constraints on
-    them, the domain and the horizon), so a run's steps can share it.
+    Nothing a model decides touches passive activities, so every model's network has the same
+    passive part, and its bounds are those of the part alone: the bounds of a point depend
+    only on the points it is joined to by constraints (paths to and from the origin).  An
+    ongoing reading (its end known to be at least now) changes from one step to the next, so
+    it and what is tied to it are left out and built with each network.  ``posted`` is what
+    the plan posts for each activity (its known bounds), ``among`` what it posts for each
+    constraint of the problem on them, in order (None: a duplicate, not posted again), and
+    ``fixed`` the ids of those objects.  ``ids`` maps the nodes of the graph it serves to
+    activity ids; the rest holds for every graph with the same ``key`` (the records, the
+    constraints on them, the domain and the horizon), so a run's steps can share it.
     """
 
     key: tuple[Hashable, ...]
     ids: dict[int, int]
     aids: frozenset[int]
-    #: the variables of the ongoing readings among them (a new activity on one may end it)
-    ongoing: frozenset[str]
-    constraints: tuple[PlanConstraint, ...]
+    posted: dict[int, tuple[PlanConstraint, ...]]
     among: tuple[PlanConstraint | None, ...]
     fixed: frozenset[int]
     network: STN
@@ -1054,45 +1067,56 @@ class _Passive:
     held: tuple[Held, ...]
 
 
-def _passive_key(graph: Graph) -> tuple[Hashable, ...]:
-    """What the passive part of a graph's networks is made of (see :class:`_Passive`)."""
-    p = graph.problem
-    records = tuple(graph.node(i).existing for i in sorted(graph.passive))
-    ends = tuple(_assumed_end(ex, p.now, p.horizon) for ex in records if ex and ex.ongoing)
-    on = tuple(ec for ec in p.constraints if graph.by_existing.get(ec.frm) in graph.passive)
-    return (p.domain, p.horizon, records, ends, on)
-
-
-def _passive_part(graph: Graph, key: tuple[Hashable, ...]) -> _Passive | None:
-    """The passive part of the graph's networks, built as :func:`build` builds it; None if
-    it is not apart from the rest (a constraint joins it to an activity that is not
-    passive) or is inconsistent (then a build without it explains why)."""
-    p = graph.problem
-    passive = graph.passive
-    b = _Network(graph, _NoModel())  # type: ignore[arg-type]
+def _settled(graph: Graph) -> tuple[list[Node], list[ExistingConstraint]]:
+    """The passive activities that no ongoing reading is tied to (by the problem's
+    constraints, through any others), by node id, and the constraints on them in order."""
+    passive, by_existing = graph.passive, graph.by_existing
+    on = [ec for ec in graph.problem.constraints if by_existing.get(ec.frm) in passive]
     nodes = [graph.node(i) for i in sorted(passive)]
+    live = {n.nid for n in nodes if n.existing is not None and n.existing.ongoing}
+    if live and on:  # what is tied to them, through any chain of constraints
+        ties: dict[int, set[int]] = {}
+        for ec in on:
+            a, z = by_existing[ec.frm], by_existing.get(ec.to) if ec.to is not None else None
+            if z is not None:
+                ties.setdefault(a, set()).add(z)
+                ties.setdefault(z, set()).add(a)
+        stack = list(live)
+        while stack:
+            for other in ties.get(stack.pop(), ()):
+                if other not in live:
+                    live.add(other)
+                    stack.append(other)
+    if live:
+        nodes = [n for n in nodes if n.nid not in live]
+        on = [ec for ec in on if by_existing[ec.frm] not in live]
+    return nodes, on
+
+
+def _passive_part(
+    graph: Graph, key: tuple[Hashable, ...], nodes: list[Node], on: list[ExistingConstraint]
+) -> _Passive | None:
+    """The part of the graph's networks made of the passive ``nodes`` (see
+    :func:`_settled`), built as :func:`build` builds it; None if it is not apart from the
+    rest (a constraint joins it to an activity that is not passive) or is inconsistent (a
+    build without it explains why)."""
+    p = graph.problem
+    mine = {n.nid for n in nodes}
+    b = _Network(graph, _NoModel())  # type: ignore[arg-type]
     for node in nodes:
         assert node.existing is not None
         b.ids[node.nid] = node.existing.id
+    posted: dict[int, tuple[PlanConstraint, ...]] = {}
     for node in nodes:
-        ex = node.existing
-        assert ex is not None
-        why = _known_bounds(b, node.nid, ex)
-        if ex.ongoing:
-            b.post(
-                _spec("Deadline", (_assumed_end(ex, p.now, p.horizon),) * 2),
-                node.nid,
-                None,
-                Why("reading", f"{ex.ref} is ongoing and assumed to last", why.pos),
-            )
-    own = tuple(b.constraints)
+        assert node.existing is not None
+        before = len(b.constraints)
+        _known_bounds(b, node.nid, node.existing)
+        posted[node.existing.id] = tuple(b.constraints[before:])
     among: list[PlanConstraint | None] = []
-    for ec in p.constraints:
-        a = graph.by_existing.get(ec.frm)
-        if a not in passive:
-            continue
+    for ec in on:
+        a = graph.by_existing[ec.frm]
         z = graph.by_existing.get(ec.to) if ec.to is not None else None
-        if z is not None and z not in passive:
+        if z is not None and z not in mine:
             return None
         before = len(b.constraints)
         if ec.to is None or z is not None:
@@ -1114,8 +1138,7 @@ def _passive_part(graph: Graph, key: tuple[Hashable, ...]) -> _Passive | None:
         key,
         b.ids,
         frozenset(b.ids.values()),
-        frozenset(n.ref.variable for n in nodes if n.existing and n.existing.ongoing),
-        own,
+        posted,
         tuple(among),
         frozenset(id(c) for c in b.constraints),
         net.stn,
@@ -1137,21 +1160,25 @@ class PassiveCache:
     """
 
     def __init__(self) -> None:
-        self._key: tuple[Hashable, ...] | None = None
-        self._part: _Passive | None = None
+        self._last: tuple[tuple[Hashable, ...], _Passive | None] | None = None
 
     def part(self, graph: Graph) -> _Passive | None:
         """The passive part of ``graph``'s networks (None: it has none, or it must be built
         with the rest)."""
         if not graph.passive:
             return None
-        key = _passive_key(graph)
-        if key != self._key:
-            self._key, self._part = key, _passive_part(graph, key)
-        part = self._part
+        nodes, on = _settled(graph)
+        if not nodes:
+            return None
+        p = graph.problem
+        key = (p.domain, p.horizon, tuple(n.existing for n in nodes), tuple(on))
+        last = self._last
+        if last is None or last[0] != key:
+            last = self._last = (key, _passive_part(graph, key, nodes, on))
+        part = last[1]
         if part is None:
             return None
-        ids = {nid: graph.node(nid).existing.id for nid in graph.passive}  # type: ignore[union-attr]
+        ids = {n.nid: n.existing.id for n in nodes}  # type: ignore[union-attr]
         return part if ids == part.ids else replace(part, ids=ids)
 
 
@@ -1167,19 +1194,16 @@ class Builder:
         self.graph = graph
         self._last: tuple[Model, Built] | None = None
         self._cache = passive if passive is not None else PassiveCache()
-        self._base: _Passive | None = None
-        self._alive: list[Node] | None = None
+        self._step: _Step | None = None
 
     def build(self, m: Model) -> Built:
         """The network of ``m`` (see :func:`build`)."""
         last = self._last
         if last is not None and last[0].res is m.res:
             return last[1]
-        graph = self.graph
-        if self._alive is None:
-            self._base = self._cache.part(graph)
-            self._alive = [n for n in graph if n.nid not in graph.passive]
-        built = _build(graph, m, self._base, self._alive)
+        if self._step is None:
+            self._step = _Step(self.graph, self._cache.part(self.graph))
+        built = _build(self.graph, m, self._step)
         self._last = (m, built)
         return built
 
