@@ -14,7 +14,13 @@ plan's network:
 * the exact bounds of that network (shortest paths in the temporal core), and the violations
   of soft norms the plan breaks, measured on its earliest schedule: a forbidden behaviour
   overlapping the norm's period, or an obligation due and unmet (see
-  :func:`_broken_obligations` for its period).
+  :func:`~smtplan.planning.violations.due` for its period).
+
+A :class:`Builder` builds the networks of one step's models (the search checks several); the
+passive activities, which no model touches, are the same in all of them, so their part of the
+network (constraints, records, bounds, points) is built once and each model's network starts
+from a copy of it.  A :class:`PassiveCache` keeps that part from one step of a run to the next
+while the settled past (the passive activities other than ongoing readings) is unchanged.
 """
 
 from __future__ import annotations
@@ -131,6 +137,8 @@ class _Network:
         self.rep: dict[int, int] = {}
         self.ids: dict[int, int] = {}
         self.constraints: list[PlanConstraint] = []
+        #: those posted here (not taken whole from the passive part)
+        self.posted: list[PlanConstraint] = []
         self._seen: set[tuple[str, tuple[Bounds, ...], int, int | None]] = set()
 
     def representative(self, nid: int) -> int:
@@ -163,7 +171,9 @@ class _Network:
         if key in self._seen:
             return
         self._seen.add(key)
-        self.constraints.append(PlanConstraint(spec, ra, rb, why))
+        c = PlanConstraint(spec, ra, rb, why)
+        self.constraints.append(c)
+        self.posted.append(c)
 
     def may_hold(self, nid: int, bounds: Mapping[int, tuple[Bounds, Bounds]], t: int) -> bool:
         """Whether the node's activity may last until ``t`` in the plan's network (its latest
@@ -200,12 +210,32 @@ class _Step:
     the others (built with each network)."""
 
     def __init__(self, graph: Graph, base: _Passive | None) -> None:
+        p = graph.problem
         self.alive = [n for n in graph if n.nid not in graph.passive]
         self.passive = [graph.node(i) for i in sorted(graph.passive)]
         self.base = base
         self.rest = (
             self.passive if base is None else [n for n in self.passive if n.nid not in base.ids]
         )
+        #: the id of the first new activity
+        self.first_id = (
+            p.first_new_id
+            if p.first_new_id is not None
+            else max((e.id for e in p.existing), default=-1) + 1
+        )
+        #: the passive activities in order, a run of those of ``base`` as what is posted for
+        #: them (so a network takes them in one step)
+        self.passive_order: list[Node | tuple[PlanConstraint, ...]] = []
+        order = self.passive_order
+        for n in self.passive:
+            if base is None or n.nid not in base.ids:
+                order.append(n)
+                continue
+            posted = base.posted[n.existing.id]  # type: ignore[union-attr]
+            if order and isinstance(order[-1], tuple):
+                order[-1] += posted
+            else:
+                order.append(posted)
 
 
 def _build(graph: Graph, m: Model, step: _Step, *, whole: bool = False) -> Built:
@@ -224,11 +254,7 @@ def _build(graph: Graph, m: Model, step: _Step, *, whole: bool = False) -> Built
     present = [n for n in step.alive if m.present(n.nid)]
     n_alive = len(present)
     present += step.passive if base is None else step.rest
-    next_id = (
-        p.first_new_id
-        if p.first_new_id is not None
-        else max((e.id for e in p.existing), default=-1) + 1
-    )
+    next_id = step.first_id
     for node in present:
         if b.representative(node.nid) != node.nid:
             continue
@@ -241,12 +267,12 @@ def _build(graph: Graph, m: Model, step: _Step, *, whole: bool = False) -> Built
         b.ids.update(base.ids)
     now_why = Why("now", f"robot behaviours cannot start before now ({p.now})")
     # existing activities: bounds, persistence and their constraints
-    for node in present[:n_alive] + step.passive:
-        ex = node.existing
-        if ex is None:
+    for item in present[:n_alive] + (step.passive if base is None else step.passive_order):
+        if isinstance(item, tuple):  # taken whole from the passive part
+            b.constraints.extend(item)
             continue
-        if base is not None and node.nid in base.ids:
-            b.constraints.extend(base.posted[ex.id])
+        node, ex = item, item.existing
+        if ex is None:
             continue
         why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
@@ -849,11 +875,12 @@ class _Net:
         if self.base is None:
             every = stn.all_bounds()
             return {aid: (every[iv.start], every[iv.end]) for aid, iv in self.intervals.items()}
-        fixed = self.base.bounds
-        return {
-            aid: fixed[aid] if aid in fixed else (stn.bounds(iv.start), stn.bounds(iv.end))
+        own = {
+            aid: (stn.bounds(iv.start), stn.bounds(iv.end))
             for aid, iv in self.intervals.items()
+            if aid in self.own
         }
+        return self.base.bounds | own
 
 
 def _network(b: _Network, horizon: int, base: _Passive | None) -> _Net:
@@ -876,10 +903,8 @@ def _network(b: _Network, horizon: int, base: _Passive | None) -> _Net:
     }
     merged = base.intervals | own
     net = _Net(stn, {aid: merged[aid] for aid in sorted(merged)}, base)
-    fixed, passive = base.fixed, base.aids
-    for c in b.constraints:
-        if id(c) in fixed:
-            continue
+    passive = base.aids
+    for c in b.posted:
         if c.frm in passive or c.to in passive:
             net.joined = True
         edges.extend(_edges_of(c, net.intervals, horizon))
@@ -1047,10 +1072,10 @@ class _Passive:
     ongoing reading (its end known to be at least now) changes from one step to the next, so
     it and what is tied to it are left out and built with each network.  ``posted`` is what
     the plan posts for each activity (its known bounds), ``among`` what it posts for each
-    constraint of the problem on them, in order (None: a duplicate, not posted again), and
-    ``fixed`` the ids of those objects.  ``ids`` maps the nodes of the graph it serves to
-    activity ids; the rest holds for every graph with the same ``key`` (the records, the
-    constraints on them, the domain and the horizon), so a run's steps can share it.
+    constraint of the problem on them, in order (None: a duplicate, not posted again).
+    ``ids`` maps the nodes of the graph it serves to activity ids; the rest holds for every
+    graph with the same ``key`` (the records, the constraints on them, the domain and the
+    horizon), so a run's steps can share it.
     """
 
     key: tuple[Hashable, ...]
@@ -1058,7 +1083,6 @@ class _Passive:
     aids: frozenset[int]
     posted: dict[int, tuple[PlanConstraint, ...]]
     among: tuple[PlanConstraint | None, ...]
-    fixed: frozenset[int]
     network: STN
     intervals: dict[int, Interval]
     bounds: dict[int, tuple[Bounds, Bounds]]
@@ -1140,7 +1164,6 @@ def _passive_part(
         frozenset(b.ids.values()),
         posted,
         tuple(among),
-        frozenset(id(c) for c in b.constraints),
         net.stn,
         net.intervals,
         bounds,
