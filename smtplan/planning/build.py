@@ -1210,22 +1210,27 @@ class Builder:
 
     The search measures every model it finds by the makespan of its plan, and the plan of the
     last model it keeps is the answer: building it once serves both.  The passive part of the
-    networks is built once (or taken from ``passive``, a run's cache) and shared by all.
+    networks is taken from ``passive`` (a run's cache, kept across its steps); without one it
+    is built for the step's second network and shared by the later ones (a step that builds
+    one network builds it whole, as building the part first would cost more).
     """
 
     def __init__(self, graph: Graph, passive: PassiveCache | None = None) -> None:
         self.graph = graph
         self._last: tuple[Model, Built] | None = None
-        self._cache = passive if passive is not None else PassiveCache()
-        self._step: _Step | None = None
+        self._cache = passive
+        self._step = _Step(graph, None)
+        self._parted = False
 
     def build(self, m: Model) -> Built:
         """The network of ``m`` (see :func:`build`)."""
         last = self._last
         if last is not None and last[0].res is m.res:
             return last[1]
-        if self._step is None:
-            self._step = _Step(self.graph, self._cache.part(self.graph))
+        if not self._parted and (self._cache is not None or last is not None):
+            cache = self._cache if self._cache is not None else PassiveCache()
+            self._step = _Step(self.graph, cache.part(self.graph))
+            self._parted = True
         built = _build(self.graph, m, self._step)
         self._last = (m, built)
         return built

@@ -94,11 +94,12 @@ def _trial2(at: int, mode: NormMode = NormMode.HARD) -> Problem:
     return problem_at(sc, at, norms=mode)
 
 
-def _model(problem: Problem, builder_of=Builder) -> tuple[Graph, Model, Builder]:
-    """The model the planner keeps for ``problem``, with the builder it used."""
+def _model(problem: Problem, cache: PassiveCache | None = None) -> tuple[Graph, Model, Builder]:
+    """The model the planner keeps for ``problem``, with the builder it used (one that takes
+    the passive part from ``cache``, or from a cache of its own)."""
     graph = prune(unroll(problem))
     enc = encode(graph)
-    builder = builder_of(graph)
+    builder = Builder(graph, cache if cache is not None else PassiveCache())
     found = search(enc, problem.settings.timeout_ms, builder.makespan, refine(enc, builder.build))
     assert found.model is not None
     return graph, found.model, builder
@@ -135,13 +136,13 @@ def test_a_run_shares_the_passive_part_while_it_is_unchanged() -> None:
     parts = []
     for at in (2000, 2050, 2100):
         problem = _past(_trial2(at), 16)
-        graph, m, builder = _model(problem, lambda g: Builder(g, cache))
+        graph, m, builder = _model(problem, cache)
         _same(builder.build(m), build(graph, m))
         parts.append(cache.part(graph))
     assert parts[0] is not None and parts[1] is not None and parts[2] is not None
     assert parts[0].network is parts[1].network is parts[2].network
     # one more visit in the past: a part of its own, with the same plans
-    graph, m, builder = _model(_past(_trial2(2150), 17), lambda g: Builder(g, cache))
+    graph, m, builder = _model(_past(_trial2(2150), 17), cache)
     _same(builder.build(m), build(graph, m))
     part = cache.part(graph)
     assert part is not None and part.network is not parts[0].network
@@ -179,4 +180,4 @@ def test_a_passive_activity_the_model_constrains_is_built_with_the_rest() -> Non
     aids = {whole.ids[n] for n in moved}
     new = {a.id for a in whole.activities if a.new}
     assert any({c.frm, c.to} & aids and {c.frm, c.to} & new for c in whole.constraints)  # joined
-    _same(Builder(graph).build(m), whole)
+    _same(Builder(graph, PassiveCache()).build(m), whole)
