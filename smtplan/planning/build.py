@@ -192,8 +192,9 @@ class _Network:
             self.post(_spec(_BEFORE, (0, None)), b, a, why)
 
 
-def build(graph: Graph, m: Model) -> Built:
-    """The plan's network of the model ``m`` (see the module docstring).
+def build(graph: Graph, m: Model, *, _builder: Builder | None = None) -> Built:
+    """The plan's network of the model ``m`` (see the module docstring); ``_builder``: the
+    :class:`Builder` of the graph's models whose shared passive part it takes.
 
     Raises
     ------
@@ -201,6 +202,8 @@ def build(graph: Graph, m: Model) -> Built:
         If the network is inconsistent: facts that no choice touches (kept out of the
         encoding) contradict each other.
     """
+    if _builder is not None:
+        return _build(graph, m, _builder._shared())
     return _build(graph, m, _Step(graph, None), whole=True)
 
 
@@ -1227,13 +1230,18 @@ class Builder:
         last = self._last
         if last is not None and last[0].res is m.res:
             return last[1]
-        if not self._parted and (self._cache is not None or last is not None):
+        built = build(self.graph, m, _builder=self)
+        self._last = (m, built)
+        return built
+
+    def _shared(self) -> _Step:
+        """What the next network shares with the others of the step (its passive part taken
+        from the cache from the step's first network on, or its second without a cache)."""
+        if not self._parted and (self._cache is not None or self._last is not None):
             cache = self._cache if self._cache is not None else PassiveCache()
             self._step = _Step(self.graph, cache.part(self.graph))
             self._parted = True
-        built = _build(self.graph, m, self._step)
-        self._last = (m, built)
-        return built
+        return self._step
 
     def makespan(self, m: Model) -> int | None:
         """The makespan of the plan of ``m`` (see :func:`makespan`)."""
