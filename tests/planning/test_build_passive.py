@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import pytest
 
+from smtplan.app.bench.inference import with_extra
 from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef
 from smtplan.core.why import Why
@@ -26,18 +27,6 @@ from tests.planning.helpers import DOMAINS, TRIALS
 def _past(problem: Problem, n: int, *, broken: bool = False) -> Problem:
     """``problem`` with a past nothing can touch: ``n`` visits apart from each other, a chain
     of rounds tied by constraints (one stated twice), and a lamp that is still on."""
-    visits = [
-        Existing(
-            id=10_000 + i,
-            ref=ActivityRef("Ward", f"Visit{i}"),
-            status=Status.OBSERVED,
-            origin=Origin.OBSERVED,
-            start=(10 * i, 10 * i),
-            end=(10 * i + 5, 10 * i + 5),
-            why=Why("fact", f"visit {i}"),
-        )
-        for i in range(n)
-    ]
     rounds = [
         Existing(
             id=20_000 + i,
@@ -84,7 +73,7 @@ def _past(problem: Problem, n: int, *, broken: bool = False) -> Problem:
         tied.append(ExistingConstraint(spec, 20_003, None, Why("fact", "too long")))
     return replace(
         problem,
-        existing=problem.existing + tuple(visits) + tuple(rounds) + (lamp,),
+        existing=with_extra(problem, n).existing + tuple(rounds) + (lamp,),
         constraints=problem.constraints + tuple(tied),
     )
 
