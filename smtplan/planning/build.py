@@ -14,14 +14,21 @@ plan's network:
 * the exact bounds of that network (shortest paths in the temporal core), and the violations
   of soft norms the plan breaks, measured on its earliest schedule: a forbidden behaviour
   overlapping the norm's period, or an obligation due and unmet (see
-  :func:`_broken_obligations` for its period).
+  :func:`~smtplan.planning.violations.due` for its period).
+
+A :class:`Builder` builds the networks of one step's models (the search checks several); the
+passive activities, which no model touches, are the same in all of them, so their part of the
+network (constraints, records, bounds, points) is built once and each model's network starts
+from a copy of it.  A :class:`PassiveCache` keeps that part from one step of a run to the next
+while the settled past (the passive activities other than ongoing readings) is unchanged.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Hashable, Mapping
-from dataclasses import dataclass
+from collections.abc import Callable, Hashable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from operator import attrgetter
 
 from smtplan.core.norms import NormMode, Weight
 from smtplan.core.refs import Role
@@ -30,7 +37,7 @@ from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec, Operator
 from smtplan.planning.encoder import Model, NormInstance
 from smtplan.planning.plan import PlanActivity, PlanConstraint
-from smtplan.planning.problem import Existing, Origin
+from smtplan.planning.problem import Existing, ExistingConstraint, Origin
 from smtplan.planning.templates import applies_while
 from smtplan.planning.unroll import (
     Graph,
@@ -61,7 +68,16 @@ from smtplan.temporal.stn import (
     symbolic_differences,
 )
 
-__all__ = ["Builder", "Built", "build", "known", "makespan", "obligation_key", "plan_key"]
+__all__ = [
+    "Builder",
+    "Built",
+    "PassiveCache",
+    "build",
+    "known",
+    "makespan",
+    "obligation_key",
+    "plan_key",
+]
 
 _BEFORE = "BeforeOrMeets"
 
@@ -121,6 +137,8 @@ class _Network:
         self.rep: dict[int, int] = {}
         self.ids: dict[int, int] = {}
         self.constraints: list[PlanConstraint] = []
+        #: those posted here (not taken whole from the passive part)
+        self.posted: list[PlanConstraint] = []
         self._seen: set[tuple[str, tuple[Bounds, ...], int, int | None]] = set()
 
     def representative(self, nid: int) -> int:
@@ -153,7 +171,9 @@ class _Network:
         if key in self._seen:
             return
         self._seen.add(key)
-        self.constraints.append(PlanConstraint(spec, ra, rb, why))
+        c = PlanConstraint(spec, ra, rb, why)
+        self.constraints.append(c)
+        self.posted.append(c)
 
     def may_hold(self, nid: int, bounds: Mapping[int, tuple[Bounds, Bounds]], t: int) -> bool:
         """Whether the node's activity may last until ``t`` in the plan's network (its latest
@@ -172,8 +192,9 @@ class _Network:
             self.post(_spec(_BEFORE, (0, None)), b, a, why)
 
 
-def build(graph: Graph, m: Model) -> Built:
-    """The plan's network of the model ``m`` (see the module docstring).
+def build(graph: Graph, m: Model, *, _builder: Builder | None = None) -> Built:
+    """The plan's network of the model ``m`` (see the module docstring); ``_builder``: the
+    :class:`Builder` of the graph's models whose shared passive part it takes.
 
     Raises
     ------
@@ -181,16 +202,62 @@ def build(graph: Graph, m: Model) -> Built:
         If the network is inconsistent: facts that no choice touches (kept out of the
         encoding) contradict each other.
     """
+    if _builder is not None:
+        return _build(graph, m, _builder._shared())
+    return _build(graph, m, _Step(graph, None), whole=True)
+
+
+class _Step:
+    """What the networks of one graph's models share: the nodes that are not passive (in
+    order), the passive ones (by node id), the part of those taken whole from ``base`` and
+    the others (built with each network)."""
+
+    def __init__(self, graph: Graph, base: _Passive | None) -> None:
+        p = graph.problem
+        self.alive = [n for n in graph if n.nid not in graph.passive]
+        self.passive = [graph.node(i) for i in sorted(graph.passive)]
+        self.base = base
+        self.rest = (
+            self.passive if base is None else [n for n in self.passive if n.nid not in base.ids]
+        )
+        #: the id of the first new activity
+        self.first_id = (
+            p.first_new_id
+            if p.first_new_id is not None
+            else max((e.id for e in p.existing), default=-1) + 1
+        )
+        #: the passive activities in order, a run of those of ``base`` as what is posted for
+        #: them (so a network takes them in one step)
+        self.passive_order: list[Node | tuple[PlanConstraint, ...]] = []
+        order = self.passive_order
+        for n in self.passive:
+            if base is None or n.nid not in base.ids:
+                order.append(n)
+                continue
+            posted = base.posted[n.existing.id]  # type: ignore[union-attr]
+            if order and isinstance(order[-1], tuple):
+                order[-1] += posted
+            else:
+                order.append(posted)
+
+
+def _build(graph: Graph, m: Model, step: _Step, *, whole: bool = False) -> Built:
+    """:func:`build`, with part of the passive activities taken from the step's ``base``
+    (unless ``whole``).
+
+    Their constraints, records and bounds are the ones the base holds, and the network
+    starts as a copy of its network: nothing a model decides touches them.  Where that does
+    not hold (a constraint of the model's network joins one of them, or the network is
+    inconsistent) the network is built again whole, so the answer, and the explanation of an
+    inconsistency, are those of building it whole.
+    """
     p = graph.problem
     b = _Network(graph, m)
-    present = [n for n in graph if m.present(n.nid)] + [
-        graph.node(i) for i in sorted(graph.passive)
-    ]
-    next_id = (
-        p.first_new_id
-        if p.first_new_id is not None
-        else max((e.id for e in p.existing), default=-1) + 1
-    )
+    base = None if whole else step.base
+    present = [n for n in step.alive if m.present(n.nid)]
+    n_alive = len(present)
+    present += step.passive if base is None else step.rest
+    next_id = step.first_id
     for node in present:
         if b.representative(node.nid) != node.nid:
             continue
@@ -199,19 +266,22 @@ def build(graph: Graph, m: Model) -> Built:
         else:
             b.ids[node.nid] = next_id
             next_id += 1
+    if base is not None:
+        b.ids.update(base.ids)
     now_why = Why("now", f"robot behaviours cannot start before now ({p.now})")
     # existing activities: bounds, persistence and their constraints
-    for node in present:
-        ex = node.existing
+    for item in present[:n_alive] + (step.passive if base is None else step.passive_order):
+        if isinstance(item, tuple):  # taken whole from the passive part
+            b.constraints.extend(item)
+            continue
+        node, ex = item, item.existing
         if ex is None:
             continue
         why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
-            if node.nid in graph.passive:  # not in the model: its assumed end, as encoded
-                exp = ex.expected_end
-                end = exp if exp is not None and exp > p.now else p.horizon
-            else:
-                end = m.e(node.nid)
+            # a passive one is not in the model: its assumed end, as encoded
+            passive = node.nid in graph.passive
+            end = _assumed_end(ex, p.now, p.horizon) if passive else m.e(node.nid)
             cut = [
                 c
                 for c in present
@@ -229,8 +299,14 @@ def build(graph: Graph, m: Model) -> Built:
                     None,
                     Why("reading", f"{ex.ref} is ongoing and assumed to last", why.pos),
                 )
+    among = iter(base.among) if base is not None else None
     for ec in p.constraints:
         a = graph.by_existing.get(ec.frm)
+        if among is not None and a in base.ids:  # type: ignore[union-attr]
+            c = next(among)
+            if c is not None:
+                b.constraints.append(c)
+            continue
         z = graph.by_existing.get(ec.to) if ec.to is not None else None
         if a is None or not m.present(a) or (ec.to is not None and (z is None or not m.present(z))):
             continue
@@ -296,13 +372,20 @@ def build(graph: Graph, m: Model) -> Built:
         if m.true(oi.due) and not any(m.present(x) for x in oi.obligation.alternatives):
             _keep_due(b, oi.obligation, m)
     # the network, free of resource peaks in every schedule, and its bounds
-    stn, intervals = _network(b, p.horizon)
-    _no_peaks(b, m, stn, intervals)
-    violations = _violations(b, m, stn, intervals)
-    bounds, _ = _bounds(stn, intervals)
-    activities, cost, moot = _activities(graph, m, b, bounds)
+    try:
+        net = _network(b, p.horizon, base)
+        _no_peaks(b, m, net)
+        violations = _violations(b, m, net)
+    except NegativeCycleError:
+        if base is None:
+            raise
+        return _build(graph, m, step, whole=True)
+    if net.joined:
+        return _build(graph, m, step, whole=True)
+    bounds = net.bounds()
+    activities, cost, moot = _activities(graph, m, b, net, bounds, present[:n_alive])
     retracted = tuple(
-        n.existing.id for n in graph if n.existing is not None and not m.present(n.nid)
+        n.existing.id for n in step.alive if n.existing is not None and not m.present(n.nid)
     )
     return Built(
         activities,
@@ -313,10 +396,17 @@ def build(graph: Graph, m: Model) -> Built:
         moot,
         b.ids,
         bounds,
-        stn,
-        intervals,
+        net.stn,
+        net.intervals,
         b.representative,
     )
+
+
+def _assumed_end(ex: Existing, now: int, horizon: int) -> int:
+    """The end an ongoing reading left out of the encoding is assumed to have, as encoded:
+    the expected end if it is still to come, else the horizon."""
+    exp = ex.expected_end
+    return exp if exp is not None and exp > now else horizon
 
 
 class _NoModel:
@@ -341,18 +431,18 @@ def known(graph: Graph) -> Built | None:
         assert ex is not None
         why = _known_bounds(b, node.nid, ex)
         if ex.ongoing:
-            exp = ex.expected_end
-            end = exp if exp is not None and exp > p.now else p.horizon
-            b.post(_spec("Deadline", (end, end)), node.nid, None, why)
+            b.post(
+                _spec("Deadline", (_assumed_end(ex, p.now, p.horizon),) * 2), node.nid, None, why
+            )
     for ec in p.constraints:
         x, z = graph.by_existing.get(ec.frm), graph.by_existing.get(ec.to) if ec.to else None
         if x is not None and (ec.to is None or z is not None):
             b.post(ec.spec, x, z, ec.why)
     try:
-        stn, intervals = _network(b, p.horizon)
+        net = _network(b, p.horizon, None)
     except NegativeCycleError:
         return None
-    bounds, _ = _bounds(stn, intervals)
+    bounds = net.bounds()
     activities = []
     for node in nodes:
         ex = node.existing
@@ -369,8 +459,8 @@ def known(graph: Graph) -> Built | None:
         (),
         b.ids,
         bounds,
-        stn,
-        intervals,
+        net.stn,
+        net.intervals,
         b.representative,
     )
 
@@ -547,7 +637,7 @@ def _held(b: _Network, nid: int, est: Mapping[int, tuple[int, int]]) -> Held:
     return Held(aid, b.g.node(nid).ref, *est[aid])
 
 
-def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> list[Violation]:
+def _violations(b: _Network, m: Model, net: _Net) -> list[Violation]:
     """The violations of the plan, with their times in its earliest schedule (by the rule of
     :mod:`~smtplan.planning.violations`).
 
@@ -558,10 +648,12 @@ def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval])
     """
     p = b.p
     weights = dict(p.settings.norm_weights)
-    est = {aid: (stn.earliest(iv.start), stn.earliest(iv.end)) for aid, iv in intervals.items()}
-    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    est = net.earliest()
+    nid_of = {aid: nid for nid, aid in b.ids.items() if aid in net.own}
     if p.norms is NormMode.OFF:
         acts = [Held(aid, b.g.node(nid).ref, *est[aid]) for aid, nid in sorted(nid_of.items())]
+        if net.base is not None:
+            acts = sorted(acts + list(net.base.held), key=attrgetter("id"))
         judged = {aid for aid, nid in nid_of.items() if b.g.node(nid).existing is None}
         return measure(
             p.domain, acts, judged=judged, windows=p.norm_windows, weights=weights,
@@ -591,8 +683,7 @@ def _violations(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval])
             return est[b.ids[b.representative(nid)]][1]
 
         _keep_apart(b, inst, s_, e_)
-        for c in b.constraints[before:]:
-            stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+        net.add(b.constraints[before:])
     for oi in m.enc.obligations:
         ob = oi.obligation
         if not m.true(oi.due) or any(m.present(a) for a in ob.alternatives):
@@ -649,7 +740,7 @@ def _resource_pairs(b: _Network, m: Model) -> None:
                 b.order(x, y, why)
 
 
-def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -> None:
+def _no_peaks(b: _Network, m: Model, net: _Net) -> None:
     """Make every schedule of the network free of resource peaks.
 
     While some set of present users of a resource that together exceed its capacity can
@@ -668,7 +759,7 @@ def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -
             continue
         why = Why("resource", f"resource {name} has capacity {r.capacity}", r.pos)
         while True:
-            peak = _peak(stn, intervals, [(aid, a) for aid, a, _ in users], r.capacity)
+            peak = _peak(net.stn, net.intervals, [(aid, a) for aid, a, _ in users], r.capacity)
             if peak is None:
                 break
             nodes = [users[i][2] for i in peak]
@@ -684,8 +775,7 @@ def _no_peaks(b: _Network, m: Model, stn: STN, intervals: dict[int, Interval]) -
                 break
             before = len(b.constraints)
             b.order(*apart, why)
-            for c in b.constraints[before:]:
-                stn.add_constraints(_edges_of(c, intervals, stn.horizon))
+            net.add(b.constraints[before:])
 
 
 def _peak(
@@ -729,16 +819,9 @@ def _peak(
 def _can_overlap(stn: STN, members: list[Interval]) -> bool:
     """Whether some schedule of ``stn`` has the intervals pairwise overlapping (strictly, in
     integer time: each starts before every other ends); the network is left as it was."""
-    items: list[tuple[int, int, int | None, int | None, Hashable]] = [
+    return stn.admits(
         (x.start, y.end, 1, None, "overlap") for x, y in itertools.permutations(members, 2)
-    ]
-    try:
-        cids = stn.add_constraints(items)
-    except NegativeCycleError:
-        return False
-    for cid in cids:
-        stn.remove_constraint(cid)
-    return True
+    )
 
 
 def _goal_parent_constraints(b: _Network, node: Node) -> None:
@@ -758,53 +841,103 @@ def _edges_of(
     ]
 
 
-def _network(b: _Network, horizon: int) -> tuple[STN, dict[int, Interval]]:
-    """The temporal network of the constraints posted so far, with each activity's interval."""
-    stn = STN(horizon)
-    intervals: dict[int, Interval] = {}
+class _Net:
+    """The temporal network of a plan under construction: the STN, the interval of each
+    activity, and the passive part it started from (None: it holds every activity)."""
+
+    def __init__(self, stn: STN, intervals: dict[int, Interval], base: _Passive | None) -> None:
+        self.stn = stn
+        self.intervals = intervals
+        self.base = base
+        #: the activities whose bounds this network computes (not the passive part's)
+        self.own = intervals.keys() - base.aids if base is not None else intervals.keys()
+        #: whether a constraint joins the passive part to the rest (its bounds would not hold)
+        self.joined = False
+
+    def add(self, constraints: Sequence[PlanConstraint]) -> None:
+        """Post constraints of the plan, each at once."""
+        passive = self.base.aids if self.base is not None else ()
+        for c in constraints:
+            if c.frm in passive or c.to in passive:
+                self.joined = True
+            self.stn.add_constraints(_edges_of(c, self.intervals, self.stn.horizon))
+
+    def earliest(self) -> dict[int, tuple[int, int]]:
+        """The earliest schedule: each activity's earliest start and end."""
+        stn = self.stn
+        base = self.base
+        est = dict(base.est) if base is not None else {}
+        for aid in self.own:
+            iv = self.intervals[aid]
+            est[aid] = (stn.earliest(iv.start), stn.earliest(iv.end))
+        return est
+
+    def bounds(self) -> dict[int, tuple[Bounds, Bounds]]:
+        """Exact bounds of every activity's start and end (shortest paths), by activity id."""
+        stn = self.stn
+        if self.base is None:
+            every = stn.all_bounds()
+            return {aid: (every[iv.start], every[iv.end]) for aid, iv in self.intervals.items()}
+        own = {
+            aid: (stn.bounds(iv.start), stn.bounds(iv.end))
+            for aid, iv in self.intervals.items()
+            if aid in self.own
+        }
+        return self.base.bounds | own
+
+
+def _network(b: _Network, horizon: int, base: _Passive | None) -> _Net:
+    """The temporal network of the constraints posted so far, with each activity's interval
+    (from a copy of the passive part's network, when given, adding the rest)."""
     edges: list[tuple[int, int, int | None, int | None, Hashable]] = []
-    for aid in sorted(b.ids.values()):
-        intervals[aid] = add_interval(stn, f"a{aid}", batch=edges)
-    for c in b.constraints:
-        edges.extend(_edges_of(c, intervals, horizon))
+    if base is None:
+        stn = STN(horizon)
+        intervals = {
+            aid: add_interval(stn, f"a{aid}", batch=edges) for aid in sorted(b.ids.values())
+        }
+        for c in b.constraints:
+            edges.extend(_edges_of(c, intervals, horizon))
+        stn.add_constraints(edges)
+        return _Net(stn, intervals, None)
+    stn = base.network.copy()
+    own = {
+        aid: add_interval(stn, f"a{aid}", batch=edges)
+        for aid in sorted(aid for aid in b.ids.values() if aid not in base.aids)
+    }
+    merged = base.intervals | own
+    net = _Net(stn, {aid: merged[aid] for aid in sorted(merged)}, base)
+    passive = base.aids
+    for c in b.posted:
+        if c.frm in passive or c.to in passive:
+            net.joined = True
+        edges.extend(_edges_of(c, net.intervals, horizon))
     stn.add_constraints(edges)
-    return stn, intervals
-
-
-def _bounds(
-    stn: STN, intervals: dict[int, Interval]
-) -> tuple[dict[int, tuple[Bounds, Bounds]], dict[int, tuple[int, int]]]:
-    """Exact bounds of every activity in the chosen network (shortest paths), and its
-    earliest schedule (start and end of each activity)."""
-    bounds: dict[int, tuple[Bounds, Bounds]] = {}
-    est: dict[int, tuple[int, int]] = {}
-    every = stn.all_bounds()
-    for aid, iv in intervals.items():
-        sb = every[iv.start]
-        eb = every[iv.end]
-        bounds[aid] = (sb, eb)
-        est[aid] = (sb[0], eb[0])
-    return bounds, est
+    return net
 
 
 def _activities(
-    graph: Graph, m: Model, b: _Network, bounds: dict[int, tuple[Bounds, Bounds]]
+    graph: Graph,
+    m: Model,
+    b: _Network,
+    net: _Net,
+    bounds: dict[int, tuple[Bounds, Bounds]],
+    present: Sequence[Node],
 ) -> tuple[tuple[PlanActivity, ...], Weight, tuple[str, ...]]:
+    """The plan's activities by id (``present``: the model's present nodes that are not
+    passive), the cost of its behaviours, and the goals it leaves moot."""
     p = graph.problem
     dom = p.domain
     out: list[PlanActivity] = []
     cost: Weight = 0
     moot: list[str] = []
-    nid_of = {aid: nid for nid, aid in b.ids.items()}
+    nid_of = {aid: nid for nid, aid in b.ids.items() if aid in net.own}
 
     def key_of(node: Node) -> str | None:
         k = node.goal_key
         return None if k is None else plan_key(graph, b.ids, b.representative, k)
 
     served: dict[int, list[str]] = {}
-    for node in graph:
-        if not m.present(node.nid):
-            continue
+    for node in present:
         rep = b.representative(node.nid)
         key = key_of(node)
         if rep in b.ids and key is not None and key not in served.setdefault(rep, []):
@@ -872,6 +1005,8 @@ def _activities(
         parent = graph.by_existing.get(node.goal.parent)
         if parent is None or not m.present(parent) or not b.may_hold(parent, bounds, p.now):
             moot.append(key)
+    if net.base is not None:  # two runs sorted by id: merged in linear time
+        out = sorted(out + list(net.base.activities), key=attrgetter("id"))
     return tuple(out), cost, tuple(moot)
 
 
@@ -928,25 +1063,185 @@ def makespan(built: Built) -> int | None:
     return max(ends) if ends else None
 
 
+@dataclass(frozen=True)
+class _Passive:
+    """The part of a step's plan networks that no model changes and time does not move: the
+    passive activities (see :func:`~smtplan.planning.prune.prune`) apart from ongoing
+    readings, with their bounds and the constraints among them.
+
+    Nothing a model decides touches passive activities, so every model's network has the same
+    passive part, and its bounds are those of the part alone: the bounds of a point depend
+    only on the points it is joined to by constraints (paths to and from the origin).  An
+    ongoing reading (its end known to be at least now) changes from one step to the next, so
+    it and what is tied to it are left out and built with each network.  ``posted`` is what
+    the plan posts for each activity (its known bounds), ``among`` what it posts for each
+    constraint of the problem on them, in order (None: a duplicate, not posted again).
+    ``ids`` maps the nodes of the graph it serves to activity ids; the rest holds for every
+    graph with the same ``key`` (the records, the constraints on them, the domain and the
+    horizon), so a run's steps can share it.
+    """
+
+    key: tuple[Hashable, ...]
+    ids: dict[int, int]
+    aids: frozenset[int]
+    posted: dict[int, tuple[PlanConstraint, ...]]
+    among: tuple[PlanConstraint | None, ...]
+    network: STN
+    intervals: dict[int, Interval]
+    bounds: dict[int, tuple[Bounds, Bounds]]
+    est: dict[int, tuple[int, int]]
+    activities: tuple[PlanActivity, ...]
+    held: tuple[Held, ...]
+
+
+def _settled(graph: Graph) -> tuple[list[Node], list[ExistingConstraint]]:
+    """The passive activities that no ongoing reading is tied to (by the problem's
+    constraints, through any others), by node id, and the constraints on them in order."""
+    passive, by_existing = graph.passive, graph.by_existing
+    on = [ec for ec in graph.problem.constraints if by_existing.get(ec.frm) in passive]
+    nodes = [graph.node(i) for i in sorted(passive)]
+    live = {n.nid for n in nodes if n.existing is not None and n.existing.ongoing}
+    if live and on:  # what is tied to them, through any chain of constraints
+        ties: dict[int, set[int]] = {}
+        for ec in on:
+            a, z = by_existing[ec.frm], by_existing.get(ec.to) if ec.to is not None else None
+            if z is not None:
+                ties.setdefault(a, set()).add(z)
+                ties.setdefault(z, set()).add(a)
+        stack = list(live)
+        while stack:
+            for other in ties.get(stack.pop(), ()):
+                if other not in live:
+                    live.add(other)
+                    stack.append(other)
+    if live:
+        nodes = [n for n in nodes if n.nid not in live]
+        on = [ec for ec in on if by_existing[ec.frm] not in live]
+    return nodes, on
+
+
+def _passive_part(
+    graph: Graph, key: tuple[Hashable, ...], nodes: list[Node], on: list[ExistingConstraint]
+) -> _Passive | None:
+    """The part of the graph's networks made of the passive ``nodes`` (see
+    :func:`_settled`), built as :func:`build` builds it; None if it is not apart from the
+    rest (a constraint joins it to an activity that is not passive) or is inconsistent (a
+    build without it explains why)."""
+    p = graph.problem
+    mine = {n.nid for n in nodes}
+    b = _Network(graph, _NoModel())  # type: ignore[arg-type]
+    for node in nodes:
+        assert node.existing is not None
+        b.ids[node.nid] = node.existing.id
+    posted: dict[int, tuple[PlanConstraint, ...]] = {}
+    for node in nodes:
+        assert node.existing is not None
+        before = len(b.constraints)
+        _known_bounds(b, node.nid, node.existing)
+        posted[node.existing.id] = tuple(b.constraints[before:])
+    among: list[PlanConstraint | None] = []
+    for ec in on:
+        a = graph.by_existing[ec.frm]
+        z = graph.by_existing.get(ec.to) if ec.to is not None else None
+        if z is not None and z not in mine:
+            return None
+        before = len(b.constraints)
+        if ec.to is None or z is not None:
+            b.post(ec.spec, a, z, ec.why)
+        among.append(b.constraints[-1] if len(b.constraints) > before else None)
+    try:
+        net = _network(b, p.horizon, None)
+    except NegativeCycleError:
+        return None
+    bounds = net.bounds()
+    est = net.earliest()
+    acts = []
+    for node in nodes:
+        ex = node.existing
+        assert ex is not None
+        acts.append(_existing_activity(node, ex, ex.id, *bounds[ex.id]))
+    acts.sort(key=attrgetter("id"))
+    return _Passive(
+        key,
+        b.ids,
+        frozenset(b.ids.values()),
+        posted,
+        tuple(among),
+        net.stn,
+        net.intervals,
+        bounds,
+        est,
+        tuple(acts),
+        tuple(Held(a.id, a.ref, *est[a.id]) for a in acts),
+    )
+
+
+class PassiveCache:
+    """The passive part of the plan networks of a run's steps, kept from one step to the next.
+
+    Consecutive steps of a run mostly share their passive activities (the past that nothing
+    can touch any more): a step whose passive part is the one before's reuses its constraints,
+    activities, bounds and network instead of building them again.  One part is kept, the
+    last; a :class:`Builder` without a cache keeps its own for the models of one step.
+    """
+
+    def __init__(self) -> None:
+        self._last: tuple[tuple[Hashable, ...], _Passive | None] | None = None
+
+    def part(self, graph: Graph) -> _Passive | None:
+        """The passive part of ``graph``'s networks (None: it has none, or it must be built
+        with the rest)."""
+        if not graph.passive:
+            return None
+        nodes, on = _settled(graph)
+        if not nodes:
+            return None
+        p = graph.problem
+        key = (p.domain, p.horizon, tuple(n.existing for n in nodes), tuple(on))
+        last = self._last
+        if last is None or last[0] != key:
+            last = self._last = (key, _passive_part(graph, key, nodes, on))
+        part = last[1]
+        if part is None:
+            return None
+        ids = {n.nid: n.existing.id for n in nodes}  # type: ignore[union-attr]
+        return part if ids == part.ids else replace(part, ids=ids)
+
+
 class Builder:
     """Builds the networks of one graph's models, keeping the last.
 
     The search measures every model it finds by the makespan of its plan, and the plan of the
-    last model it keeps is the answer: building it once serves both.
+    last model it keeps is the answer: building it once serves both.  The passive part of the
+    networks is taken from ``passive`` (a run's cache, kept across its steps); without one it
+    is built for the step's second network and shared by the later ones (a step that builds
+    one network builds it whole, as building the part first would cost more).
     """
 
-    def __init__(self, graph: Graph) -> None:
+    def __init__(self, graph: Graph, passive: PassiveCache | None = None) -> None:
         self.graph = graph
         self._last: tuple[Model, Built] | None = None
+        self._cache = passive
+        self._step = _Step(graph, None)
+        self._parted = False
 
     def build(self, m: Model) -> Built:
         """The network of ``m`` (see :func:`build`)."""
         last = self._last
         if last is not None and last[0].res is m.res:
             return last[1]
-        built = build(self.graph, m)
+        built = build(self.graph, m, _builder=self)
         self._last = (m, built)
         return built
+
+    def _shared(self) -> _Step:
+        """What the next network shares with the others of the step (its passive part taken
+        from the cache from the step's first network on, or its second without a cache)."""
+        if not self._parted and (self._cache is not None or self._last is not None):
+            cache = self._cache if self._cache is not None else PassiveCache()
+            self._step = _Step(self.graph, cache.part(self.graph))
+            self._parted = True
+        return self._step
 
     def makespan(self, m: Model) -> int | None:
         """The makespan of the plan of ``m`` (see :func:`makespan`)."""
