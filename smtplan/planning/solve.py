@@ -24,7 +24,7 @@ from smtplan.core.norms import exact
 from smtplan.core.why import Why
 from smtplan.encode.smt import SolverCache
 from smtplan.planning import explain
-from smtplan.planning.build import Builder, Built, known
+from smtplan.planning.build import Builder, Built, PassiveCache, known
 from smtplan.planning.encoder import Encoding, encode
 from smtplan.planning.entail import refine
 from smtplan.planning.plan import Outcome, Plan, PlanStatus, Unplanned
@@ -42,7 +42,9 @@ class Planner:
 
     A step of a run differs little from the one before, so the solver keeps what it was given
     (:class:`~smtplan.encode.smt.SolverCache`): a step parses and internalises only the
-    assertions that are new, which is most of what a fresh step costs on small problems.
+    assertions that are new, which is most of what a fresh step costs on small problems.  The
+    part of the plan networks that only the settled past makes is kept too
+    (:class:`~smtplan.planning.build.PassiveCache`), while it stays the same.
     Every step is answered over exactly its problem; among equally good plans the one chosen
     may differ from a fresh :func:`plan`'s, and the same sequence of problems gets the same
     sequence of plans in every process.  ``fresh=True`` plans every step from nothing.
@@ -50,9 +52,11 @@ class Planner:
 
     def __init__(self, *, fresh: bool = False) -> None:
         self._cache = None if fresh else SolverCache()
+        # the past nothing can touch any more: its part of the plan networks, kept
+        self._passive = None if fresh else PassiveCache()
 
     def __call__(self, problem: Problem, /) -> Plan:
-        return plan(problem, _cache=self._cache)
+        return plan(problem, _cache=self._cache, _passive=self._passive)
 
     @property
     def reuse(self) -> dict[str, int]:
@@ -64,12 +68,19 @@ class Planner:
         return {"parsed": c.parsed, "reused": c.reused, "rebuilds": c.rebuilds}
 
     def close(self) -> None:
-        """Free the kept solver (a later step starts a fresh one)."""
+        """Free the kept solver and network part (a later step starts afresh)."""
         if self._cache is not None:
             self._cache.close()
+        if self._passive is not None:
+            self._passive = PassiveCache()
 
 
-def plan(problem: Problem, *, _cache: SolverCache | None = None) -> Plan:
+def plan(
+    problem: Problem,
+    *,
+    _cache: SolverCache | None = None,
+    _passive: PassiveCache | None = None,
+) -> Plan:
     """Plan ``problem``: infer, choose resolvers and schedule in one Z3 problem.
 
     Returns
@@ -85,7 +96,7 @@ def plan(problem: Problem, *, _cache: SolverCache | None = None) -> Plan:
     t0 = time.perf_counter()
     graph = prune(unroll(problem))
     enc = encode(graph, moment=_cache is not None)
-    builder = Builder(graph)
+    builder = Builder(graph, _passive)
     try:
         found = search(
             enc,

@@ -18,15 +18,16 @@ per size, over ``--samples`` children starting to skip (default 12):
   (:mod:`smtplan.app.validator`): every instance must pass.
 
 Each size runs in its own subprocess (so the peak memory is that size's), its closed loop
-planning through one :class:`~smtplan.planning.solve.Planner`; a full run also measures
-K = 128 with B = 16.  Targets: K = 64 with B = 8 at a median step of <= 150 ms; K = 128 with
-B = 16 at <= 1 s with every plan validated; K = 32 with B = 4 at <= 200 ms; cost growing no
-faster than linearly in the number of activities between K = 8 and K = 64 (the exponent of a
-least-squares fit of log(latency) against log(activities), per B).  A missed step target says
-where the step's time goes (its median phases).  A run of some sizes (``--children``,
-``--robots``) replaces their rows in the JSON and keeps the others.  Writes
-``figures/scaling_children.png`` and ``figures/scaling_robots.png`` of the checkout (a quick
-run, or one outside a checkout: next to the JSON).  Needs nothing but the package.
+planning through one :class:`~smtplan.planning.solve.Planner`; a full run also measures K = 128
+with B = 16 (over at most 4 children skipping: each row records its ``samples``). Targets: K = 64
+with B = 8 at a median step of <= 150 ms; K = 128 with B = 16 at <= 1 s with every plan validated;
+K = 32 with B = 4 at <= 200 ms; cost growing no faster than linearly in the number of activities
+between K = 8 and K = 64 (the exponent of a least-squares fit of log(latency) against
+log(activities), per B). A missed step target says where the step's time goes (its median
+phases). A run of some sizes (``--children``, ``--robots``) replaces their rows in the JSON and
+keeps the others. Writes ``figures/scaling_children.png`` and ``figures/scaling_robots.png`` of
+the checkout (a quick run, or one outside a checkout: next to the JSON). Needs nothing but the
+package.
 
     python -m smtplan.app.bench.scaling [--quick] [--children 1 2 4] [--robots 1 2]
                                         [--samples 12] [--json PATH]
@@ -67,6 +68,9 @@ CHILDREN = (1, 2, 4, 8, 16, 32, 64)
 ROBOTS = (1, 2, 4, 8)
 #: sizes measured besides the grid CHILDREN x ROBOTS (a full run)
 EXTRA_SIZES = ((128, 16),)
+#: at most this many children skip in a size this large (an episode of K = 128, B = 16 is
+#: about two minutes of closed loop on 2 cores: twelve would take most of the wall limit)
+SAMPLES_CAP = {(128, 16): 4}
 TARGET = {"children": 32, "robots": 4, "median_ms": 200.0}
 #: the targets of the cost of a step: (K, B) -> its target
 STEP_TARGETS: dict[tuple[int, int], Target] = {(64, 8): SCALING_K64, (128, 16): SCALING_K128}
@@ -390,7 +394,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     measured = []
     for k, b in sizes:
-        row = measure(k, b, samples, args.seed, args.timeout_ms, args.limit_s)
+        n = min(samples, SAMPLES_CAP.get((k, b), samples))
+        row = measure(k, b, n, args.seed, args.timeout_ms, args.limit_s)
         measured.append(row)
         print(_row_line(row), flush=True)
     # sizes measured before and not now are kept (a run of some sizes updates its rows)
