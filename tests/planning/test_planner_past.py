@@ -56,9 +56,7 @@ def test_a_run_with_a_growing_and_settled_past_gives_the_fresh_plans(
     sc = load_scenario(TRIALS / f"trial{trial}.toml", domain=DOMAINS / "hospital-norms.ddl")
     # the past stays (reused), grows (rebuilt), vanishes and comes back
     counts = [8, 8, 8, 12, 12, 0, 0, 12, 12]
-    problems = [
-        _past(problem_at(sc, 2000 + 1500 * i, norms=mode), n) for i, n in enumerate(counts)
-    ]
+    problems = [_past(problem_at(sc, 2000 + 1500 * i, norms=mode), n) for i, n in enumerate(counts)]
     planner = Planner()
     try:
         kept = [_json(planner(p)) for p in problems]
