@@ -183,6 +183,30 @@ def _no_ctrl_c(solver: Any) -> None:
     solver.set("ctrl_c", False)
 
 
+def _model(ref: Any, solver: Any, get: Callable[[Any, Any], Any] = z3.Z3_solver_get_model) -> Any:
+    """The solver's model (a raw handle, not yet referenced: ``get`` is Z3's call that
+    makes it), built without compaction.
+
+    Z3 compacts every model it hands out (``model.compact``, a global parameter read when
+    the model is asked for), merging and pruning the interpretations of all the constants in
+    the context: in a solver kept across the steps of a run, which holds the retired
+    assertions' constants too, that was three quarters of the model's cost (1.3 ms of
+    1.7 on a medication round; half of 0.35 ms in a fresh solver).  The values of the
+    problem's variables are the same either way.  The parameter is switched off for this one
+    call and put back as it was, so nothing else using Z3 in the process sees a change.
+    """
+    out = (ctypes.c_char_p * 1)()
+    before = out[0] if z3.Z3_global_param_get(_COMPACT, out) else None
+    z3.Z3_global_param_set(_COMPACT, "false")
+    try:
+        return get(ref, solver)
+    finally:
+        z3.Z3_global_param_set(_COMPACT, before.decode() if before else "true")
+
+
+_COMPACT = "model.compact"
+
+
 class SmtStatus(StrEnum):
     """Z3's answer to a check."""
 
@@ -658,8 +682,11 @@ class SmtProblem:
             result.reason = solver.reason_unknown()
             if not use_opt:
                 return result
+        get = z3.Z3_optimize_get_model if use_opt else z3.Z3_solver_get_model
         try:
-            model = solver.model()
+            model = z3.ModelRef(
+                _model(reader.ref, solver.optimize if use_opt else solver.solver, get), ctx
+            )
         except z3.Z3Exception:
             return result
         result.has_model = True
@@ -769,7 +796,7 @@ class Session:
         self._model = model
 
     def _take_model(self) -> None:
-        model = z3.Z3_solver_get_model(self._ref, self._s)
+        model = _model(self._ref, self._s)
         z3.Z3_model_inc_ref(self._ref, model)
         self._set_model(model)
 
@@ -991,7 +1018,7 @@ class Session:
                 return SmtStatus.UNKNOWN
             if answer != z3.sat:
                 return SmtStatus.UNSAT
-            model = z3.Z3_solver_get_model(self._ref, self._s)
+            model = _model(self._ref, self._s)
             z3.Z3_model_inc_ref(self._ref, model)
             decoded = self._decode(model) if lazy is not None else None
             terms = lazy(decoded) if lazy is not None and decoded is not None else ()
