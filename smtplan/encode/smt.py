@@ -183,9 +183,9 @@ def _no_ctrl_c(solver: Any) -> None:
     solver.set("ctrl_c", False)
 
 
-def _model(ref: Any, solver: Any, get: Callable[[Any, Any], Any] = z3.Z3_solver_get_model) -> Any:
+def _model(ref: Any, solver: Any, get: Callable[[Any, Any], Any] | None = None) -> Any:
     """The solver's model (a raw handle, not yet referenced: ``get`` is Z3's call that
-    makes it), built without compaction.
+    makes it; default ``Z3_solver_get_model``), built without compaction.
 
     Z3 compacts every model it hands out (``model.compact``, a global parameter read when
     the model is asked for), merging and pruning the interpretations of all the constants in
@@ -199,7 +199,7 @@ def _model(ref: Any, solver: Any, get: Callable[[Any, Any], Any] = z3.Z3_solver_
     before = out[0] if z3.Z3_global_param_get(_COMPACT, out) else None
     z3.Z3_global_param_set(_COMPACT, "false")
     try:
-        return get(ref, solver)
+        return (get or z3.Z3_solver_get_model)(ref, solver)
     finally:
         z3.Z3_global_param_set(_COMPACT, before.decode() if before else "true")
 
@@ -258,12 +258,65 @@ class SmtResult:
         return value
 
 
+#: a decode of at least this many Booleans, asked for again, is packed (see _Pack)
+PACK_MIN = 16
+
+
+class _Pack:
+    """The values of many Booleans read in one evaluation instead of one each.
+
+    The Booleans are packed into one integer term, a sum of ``(ite b_i 2**i 0)`` parsed from
+    SMT-LIB text over the constants the problem declared, whose value gives them all at once.
+    Each ``Z3_model_eval`` costs 2-5 us however small its term, and a sum of 76 terms cost
+    15 us to evaluate: on a medication round a step decodes its 130 variables four times.
+    Integers are still read one by one: a packed integer term needs a check that every value
+    fits its slot, and that check cost as much as the reads it saves.
+    """
+
+    def __init__(self, reader: _Reader, names: Sequence[tuple[Var, str]]) -> None:
+        self.reader = reader
+        self.key = tuple(n for _, n in names)
+        self.bools = [v for v, _ in names]
+        ref = reader.ref
+        decls = "".join(f"(declare-const {n} Bool)" for _, n in names)
+        terms = " ".join(f"(ite {n} {1 << i} 0)" for i, (_, n) in enumerate(names))
+        vector = z3.Z3_parse_smtlib2_string(
+            ref, f"{decls}(assert (= 0 (+ 0 {terms})))", 0, None, None, 0, None, None
+        )
+        z3.Z3_ast_vector_inc_ref(ref, vector)
+        try:
+            eq = z3.Z3_ast_vector_get(ref, vector, 0)
+            self.term: Any = z3.Z3_get_app_arg(ref, z3.Z3_to_app(ref, eq), 1)
+            z3.Z3_inc_ref(ref, self.term)  # held until released or the context is freed
+        finally:
+            z3.Z3_ast_vector_dec_ref(ref, vector)
+
+    def release(self) -> None:
+        """Drop the term's reference (the pack is no longer used)."""
+        if self.term is not None:
+            z3.Z3_dec_ref(self.reader.ref, self.term)
+            self.term = None
+
+    def read(self, model: Any) -> dict[Var, bool] | None:
+        """The values in ``model`` (None: Z3 could not evaluate the term)."""
+        ref, out = self.reader.ref, self.reader._out
+        if self.term is None or not z3.Z3_model_eval(ref, model, self.term, True, out):
+            return None
+        number = int(z3.Z3_get_numeral_string(ref, out[0]))
+        values: dict[Var, bool] = {}
+        for var in self.bools:
+            values[var] = bool(number & 1)
+            number >>= 1
+        return values
+
+
 class _Reader:
     """Values of variables in Z3 models, through the C API (one context).
 
     Each variable's constant is made once (a raw handle holding one reference, freed with
     its context) and evaluated in every model asked about: cheaper than printing the model
-    and much cheaper than Z3's Python objects, about 0.1 ms per constant.
+    and much cheaper than Z3's Python objects, about 0.1 ms per constant.  The same large
+    set of variables asked for again is read through a :class:`_Pack`.
     """
 
     def __init__(self, ref: Any) -> None:
@@ -273,6 +326,8 @@ class _Reader:
         self._asts: dict[str, Any] = {}
         self._out = (z3.Ast * 1)()
         self._value = ctypes.c_int64()
+        self._last: tuple[str, ...] | None = None  # the names of the last large decode
+        self._pack: _Pack | None = None
 
     def const(self, name: str, integer: bool = False) -> Any:
         """The constant ``name`` (Boolean unless ``integer``)."""
@@ -297,7 +352,29 @@ class _Reader:
         )
 
     def read(self, model: Any, names: Iterable[tuple[Var, str]]) -> dict[Var, int | bool]:
-        """The values of the variables (with their names) in ``model``."""
+        """The values of the variables (with their names) in ``model``, in their order."""
+        names = names if isinstance(names, list) else list(names)
+        bools = [(v, n) for v, n in names if not isinstance(v, IntVar)]
+        packed = None
+        if len(bools) >= PACK_MIN:
+            key = tuple(n for _, n in bools)
+            pack = self._pack
+            if pack is None or pack.key != key:
+                pack = None
+                if self._last == key:  # asked for again: packed from now on
+                    if self._pack is not None:
+                        self._pack.release()
+                    pack = self._pack = _Pack(self, bools)
+                self._last = key
+            if pack is not None:
+                packed = pack.read(model)
+        if packed is None:
+            return self._read_each(model, names)
+        ints = self._read_each(model, [(v, n) for v, n in names if isinstance(v, IntVar)])
+        return {v: ints[v] if isinstance(v, IntVar) else packed[v] for v, _ in names}
+
+    def _read_each(self, model: Any, names: Iterable[tuple[Var, str]]) -> dict[Var, int | bool]:
+        """The values, one ``Z3_model_eval`` each (a value Z3 cannot give reads 0 or False)."""
         ref, out, value = self.ref, self._out, self._value
         pvalue = ctypes.byref(value)
         evaluate, const = z3.Z3_model_eval, self.const
