@@ -22,7 +22,7 @@ import ctypes
 import os
 import threading
 import time
-from collections.abc import Callable, Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, overload
@@ -856,6 +856,8 @@ class Session:
         self.optimal = True
         self.checks = 0
         self.timed_out = False
+        #: the cost each soft group reached in the last minimize_groups, and whether it is proven
+        self.levels: dict[str, tuple[int, bool]] = {}
 
     @property
     def has_model(self) -> bool:
@@ -971,7 +973,10 @@ class Session:
         return False
 
     def minimize_groups(
-        self, order: Sequence[str] | None = None, dense: Iterable[str] = ()
+        self,
+        order: Sequence[str] | None = None,
+        dense: Iterable[str] = (),
+        floors: Mapping[str, tuple[int, bool]] | None = None,
     ) -> bool:
         """Optimise every soft group lexicographically; return whether all were proven.
 
@@ -983,16 +988,38 @@ class Session:
         pseudo-Boolean bound.  Checks whose answer is already known are skipped: keeping the
         last easy group when the first check failed, and a bound below the group's smallest
         weight once cost 0 has failed (each check costs 0.1-0.3 ms on the hospital).
+
+        ``floors`` are the :attr:`levels` of an earlier call of this session, when the problem
+        has only gained constraints since (lazily found ones): a group whose earlier groups
+        reach the same costs as then cannot do better than its cost then, if that was proven,
+        so its search stops there without the proof (and a keep at cost 0 known to fail is not
+        asked).  The levels reached are left in :attr:`levels`.
         """
         groups = list(order) if order is not None else list(self.problem._soft_groups)
         groups += [g for g in self.problem._soft_groups if g not in groups]
         dense = set(dense)
         groups = [g for g in groups if self.groups.get(g)]
+        lexicographic = list(groups)
+        levels: dict[str, tuple[int, bool]] = {}
+        self.levels = levels
+
+        def floor_of(group: str, fixed: Mapping[str, tuple[int, bool]]) -> int:
+            """The cost ``group`` cannot go below, given the levels ``fixed``."""
+            if not floors or group not in floors or not floors[group][1]:
+                return 0
+            for earlier in lexicographic[: lexicographic.index(group)]:
+                if earlier not in fixed or fixed[earlier][0] != floors.get(earlier, (-1,))[0]:
+                    return 0
+            return floors[group][0]
+
         easy = [g for g in groups if g not in dense]
         unkept: str | None = None  # a group known not to be keepable at cost 0
         for prefix in (easy, easy[:-1]):
             if len(prefix) < 2:
                 continue
+            at_zero = {g: (0, True) for g in prefix}
+            if any(floor_of(g, at_zero) > 0 for g in prefix):
+                continue  # known to fail
             keep = [self._neg(n) for g in prefix for _, n in self.groups[g]]
             answer = self._check(keep)
             if answer == z3.unknown:
@@ -1000,13 +1027,15 @@ class Session:
             if answer == z3.sat:
                 self._take_model()
                 self._guards.extend(keep)
+                levels.update(at_zero)
                 groups = [g for g in groups if g not in prefix]
                 if prefix is not easy:
                     unkept = easy[-1]  # all of easy failed where all but it succeeded
                 break
         for group in groups:
             terms = self.groups[group]
-            if group not in dense and group != unkept:
+            known = floor_of(group, levels)
+            if group not in dense and group != unkept and known == 0:
                 keep = [self._neg(n) for _, n in terms]
                 answer = self._check(keep)
                 if answer == z3.unknown:
@@ -1014,6 +1043,7 @@ class Session:
                 if answer == z3.sat:
                     self._take_model()
                     self._guards.extend(keep)
+                    levels[group] = (0, True)
                     continue
             if self._model is None:
                 if self._check() != z3.sat:
@@ -1021,7 +1051,8 @@ class Session:
                 self._take_model()
             cost = self._cost(terms)
             # below the smallest weight only cost 0 is left, which was just found impossible
-            floor = min(w for w, _ in terms) if group not in dense else 0
+            floor = max(known, min(w for w, _ in terms) if group not in dense else 0)
+            proven = True
             while cost > 0 and cost - 1 >= floor:
                 bound = self._guarded(_pb_text(terms, cost - 1))
                 answer = self._check([bound], proof=group in dense)
@@ -1031,7 +1062,9 @@ class Session:
                     continue
                 if answer == z3.unknown and self.timed_out:
                     return self._fail()
+                proven = answer == z3.unsat
                 break
+            levels[group] = (cost, proven)
             # hold this level at its optimum while the next ones are optimised
             if cost == 0:
                 self._guards.extend(self._neg(n) for _, n in terms)

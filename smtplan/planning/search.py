@@ -77,7 +77,7 @@ def search(
     """
     sess = enc.smt.session(timeout_ms, PROOF_CONFLICTS, cache)
     try:
-        return _search(enc, sess, makespan, _lazy(enc, refine))
+        return _search(enc, sess, makespan, _lazy(enc, refine), floors=cache is not None)
     finally:
         sess.close()
 
@@ -95,8 +95,14 @@ def _lazy(enc: Encoding, refine: Refine | None) -> Refine:
 
 
 def _search(
-    enc: Encoding, sess: Session, makespan: Callable[[Model], int | None], lazy: Refine
+    enc: Encoding,
+    sess: Session,
+    makespan: Callable[[Model], int | None],
+    lazy: Refine,
+    floors: bool = False,
 ) -> Found:
+    """The search of one session; with ``floors``, a re-optimisation after lazy constraints
+    starts from the levels reached before them (:meth:`Session.minimize_groups`)."""
     graph = enc.graph
     # the first group's check finds out whether the hard part is satisfiable at all
     if not sess.minimize_groups(GROUPS, dense=DENSE) and not sess.has_model:
@@ -108,11 +114,12 @@ def _search(
         terms = lazy(model)
         if not terms:
             break
+        levels = dict(sess.levels) if floors else None
         sess.relax()
         for term in terms:
             sess.add(term)
         sess.forget_model()
-        sess.minimize_groups(GROUPS, dense=DENSE)
+        sess.minimize_groups(GROUPS, dense=DENSE, floors=levels)
         if not sess.has_model:
             return Found(Outcome.TIMEOUT, None, sess.checks, parse_seconds=sess.build_seconds)
         model = enc.model(sess.result())
