@@ -410,16 +410,22 @@ class _Solver:
         self.timeout = _UNBOUNDED  # timeout in force (ms)
         self.guards = 0  # names gd0, gd1, ... used
         self.guard_of: dict[str, str] = {}  # a guarded term's text -> its guard (kept solvers)
+        self.used: set[str] = set()  # the guards of guard_of the current session used
 
 
 #: sessions of a :class:`SolverCache` between two fresh solvers
 REBUILD_SESSIONS = 500
 
-#: assertions a :class:`SolverCache` keeps that the last problem did not use (retired ones and
-#: the bounds of finished sessions), beyond which the next session starts a fresh solver:
-#: this many times the last problem's assertions, and at least :data:`RETIRED_MIN`
-RETIRED_FACTOR = 4
-RETIRED_MIN = 2000
+#: assertions a :class:`SolverCache` has retired (and the bounds of finished sessions), beyond
+#: which the next session starts a fresh solver: this many times the last problem's
+#: assertions, and at least :data:`RETIRED_MIN`.  What is retired still costs Z3 work in every
+#: check (its atoms are decided): on a medication round (380 assertions, one retired a step) a
+#: step's Z3 work grew by half over 100 steps, and starting afresh (15 ms for the fresh
+#: solver's first check) about every 70 steps paid; a trial of the hospital retires less and
+#: starts afresh about every 120 steps (measured over 300 steps: a step's Z3 work 48,500 ->
+#: 30,600 on the round, 4,100 -> 2,800 on trial 2, counted by Z3's resource counter)
+RETIRED_FACTOR = 1
+RETIRED_MIN = 200
 
 
 class SolverCache:
@@ -427,13 +433,19 @@ class SolverCache:
     internalises only what is new.
 
     Every assertion of a problem is kept under a guard literal named by its text: a later
-    problem with the same assertion assumes the same guard, one without it leaves the guard
-    unassumed (free, so the assertion binds nothing).  Variables are declared once, by name;
-    soft terms keep their literal by text.  What a session adds (bounds, lazily found
-    constraints) is guarded and assumed by that session only.  A session thus answers over
-    exactly its problem, as a fresh solver would; which of several equally good answers it
-    gives depends on the solver's history, which is itself a function of the problems given,
-    so the same sequence of problems gets the same sequence of answers in every process.
+    problem with the same assertion assumes the same guard.  Variables are declared once, by
+    name; soft terms keep their literal by text.  What a session adds (bounds, lazily found
+    constraints) is guarded and assumed by that session only, and kept by text for the next
+    session.  An assertion the next problem does not have, a soft term it does not have and
+    a guarded term the last session did not use are retired for good: their guard is
+    asserted false (the soft term's literal true), so that Z3 never decides it again.  Left
+    free, the retired guards were decided in every check (and their assertions often made to
+    hold): on a medication round the decisions of a step grew from 1,200 to 4,300 over 110
+    steps, and the step's checks took twice as long.  An assertion that comes back is parsed
+    again under a new guard.  A session thus answers over exactly its problem, as a fresh
+    solver would; which of several equally good answers it gives depends on the solver's
+    history, which is itself a function of the problems given, so the same sequence of
+    problems gets the same sequence of answers in every process.
 
     The solver is started afresh after :data:`REBUILD_SESSIONS` sessions, when the retired
     assertions outgrow the live ones (:data:`RETIRED_FACTOR`), and when a name changes sort:
@@ -461,6 +473,7 @@ class SolverCache:
         self._guard: dict[str, str] = {}  # an assertion's text -> its guard's name
         self._soft: dict[tuple[str, int], str] = {}  # (soft term text, occurrence) -> literal
         self._names = 0  # names ka0, ka1, ... (guards) and sv0, sv1, ... (soft) used
+        self._retired = 0  # assertions retired since the solver was started
 
     def session(
         self, problem: SmtProblem, timeout_ms: int | None, proof_conflicts: int | None = None
@@ -477,7 +490,7 @@ class SolverCache:
         if self._z is None or self.sessions >= self.rebuild_sessions:
             return True
         # the bounds and lazy constraints of finished sessions stay in the solver too
-        retired = len(self._guard) - len(problem._lines) + self._z.guards
+        retired = self._retired + len(self._guard) - len(problem._lines) + self._z.guards
         return retired > max(self.retired_min, self.retired_factor * len(problem._lines))
 
     def load(self, problem: SmtProblem) -> tuple[_Solver, list[Any], list[tuple[str, int, str]]]:
@@ -505,6 +518,18 @@ class SolverCache:
                 lines.append(f"(declare-const {name} {'Int' if is_int else 'Bool'})")
         guards: list[str] = []
         kept = self._guard
+        # what the problem does not have is retired first (in the order it was kept)
+        live = set(problem._lines)
+        for line in [line for line in kept if line not in live]:
+            lines.append(f"(assert (not {kept.pop(line)}))")
+            self._retired += 1
+        live_soft = _occurrences(text for _, text, _ in soft_text)
+        wanted = set(live_soft)
+        for key in [key for key in self._soft if key not in wanted]:
+            lines.append(f"(assert {self._soft.pop(key)})")
+        for text in [text for text, name in z.guard_of.items() if name not in z.used]:
+            lines.append(f"(assert (not {z.guard_of.pop(text)}))")
+        z.used = set()
         for line in problem._lines:
             g = kept.get(line)
             if g is None:
@@ -517,14 +542,12 @@ class SolverCache:
                 self.reused += 1
             guards.append(g)
         soft: list[tuple[str, int, str]] = []
-        seen: dict[str, int] = {}
-        for group, text, weight in soft_text:
-            k = seen[text] = seen.get(text, -1) + 1
-            known = self._soft.get((text, k))
+        for (group, text, weight), key in zip(soft_text, live_soft, strict=True):
+            known = self._soft.get(key)
             if known is not None:
                 name = known
             else:
-                name = self._soft[(text, k)] = f"sv{self._names}"
+                name = self._soft[key] = f"sv{self._names}"
                 self._names += 1
                 # sv_i: the soft term is broken (free to be true: it needs no guard)
                 lines.append(f"(declare-const {name} Bool)(assert (or {text} {name}))")
@@ -533,6 +556,16 @@ class SolverCache:
             z.solver.from_string("\n".join(lines))
         const = z.reader.const
         return z, [const(g) for g in guards], soft
+
+
+def _occurrences(texts: Iterable[str]) -> list[tuple[str, int]]:
+    """Each text with how many times it occurred before (soft terms are kept by both)."""
+    seen: dict[str, int] = {}
+    out = []
+    for text in texts:
+        k = seen[text] = seen.get(text, -1) + 1
+        out.append((text, k))
+    return out
 
 
 class SmtProblem:
@@ -936,6 +969,8 @@ class Session:
             self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {text}))")
             if self._cache is not None:
                 z.guard_of[text] = name
+        if self._cache is not None:
+            z.used.add(name)
         return self._lit(name)
 
     def _text(self, term: BoolTerm) -> str:

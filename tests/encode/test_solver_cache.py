@@ -150,3 +150,34 @@ def test_a_time_limit_of_one_session_does_not_carry_over() -> None:
     assert cache._z.timeout == smt_module._UNBOUNDED
     assert sess.improve(le(IntVar("t"), 5)) is SmtStatus.SAT
     sess.close()
+
+
+def test_what_a_problem_does_not_have_is_retired_and_parsed_again_when_it_comes_back() -> None:
+    cache = SolverCache()
+    t, b = IntVar("t"), BoolVar("b")
+
+    def solve(lower: int | None, soft_b: bool) -> tuple[int, bool]:
+        p = SmtProblem()
+        p.declare(t, b)
+        p.add(le(0, t))
+        if lower is not None:
+            p.add(le(lower, t))
+        p.soft(le(t, 0), 1, "a")
+        if soft_b:
+            p.soft(b, 1, "a")
+        sess = p.session(cache=cache)
+        assert sess.minimize_groups(["a"])
+        # a bound of this session, kept by text for the next one (or retired after it)
+        assert sess.improve(le(t, 100)) is SmtStatus.SAT
+        res = sess.result()
+        sess.close()
+        return res[t], res[b]
+
+    assert solve(7, True) == (7, True)
+    assert solve(None, False)[0] == 0  # "7 <= t" retired: it binds nothing
+    assert list(cache._guard) == ["(assert (<= 0 t))"]
+    parsed = cache.parsed
+    assert solve(7, True) == (7, True)  # back: parsed again under a new guard, and enforced
+    assert cache.parsed == parsed + 1
+    assert cache.rebuilds == 1
+    cache.close()
