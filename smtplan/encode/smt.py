@@ -193,7 +193,8 @@ def _model(ref: Any, solver: Any, get: Callable[[Any, Any], Any] | None = None) 
     assertions' constants too, that was three quarters of the model's cost (1.3 ms of
     1.7 on a medication round; half of 0.35 ms in a fresh solver).  The values of the
     problem's variables are the same either way.  The parameter is switched off for this one
-    call and put back as it was, so nothing else using Z3 in the process sees a change.
+    call and put back as it was (a model another thread asks for meanwhile is uncompacted
+    too, with the same values).
     """
     out = (ctypes.c_char_p * 1)()
     before = out[0] if z3.Z3_global_param_get(_COMPACT, out) else None
