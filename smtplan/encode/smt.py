@@ -22,7 +22,7 @@ import ctypes
 import os
 import threading
 import time
-from collections.abc import Callable, Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any, overload
@@ -183,6 +183,31 @@ def _no_ctrl_c(solver: Any) -> None:
     solver.set("ctrl_c", False)
 
 
+def _model(ref: Any, solver: Any, get: Callable[[Any, Any], Any] | None = None) -> Any:
+    """The solver's model (a raw handle, not yet referenced: ``get`` is Z3's call that
+    makes it; default ``Z3_solver_get_model``), built without compaction.
+
+    Z3 compacts every model it hands out (``model.compact``, a global parameter read when
+    the model is asked for), merging and pruning the interpretations of all the constants in
+    the context: in a solver kept across the steps of a run, which holds the retired
+    assertions' constants too, that was three quarters of the model's cost (1.3 ms of
+    1.7 on a medication round; half of 0.35 ms in a fresh solver).  The values of the
+    problem's variables are the same either way.  The parameter is switched off for this one
+    call and put back as it was (a model another thread asks for meanwhile is uncompacted
+    too, with the same values).
+    """
+    out = (ctypes.c_char_p * 1)()
+    before = out[0] if z3.Z3_global_param_get(_COMPACT, out) else None
+    z3.Z3_global_param_set(_COMPACT, "false")
+    try:
+        return (get or z3.Z3_solver_get_model)(ref, solver)
+    finally:
+        z3.Z3_global_param_set(_COMPACT, before.decode() if before else "true")
+
+
+_COMPACT = "model.compact"
+
+
 class SmtStatus(StrEnum):
     """Z3's answer to a check."""
 
@@ -234,12 +259,65 @@ class SmtResult:
         return value
 
 
+#: a decode of at least this many Booleans, asked for again, is packed (see _Pack)
+PACK_MIN = 16
+
+
+class _Pack:
+    """The values of many Booleans read in one evaluation instead of one each.
+
+    The Booleans are packed into one integer term, a sum of ``(ite b_i 2**i 0)`` parsed from
+    SMT-LIB text over the constants the problem declared, whose value gives them all at once.
+    Each ``Z3_model_eval`` costs 2-5 us however small its term, and a sum of 76 terms cost
+    15 us to evaluate: on a medication round a step decodes its 130 variables four times.
+    Integers are still read one by one: a packed integer term needs a check that every value
+    fits its slot, and that check cost as much as the reads it saves.
+    """
+
+    def __init__(self, reader: _Reader, names: Sequence[tuple[Var, str]]) -> None:
+        self.reader = reader
+        self.key = tuple(n for _, n in names)
+        self.bools = [v for v, _ in names]
+        ref = reader.ref
+        decls = "".join(f"(declare-const {n} Bool)" for _, n in names)
+        terms = " ".join(f"(ite {n} {1 << i} 0)" for i, (_, n) in enumerate(names))
+        vector = z3.Z3_parse_smtlib2_string(
+            ref, f"{decls}(assert (= 0 (+ 0 {terms})))", 0, None, None, 0, None, None
+        )
+        z3.Z3_ast_vector_inc_ref(ref, vector)
+        try:
+            eq = z3.Z3_ast_vector_get(ref, vector, 0)
+            self.term: Any = z3.Z3_get_app_arg(ref, z3.Z3_to_app(ref, eq), 1)
+            z3.Z3_inc_ref(ref, self.term)  # held until released or the context is freed
+        finally:
+            z3.Z3_ast_vector_dec_ref(ref, vector)
+
+    def release(self) -> None:
+        """Drop the term's reference (the pack is no longer used)."""
+        if self.term is not None:
+            z3.Z3_dec_ref(self.reader.ref, self.term)
+            self.term = None
+
+    def read(self, model: Any) -> dict[Var, bool] | None:
+        """The values in ``model`` (None: Z3 could not evaluate the term)."""
+        ref, out = self.reader.ref, self.reader._out
+        if self.term is None or not z3.Z3_model_eval(ref, model, self.term, True, out):
+            return None
+        number = int(z3.Z3_get_numeral_string(ref, out[0]))
+        values: dict[Var, bool] = {}
+        for var in self.bools:
+            values[var] = bool(number & 1)
+            number >>= 1
+        return values
+
+
 class _Reader:
     """Values of variables in Z3 models, through the C API (one context).
 
     Each variable's constant is made once (a raw handle holding one reference, freed with
     its context) and evaluated in every model asked about: cheaper than printing the model
-    and much cheaper than Z3's Python objects, about 0.1 ms per constant.
+    and much cheaper than Z3's Python objects, about 0.1 ms per constant.  The same large
+    set of variables asked for again is read through a :class:`_Pack`.
     """
 
     def __init__(self, ref: Any) -> None:
@@ -249,6 +327,8 @@ class _Reader:
         self._asts: dict[str, Any] = {}
         self._out = (z3.Ast * 1)()
         self._value = ctypes.c_int64()
+        self._last: tuple[str, ...] | None = None  # the names of the last large decode
+        self._pack: _Pack | None = None
 
     def const(self, name: str, integer: bool = False) -> Any:
         """The constant ``name`` (Boolean unless ``integer``)."""
@@ -273,7 +353,29 @@ class _Reader:
         )
 
     def read(self, model: Any, names: Iterable[tuple[Var, str]]) -> dict[Var, int | bool]:
-        """The values of the variables (with their names) in ``model``."""
+        """The values of the variables (with their names) in ``model``, in their order."""
+        names = names if isinstance(names, list) else list(names)
+        bools = [(v, n) for v, n in names if not isinstance(v, IntVar)]
+        packed = None
+        if len(bools) >= PACK_MIN:
+            key = tuple(n for _, n in bools)
+            pack = self._pack
+            if pack is None or pack.key != key:
+                pack = None
+                if self._last == key:  # asked for again: packed from now on
+                    if self._pack is not None:
+                        self._pack.release()
+                    pack = self._pack = _Pack(self, bools)
+                self._last = key
+            if pack is not None:
+                packed = pack.read(model)
+        if packed is None:
+            return self._read_each(model, names)
+        ints = self._read_each(model, [(v, n) for v, n in names if isinstance(v, IntVar)])
+        return {v: ints[v] if isinstance(v, IntVar) else packed[v] for v, _ in names}
+
+    def _read_each(self, model: Any, names: Iterable[tuple[Var, str]]) -> dict[Var, int | bool]:
+        """The values, one ``Z3_model_eval`` each (a value Z3 cannot give reads 0 or False)."""
         ref, out, value = self.ref, self._out, self._value
         pvalue = ctypes.byref(value)
         evaluate, const = z3.Z3_model_eval, self.const
@@ -309,16 +411,22 @@ class _Solver:
         self.timeout = _UNBOUNDED  # timeout in force (ms)
         self.guards = 0  # names gd0, gd1, ... used
         self.guard_of: dict[str, str] = {}  # a guarded term's text -> its guard (kept solvers)
+        self.used: set[str] = set()  # the guards of guard_of the current session used
 
 
 #: sessions of a :class:`SolverCache` between two fresh solvers
 REBUILD_SESSIONS = 500
 
-#: assertions a :class:`SolverCache` keeps that the last problem did not use (retired ones and
-#: the bounds of finished sessions), beyond which the next session starts a fresh solver:
-#: this many times the last problem's assertions, and at least :data:`RETIRED_MIN`
-RETIRED_FACTOR = 4
-RETIRED_MIN = 2000
+#: assertions a :class:`SolverCache` has retired (and the bounds of finished sessions), beyond
+#: which the next session starts a fresh solver: this many times the last problem's
+#: assertions, and at least :data:`RETIRED_MIN`.  What is retired still costs Z3 work in every
+#: check (its atoms are decided): on a medication round (380 assertions, one retired a step) a
+#: step's Z3 work grew by half over 100 steps, and starting afresh (15 ms for the fresh
+#: solver's first check) about every 70 steps paid; a trial of the hospital retires less and
+#: starts afresh about every 120 steps (measured over 300 steps: a step's Z3 work 48,500 ->
+#: 30,600 on the round, 4,100 -> 2,800 on trial 2, counted by Z3's resource counter)
+RETIRED_FACTOR = 1
+RETIRED_MIN = 200
 
 
 class SolverCache:
@@ -326,13 +434,19 @@ class SolverCache:
     internalises only what is new.
 
     Every assertion of a problem is kept under a guard literal named by its text: a later
-    problem with the same assertion assumes the same guard, one without it leaves the guard
-    unassumed (free, so the assertion binds nothing).  Variables are declared once, by name;
-    soft terms keep their literal by text.  What a session adds (bounds, lazily found
-    constraints) is guarded and assumed by that session only.  A session thus answers over
-    exactly its problem, as a fresh solver would; which of several equally good answers it
-    gives depends on the solver's history, which is itself a function of the problems given,
-    so the same sequence of problems gets the same sequence of answers in every process.
+    problem with the same assertion assumes the same guard.  Variables are declared once, by
+    name; soft terms keep their literal by text.  What a session adds (bounds, lazily found
+    constraints) is guarded and assumed by that session only, and kept by text for the next
+    session.  An assertion the next problem does not have, a soft term it does not have and
+    a guarded term the last session did not use are retired for good: their guard is
+    asserted false (the soft term's literal true), so that Z3 never decides it again.  Left
+    free, the retired guards were decided in every check (and their assertions often made to
+    hold): on a medication round the decisions of a step grew from 1,200 to 4,300 over 110
+    steps, and the step's checks took twice as long.  An assertion that comes back is parsed
+    again under a new guard.  A session thus answers over exactly its problem, as a fresh
+    solver would; which of several equally good answers it gives depends on the solver's
+    history, which is itself a function of the problems given, so the same sequence of
+    problems gets the same sequence of answers in every process.
 
     The solver is started afresh after :data:`REBUILD_SESSIONS` sessions, when the retired
     assertions outgrow the live ones (:data:`RETIRED_FACTOR`), and when a name changes sort:
@@ -360,6 +474,7 @@ class SolverCache:
         self._guard: dict[str, str] = {}  # an assertion's text -> its guard's name
         self._soft: dict[tuple[str, int], str] = {}  # (soft term text, occurrence) -> literal
         self._names = 0  # names ka0, ka1, ... (guards) and sv0, sv1, ... (soft) used
+        self._retired = 0  # assertions retired since the solver was started
 
     def session(
         self, problem: SmtProblem, timeout_ms: int | None, proof_conflicts: int | None = None
@@ -376,7 +491,7 @@ class SolverCache:
         if self._z is None or self.sessions >= self.rebuild_sessions:
             return True
         # the bounds and lazy constraints of finished sessions stay in the solver too
-        retired = len(self._guard) - len(problem._lines) + self._z.guards
+        retired = self._retired + len(self._guard) - len(problem._lines) + self._z.guards
         return retired > max(self.retired_min, self.retired_factor * len(problem._lines))
 
     def load(self, problem: SmtProblem) -> tuple[_Solver, list[Any], list[tuple[str, int, str]]]:
@@ -404,6 +519,18 @@ class SolverCache:
                 lines.append(f"(declare-const {name} {'Int' if is_int else 'Bool'})")
         guards: list[str] = []
         kept = self._guard
+        # what the problem does not have is retired first (in the order it was kept)
+        live = set(problem._lines)
+        for line in [line for line in kept if line not in live]:
+            lines.append(f"(assert (not {kept.pop(line)}))")
+            self._retired += 1
+        live_soft = _occurrences(text for _, text, _ in soft_text)
+        wanted = set(live_soft)
+        for key in [key for key in self._soft if key not in wanted]:
+            lines.append(f"(assert {self._soft.pop(key)})")
+        for text in [text for text, name in z.guard_of.items() if name not in z.used]:
+            lines.append(f"(assert (not {z.guard_of.pop(text)}))")
+        z.used = set()
         for line in problem._lines:
             g = kept.get(line)
             if g is None:
@@ -416,14 +543,12 @@ class SolverCache:
                 self.reused += 1
             guards.append(g)
         soft: list[tuple[str, int, str]] = []
-        seen: dict[str, int] = {}
-        for group, text, weight in soft_text:
-            k = seen[text] = seen.get(text, -1) + 1
-            known = self._soft.get((text, k))
+        for (group, text, weight), key in zip(soft_text, live_soft, strict=True):
+            known = self._soft.get(key)
             if known is not None:
                 name = known
             else:
-                name = self._soft[(text, k)] = f"sv{self._names}"
+                name = self._soft[key] = f"sv{self._names}"
                 self._names += 1
                 # sv_i: the soft term is broken (free to be true: it needs no guard)
                 lines.append(f"(declare-const {name} Bool)(assert (or {text} {name}))")
@@ -432,6 +557,16 @@ class SolverCache:
             z.solver.from_string("\n".join(lines))
         const = z.reader.const
         return z, [const(g) for g in guards], soft
+
+
+def _occurrences(texts: Iterable[str]) -> list[tuple[str, int]]:
+    """Each text with how many times it occurred before (soft terms are kept by both)."""
+    seen: dict[str, int] = {}
+    out = []
+    for text in texts:
+        k = seen[text] = seen.get(text, -1) + 1
+        out.append((text, k))
+    return out
 
 
 class SmtProblem:
@@ -658,8 +793,11 @@ class SmtProblem:
             result.reason = solver.reason_unknown()
             if not use_opt:
                 return result
+        get = z3.Z3_optimize_get_model if use_opt else z3.Z3_solver_get_model
         try:
-            model = solver.model()
+            model = z3.ModelRef(
+                _model(reader.ref, solver.optimize if use_opt else solver.solver, get), ctx
+            )
         except z3.Z3Exception:
             return result
         result.has_model = True
@@ -752,6 +890,8 @@ class Session:
         self.optimal = True
         self.checks = 0
         self.timed_out = False
+        #: the cost each soft group reached in the last minimize_groups, and whether it is proven
+        self.levels: dict[str, tuple[int, bool]] = {}
 
     @property
     def has_model(self) -> bool:
@@ -769,7 +909,7 @@ class Session:
         self._model = model
 
     def _take_model(self) -> None:
-        model = z3.Z3_solver_get_model(self._ref, self._s)
+        model = _model(self._ref, self._s)
         z3.Z3_model_inc_ref(self._ref, model)
         self._set_model(model)
 
@@ -830,6 +970,8 @@ class Session:
             self.solver.from_string(f"(declare-const {name} Bool)(assert (=> {name} {text}))")
             if self._cache is not None:
                 z.guard_of[text] = name
+        if self._cache is not None:
+            z.used.add(name)
         return self._lit(name)
 
     def _text(self, term: BoolTerm) -> str:
@@ -867,7 +1009,10 @@ class Session:
         return False
 
     def minimize_groups(
-        self, order: Sequence[str] | None = None, dense: Iterable[str] = ()
+        self,
+        order: Sequence[str] | None = None,
+        dense: Iterable[str] = (),
+        floors: Mapping[str, tuple[int, bool]] | None = None,
     ) -> bool:
         """Optimise every soft group lexicographically; return whether all were proven.
 
@@ -879,16 +1024,38 @@ class Session:
         pseudo-Boolean bound.  Checks whose answer is already known are skipped: keeping the
         last easy group when the first check failed, and a bound below the group's smallest
         weight once cost 0 has failed (each check costs 0.1-0.3 ms on the hospital).
+
+        ``floors`` are the :attr:`levels` of an earlier call of this session, when the problem
+        has only gained constraints since (lazily found ones): a group whose earlier groups
+        reach the same costs as then cannot do better than its cost then, if that was proven,
+        so its search stops there without the proof (and a keep at cost 0 known to fail is not
+        asked).  The levels reached are left in :attr:`levels`.
         """
         groups = list(order) if order is not None else list(self.problem._soft_groups)
         groups += [g for g in self.problem._soft_groups if g not in groups]
         dense = set(dense)
         groups = [g for g in groups if self.groups.get(g)]
+        lexicographic = list(groups)
+        levels: dict[str, tuple[int, bool]] = {}
+        self.levels = levels
+
+        def floor_of(group: str, fixed: Mapping[str, tuple[int, bool]]) -> int:
+            """The cost ``group`` cannot go below, given the levels ``fixed``."""
+            if not floors or group not in floors or not floors[group][1]:
+                return 0
+            for earlier in lexicographic[: lexicographic.index(group)]:
+                if earlier not in fixed or fixed[earlier][0] != floors.get(earlier, (-1,))[0]:
+                    return 0
+            return floors[group][0]
+
         easy = [g for g in groups if g not in dense]
         unkept: str | None = None  # a group known not to be keepable at cost 0
         for prefix in (easy, easy[:-1]):
             if len(prefix) < 2:
                 continue
+            at_zero = {g: (0, True) for g in prefix}
+            if any(floor_of(g, at_zero) > 0 for g in prefix):
+                continue  # known to fail
             keep = [self._neg(n) for g in prefix for _, n in self.groups[g]]
             answer = self._check(keep)
             if answer == z3.unknown:
@@ -896,13 +1063,15 @@ class Session:
             if answer == z3.sat:
                 self._take_model()
                 self._guards.extend(keep)
+                levels.update(at_zero)
                 groups = [g for g in groups if g not in prefix]
                 if prefix is not easy:
                     unkept = easy[-1]  # all of easy failed where all but it succeeded
                 break
         for group in groups:
             terms = self.groups[group]
-            if group not in dense and group != unkept:
+            known = floor_of(group, levels)
+            if group not in dense and group != unkept and known == 0:
                 keep = [self._neg(n) for _, n in terms]
                 answer = self._check(keep)
                 if answer == z3.unknown:
@@ -910,6 +1079,7 @@ class Session:
                 if answer == z3.sat:
                     self._take_model()
                     self._guards.extend(keep)
+                    levels[group] = (0, True)
                     continue
             if self._model is None:
                 if self._check() != z3.sat:
@@ -917,7 +1087,8 @@ class Session:
                 self._take_model()
             cost = self._cost(terms)
             # below the smallest weight only cost 0 is left, which was just found impossible
-            floor = min(w for w, _ in terms) if group not in dense else 0
+            floor = max(known, min(w for w, _ in terms) if group not in dense else 0)
+            proven = True
             while cost > 0 and cost - 1 >= floor:
                 bound = self._guarded(_pb_text(terms, cost - 1))
                 answer = self._check([bound], proof=group in dense)
@@ -927,7 +1098,9 @@ class Session:
                     continue
                 if answer == z3.unknown and self.timed_out:
                     return self._fail()
+                proven = answer == z3.unsat
                 break
+            levels[group] = (cost, proven)
             # hold this level at its optimum while the next ones are optimised
             if cost == 0:
                 self._guards.extend(self._neg(n) for _, n in terms)
@@ -991,7 +1164,7 @@ class Session:
                 return SmtStatus.UNKNOWN
             if answer != z3.sat:
                 return SmtStatus.UNSAT
-            model = z3.Z3_solver_get_model(self._ref, self._s)
+            model = _model(self._ref, self._s)
             z3.Z3_model_inc_ref(self._ref, model)
             decoded = self._decode(model) if lazy is not None else None
             terms = lazy(decoded) if lazy is not None and decoded is not None else ()
