@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import gc
 import time
 from collections.abc import Sequence
 from fractions import Fraction
@@ -92,7 +93,25 @@ def plan(
     ------
     PlanningError
         If the expansion bound is reached (the message names the chain of operators).
+
+    Notes
+    -----
+    The step runs with Python's cyclic garbage collector paused (reference counting still
+    frees what the step drops; the collector resumes when the step ends, if it was running).
+    A step allocates tens of thousands of objects, nearly none in cycles, and each of the
+    collections they set off scans the whole heap: on a hospital of 64 children that was a
+    fifth of the step.
     """
+    if not gc.isenabled():
+        return _plan_step(problem, _cache, _passive)
+    gc.disable()
+    try:
+        return _plan_step(problem, _cache, _passive)
+    finally:
+        gc.enable()
+
+
+def _plan_step(problem: Problem, _cache: SolverCache | None, _passive: PassiveCache | None) -> Plan:
     t0 = time.perf_counter()
     graph = prune(unroll(problem))
     enc = encode(graph, moment=_cache is not None)
