@@ -183,8 +183,17 @@ def measure_case(
 
 
 def step_latency(root: Path, steps: int, timer: PhaseTimer) -> list[dict[str, Any]]:
-    """A step's latency on the paper's trials, both domains and norm modes, extra activities."""
+    """A step's latency on the paper's trials, both domains and norm modes, extra activities.
+
+    A short run before the first case, untimed, warms the process (the interpreter's
+    specialised code, Z3's library, the domains' templates): the first case would otherwise
+    pay what every later one has been spared, and a run's first step is reported apart.
+    """
     rows = []
+    warm = load_scenario(
+        root / "experiments" / "trials" / "trial1.toml", domain=root / "domains" / "hospital.ddl"
+    )
+    in_a_run([problem_at(warm, t, norms=NormMode.HARD) for t in moments(20)])
     for domain in ("hospital", "hospital-norms"):
         for trial in (1, 2):
             sc = load_scenario(
