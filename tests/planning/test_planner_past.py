@@ -9,36 +9,16 @@ the one a fresh :func:`~smtplan.planning.solve.plan` gives, bounds and all.
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 
 import pytest
 
+from smtplan.app.bench.inference import with_extra
 from smtplan.core.norms import NormMode
-from smtplan.core.refs import ActivityRef
-from smtplan.core.why import Why
 from smtplan.planning.plan import Plan
-from smtplan.planning.problem import Existing, Origin, Problem, Status
 from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import Planner, plan
 from smtplan.scenario.loader import load_scenario
 from tests.planning.helpers import DOMAINS, TRIALS
-
-
-def _past(problem: Problem, n: int) -> Problem:
-    """``problem`` with ``n`` finished visits on a timeline nothing else uses."""
-    visits = tuple(
-        Existing(
-            id=50_000 + i,
-            ref=ActivityRef("Ward", f"Visit{i}"),
-            status=Status.OBSERVED,
-            origin=Origin.OBSERVED,
-            start=(10 * i, 10 * i),
-            end=(10 * i + 5, 10 * i + 5),
-            why=Why("fact", f"visit {i}"),
-        )
-        for i in range(n)
-    )
-    return replace(problem, existing=problem.existing + visits)
 
 
 def _json(p: Plan) -> str:
@@ -56,7 +36,9 @@ def test_a_run_with_a_growing_and_settled_past_gives_the_fresh_plans(
     sc = load_scenario(TRIALS / f"trial{trial}.toml", domain=DOMAINS / "hospital-norms.ddl")
     # the past stays (reused), grows (rebuilt), vanishes and comes back
     counts = [8, 8, 8, 12, 12, 0, 0, 12, 12]
-    problems = [_past(problem_at(sc, 2000 + 1500 * i, norms=mode), n) for i, n in enumerate(counts)]
+    problems = [
+        with_extra(problem_at(sc, 2000 + 1500 * i, norms=mode), n) for i, n in enumerate(counts)
+    ]
     planner = Planner()
     try:
         kept = [_json(planner(p)) for p in problems]
