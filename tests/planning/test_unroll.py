@@ -108,3 +108,41 @@ def test_existing_activities_nothing_can_touch_are_passive() -> None:
     # with a hypothesis that may unify with the reading, the reading matters
     g = prune(unroll(problem()))
     assert g.passive == set() and 0 in (g.alive or set())
+
+
+def test_a_context_required_again_is_not_re_inferred_from_a_committed_inference_s_evidence() -> (
+    None
+):
+    # Mood::Busy was inferred from the hall reading; a behaviour that needs Mood::Busy is
+    # served by that inference (unification), not by a second one resting on the same reading
+    from smtplan.core.why import Why
+    from smtplan.ddl import parse_domain
+    from smtplan.planning.problem import Existing, Origin, Status
+    from tests.planning.tiny import hall
+
+    ddl = DDL.replace(
+        "(Operator (Head Robot::Wave) (RequiredResource arm(2)))",
+        "(Operator (Head Robot::Wave) (RequiredState req1 Mood::Busy))",
+    ).format(norm="")
+    busy = Existing(
+        1,
+        ActivityRef("Mood", "Busy"),
+        Status.INFERRED,
+        Origin.INFERRED,
+        start=(0, 0),
+        end=(1000, None),
+        ongoing=True,
+        links=(("req1", 0),),
+        why=Why("inference", "Mood::Busy inferred from the hall"),
+    )
+    p = problem(goal("Wave"), existing=(hall(), busy))
+    g = unroll(replace(p, domain=parse_domain(ddl, "tiny.ddl")))
+    (need,) = [
+        n
+        for n in g.nodes
+        if n.ref == ActivityRef("Mood", "Busy") and n.kind is NodeKind.REQUIREMENT
+    ]
+    unify = [r.target for r in need.resolvers if r.kind is ResolverKind.UNIFY]
+    (expand,) = [r for r in need.resolvers if r.kind is ResolverKind.EXPAND]
+    assert g.by_existing[1] in unify and expand.missing is not None and not expand.children
+    assert "Place::Hall, required by Mood::Busy, has not been observed" in str(expand.missing)
