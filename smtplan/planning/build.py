@@ -1102,18 +1102,7 @@ def _settled(graph: Graph) -> tuple[list[Node], list[ExistingConstraint]]:
     nodes = [graph.node(i) for i in sorted(passive)]
     live = {n.nid for n in nodes if n.existing is not None and n.existing.ongoing}
     if live and on:  # what is tied to them, through any chain of constraints
-        ties: dict[int, set[int]] = {}
-        for ec in on:
-            a, z = by_existing[ec.frm], by_existing.get(ec.to) if ec.to is not None else None
-            if z is not None:
-                ties.setdefault(a, set()).add(z)
-                ties.setdefault(z, set()).add(a)
-        stack = list(live)
-        while stack:
-            for other in ties.get(stack.pop(), ()):
-                if other not in live:
-                    live.add(other)
-                    stack.append(other)
+        live = graph.tied(live, on)
     if live:
         nodes = [n for n in nodes if n.nid not in live]
         on = [ec for ec in on if by_existing[ec.frm] not in live]

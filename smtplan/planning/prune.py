@@ -142,20 +142,8 @@ def _passive(graph: Graph, possible: list[bool], dead: set[tuple[int, int]]) -> 
             or ex.id in last
         ):
             relevant.add(n.nid)
-    # closure over the constraints among existing activities
-    neighbours: dict[int, set[int]] = {}
-    for c in p.constraints:
-        a = graph.by_existing.get(c.frm)
-        b = graph.by_existing.get(c.to) if c.to is not None else None
-        if a is not None and b is not None:
-            neighbours.setdefault(a, set()).add(b)
-            neighbours.setdefault(b, set()).add(a)
-    stack = list(relevant)
-    while stack:
-        for other in neighbours.get(stack.pop(), ()):
-            if other not in relevant:
-                relevant.add(other)
-                stack.append(other)
+    # and what the constraints among existing activities tie to them
+    relevant = graph.tied(relevant, p.constraints)
     return {n.nid for n in nodes if n.existing is not None and n.nid not in relevant}
 
 

@@ -50,7 +50,7 @@ once.
 from __future__ import annotations
 
 import bisect
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 
@@ -59,7 +59,7 @@ from smtplan.core.norms import NormMode
 from smtplan.core.refs import ActivityRef, Role
 from smtplan.core.why import Why
 from smtplan.ddl.model import ConstraintSpec, Domain, Operator, Requirement, SocialNorm
-from smtplan.planning.problem import Existing, Goal, Problem, Status
+from smtplan.planning.problem import Existing, ExistingConstraint, Goal, Problem, Status
 from smtplan.planning.templates import Obliged, Placing, Templates, templates
 from smtplan.planning.violations import windows_of
 
@@ -262,6 +262,27 @@ class Graph:
             for ob in self.obligations:
                 self._by_key.setdefault(ob.key, ob)
         return self._by_key
+
+    def tied(self, seeds: set[int], constraints: Iterable[ExistingConstraint]) -> set[int]:
+        """``seeds`` (node ids of existing activities) and every existing activity tied to
+        them by ``constraints`` (the problem's, between existing activities), through any
+        chain of them: what the network cannot separate from the seeds."""
+        ties: dict[int, set[int]] = {}
+        by_existing = self.by_existing
+        for c in constraints:
+            a = by_existing.get(c.frm)
+            b = by_existing.get(c.to) if c.to is not None else None
+            if a is not None and b is not None:
+                ties.setdefault(a, set()).add(b)
+                ties.setdefault(b, set()).add(a)
+        out = set(seeds)
+        stack = list(seeds)
+        while stack:
+            for other in ties.get(stack.pop(), ()):
+                if other not in out:
+                    out.add(other)
+                    stack.append(other)
+        return out
 
     def children(self, nid: int) -> Iterator[int]:
         for res in self.nodes[nid].resolvers:
