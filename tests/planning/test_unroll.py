@@ -117,21 +117,19 @@ def test_a_context_required_again_is_not_re_inferred_from_a_committed_inference_
     # served by that inference (unification), not by a second one resting on the same reading
     from smtplan.core.why import Why
     from smtplan.ddl import parse_domain
-    from smtplan.planning.problem import Existing, Origin, Status
+    from smtplan.planning.problem import Origin, Status
     from tests.planning.tiny import hall
 
     ddl = DDL.replace(
         "(Operator (Head Robot::Wave) (RequiredResource arm(2)))",
         "(Operator (Head Robot::Wave) (RequiredState req1 Mood::Busy))",
     ).format(norm="")
-    busy = Existing(
-        1,
-        ActivityRef("Mood", "Busy"),
-        Status.INFERRED,
-        Origin.INFERRED,
-        start=(0, 0),
-        end=(1000, None),
-        ongoing=True,
+    # inferred over the same span as the reading (tiny's hall), resting on it
+    busy = hall(
+        id=1,
+        ref=ActivityRef("Mood", "Busy"),
+        status=Status.INFERRED,
+        origin=Origin.INFERRED,
         links=(("req1", 0),),
         why=Why("inference", "Mood::Busy inferred from the hall"),
     )
