@@ -29,6 +29,7 @@ from typing import Any, overload
 
 import z3
 
+from smtplan.core.memory import keep_freed_memory
 from smtplan.encode.terms import (
     RESERVED,
     TRUE,
@@ -140,8 +141,10 @@ class _Contexts:
             self._cond.notify_all()
 
     def _start(self) -> None:
-        """Start the worker if there is none (called with the lock held)."""
+        """Start the worker if there is none (called with the lock held); the first time in a
+        process, keep freed memory for the next contexts (:mod:`smtplan.core.memory`)."""
         if self._worker is None:
+            keep_freed_memory()
             worker = threading.Thread(target=self._run, name="z3-contexts", daemon=True)
             self._worker = worker
             worker.start()
@@ -504,7 +507,7 @@ class SolverCache:
             for var, name in problem._vars
         ):
             self.close()
-            self._z = _Solver(*_Contexts._fresh())
+            self._z = _Solver(*_CONTEXTS.take())
             self.sessions = 0
             self.rebuilds += 1
         z = self._z

@@ -17,6 +17,7 @@ import pytest
 
 import smtplan
 from smtplan.app.study import read_study, run_study
+from smtplan.app.study.pools import QUIET_CLUSTER, local_cluster
 from tests.study import office
 
 pytestmark = pytest.mark.slow
@@ -55,6 +56,22 @@ def test_a_local_cluster_writes_the_same_files(folder: Path) -> None:
     result = smtplan.study(folder / "study.toml", out=folder / "local", pool="dask", workers=2)
     assert (result.ran, result.workers, result.pool) == (12, 2, "dask")
     _same(folder / "serial", folder / "local")
+
+
+def _worker_settings() -> dict[str, object]:
+    """The settings a worker of the local cluster runs with (called on the worker)."""
+    import dask
+
+    return {k: dask.config.get(k) for k in QUIET_CLUSTER}
+
+
+def test_the_local_cluster_runs_its_workers_quiet() -> None:
+    _distributed()
+    from distributed import Client
+
+    with local_cluster(1) as c, Client(c) as client:
+        settings = list(client.run(_worker_settings).values())
+    assert settings == [QUIET_CLUSTER]
 
 
 def _wait(predicate, timeout: float, what: str) -> None:  # type: ignore[no-untyped-def]

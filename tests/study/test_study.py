@@ -15,6 +15,7 @@ from smtplan.app.study import pools, read_study, run_study
 from smtplan.app.study import stats as S
 from smtplan.app.study.execute import Job
 from smtplan.cli import main
+from smtplan.core import memory
 from tests.study import office
 
 DETERMINISTIC = ("runs.csv", "summary.csv", "tests.csv", "table.md")
@@ -174,36 +175,16 @@ def test_a_job_travels_to_a_worker(tmp_path: Path) -> None:
     assert pickle.loads(pickle.dumps(job)) == job
 
 
-@pytest.mark.parametrize(
-    ("environ", "fixed"),
-    [
-        ({}, False),
-        ({"PATH": "/usr/bin", "OMP_NUM_THREADS": "1"}, False),
-        ({"MALLOC_TRIM_THRESHOLD_": "65536"}, True),  # as Dask starts its workers
-        ({"MALLOC_MMAP_THRESHOLD_": "131072"}, True),
-        ({"MALLOC_TOP_PAD_": "0"}, True),
-        ({"MALLOC_MMAP_MAX_": "0"}, True),
-        ({"GLIBC_TUNABLES": "glibc.malloc.tcache_count=0"}, False),
-        ({"GLIBC_TUNABLES": "glibc.malloc.tcache_count=0:glibc.malloc.trim_threshold=1"}, True),
-    ],
-)
-def test_which_workers_have_fixed_malloc_thresholds(environ: dict[str, str], fixed: bool) -> None:
-    assert pools.fixed_malloc_thresholds(environ) is fixed
-
-
 def test_a_worker_loosens_fixed_malloc_thresholds_once(monkeypatch: pytest.MonkeyPatch) -> None:
     import platform
 
-    for name in (*pools._FIXING_VARIABLES, "GLIBC_TUNABLES"):
+    for name in (*memory.FIXING_VARIABLES, "GLIBC_TUNABLES"):
         monkeypatch.delenv(name, raising=False)
-    monkeypatch.setattr(pools, "_loosened", False)
-    assert pools.loosen_malloc() is False  # a plain process keeps glibc's own thresholds
+    monkeypatch.setattr(memory, "_kept", False)
+    assert pools.loosen_malloc() is False  # nothing fixed them: a worker leaves them alone
     monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
     assert pools.loosen_malloc() is (platform.libc_ver()[0] == "glibc")
     assert pools.loosen_malloc() is False  # once per process
-
-
-# -- the statistics, against known values ------------------------------------------------------
 
 
 def test_wilson_intervals() -> None:

@@ -29,11 +29,12 @@ Compared per problem: the in-process solve time (median of ``--repeats``), the w
 and, for smtplan, :mod:`smtplan.app.validator`; does it respect the norm?  which interaction
 behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's step at least
 3x faster than tamer's and 10x faster than aries' in-process *in every run*: the comparison is
-made ``--rounds`` times (each a median of ``--repeats`` solves on both sides, the UP side in a
-fresh worker) and the smallest ratio counts; a missed one says where smtplan's solve goes (its
-phases timed on the same problem).  And the same plan every run.  (The whole ``smtplan plan``
-has its own target, measured without UP by the step benchmark.)  Writes ``figures/peers.png``
-of the checkout (a quick run: next to the JSON).
+made ``--rounds`` times (each a median of ``--repeats`` solves on both sides, after one
+untimed solve that warms the process, the UP side in a fresh worker) and the smallest ratio
+counts; a missed one says where smtplan's solve goes (its phases timed on the same problem).
+And the same plan every run.  (The whole ``smtplan plan`` has its own target, measured
+without UP by the step benchmark.)  Writes ``figures/peers.png`` of the checkout (a quick
+run: next to the JSON).
 
 UP need not be installed in the project's interpreter: ``--up-python PATH`` (or the
 environment variable ``SMTPLAN_UP_PYTHON``) runs the UP side in another one; without either,
@@ -114,17 +115,23 @@ def _up_available(python: str) -> bool:
 
 
 def run_worker(
-    python: str, situation: dict[str, Any], engine: str, repeats: int, limit_s: float
+    python: str,
+    situation: dict[str, Any],
+    engine: str,
+    repeats: int,
+    limit_s: float,
+    warm: int = 1,
 ) -> tuple[dict[str, Any] | None, float, str]:
-    """Run the UP worker in a subprocess; return its result, its wall time and an error."""
+    """Run the UP worker in a subprocess (``repeats`` timed solves after ``warm`` untimed
+    ones); return its result, its wall time and an error."""
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
         json.dump(situation, fh)
         path = fh.name
     cmd = [python, str(UP_WORKER), path, engine]
-    cmd += ["--repeats", str(repeats), "--limit-s", str(limit_s)]
+    cmd += ["--repeats", str(repeats), "--limit-s", str(limit_s), "--warm", str(warm)]
     t0 = time.perf_counter()
     # tamer ignores the solve's time limit: the process is stopped from outside
-    wall_limit = limit_s * (repeats + 1) + 30
+    wall_limit = limit_s * (warm + repeats + 1) + 30
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=wall_limit, check=False)
     except subprocess.TimeoutExpired:
@@ -161,18 +168,24 @@ def smtplan_side(
     problem = problem_at(sc, at)
     times: list[float] = []
     sigs: set[str] = set()
-    result = None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = plan(problem)
-        times.append(time.perf_counter() - t0)
-        sigs.add(_signature_smtplan(result.to_json()))
-        if sum(times) > limit_s:
-            break  # a slow problem: fewer repeats (as the UP worker does)
+    # the first solve warms the process and is not timed (as on the UP side)
+    t0 = time.perf_counter()
+    result = plan(problem)
+    warm = time.perf_counter() - t0
+    sigs.add(_signature_smtplan(result.to_json()))
+    if warm > limit_s:
+        times.append(warm)  # a slow problem: its one solve is all there is
+    else:
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            result = plan(problem)
+            times.append(time.perf_counter() - t0)
+            sigs.add(_signature_smtplan(result.to_json()))
+            if warm + sum(times) > limit_s:
+                break  # a slow problem: fewer repeats (as the UP worker does)
     if sum(times) > limit_s:
         runs = min(runs, 1)
     in_process = len(sigs)
-    assert result is not None
     data = result.to_json()
     data["horizon"] = result.horizon
     problems = validate(data, sc.domain)
@@ -232,7 +245,8 @@ def up_side(
         runs = min(runs, 1)
     whole, imports = [], [res["import_s"]]
     for _ in range(runs):
-        one, wall, err1 = run_worker(python, situation, engine, 1, limit_s)
+        # a whole process: the import, the problem and one solve, as a user meets them
+        one, wall, err1 = run_worker(python, situation, engine, 1, limit_s, warm=0)
         if one is None:
             whole.append(wall)
             sigs.add(f"error: {err1}")

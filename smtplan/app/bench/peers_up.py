@@ -8,6 +8,7 @@ children, who sleeps, the skipping child, the children to welcome, and the durat
 cost of displaying that smtplan's domain states.
 
     python smtplan/app/bench/peers_up.py SITUATION.json ENGINE [--repeats N] [--limit-s S]
+                                         [--warm N]
 """
 
 from __future__ import annotations
@@ -158,8 +159,11 @@ def _plan_info(plan: Any, situation: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def worker(situation: dict[str, Any], engine: str, repeats: int, limit_s: float) -> dict[str, Any]:
-    """Import UP, build the problem and solve it ``repeats`` times with ``engine``."""
+def worker(
+    situation: dict[str, Any], engine: str, repeats: int, limit_s: float, warm: int = 1
+) -> dict[str, Any]:
+    """Import UP, build the problem and solve it ``repeats`` times with ``engine``, after
+    ``warm`` untimed solves."""
     import warnings
 
     warnings.filterwarnings("ignore")
@@ -182,11 +186,15 @@ def worker(situation: dict[str, Any], engine: str, repeats: int, limit_s: float)
     solves: list[float] = []
     runs: list[dict[str, Any]] = []
     budget0 = time.perf_counter()
-    for _ in range(repeats):
+    # the first ``warm`` solves warm the process and are not timed (as on smtplan's side),
+    # unless the time limit or a failure leaves no other
+    warmed: list[float] = []
+    for i in range(warm + repeats):
         with up.OneshotPlanner(name=engine) as planner:
             t2 = time.perf_counter()
             res = planner.solve(pb, timeout=limit_s)
-            solves.append(time.perf_counter() - t2)
+            took = time.perf_counter() - t2
+        (solves if i >= warm else warmed).append(took)
         info = _plan_info(res.plan, situation)
         info["status"] = res.status.name
         if res.plan is not None:
@@ -199,6 +207,8 @@ def worker(situation: dict[str, Any], engine: str, repeats: int, limit_s: float)
             break
         if time.perf_counter() - budget0 > limit_s:
             break
+    if not solves:
+        solves = warmed[-1:]
     return {
         "engine": engine,
         "versions": versions,
@@ -218,9 +228,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("engine", help="a unified-planning engine: aries or tamer")
     ap.add_argument("--repeats", type=int, default=5, help="solves in this process")
     ap.add_argument("--limit-s", type=float, default=30.0, help="time limit per solve")
+    ap.add_argument("--warm", type=int, default=1, help="untimed solves before them")
     args = ap.parse_args(argv)
     situation = json.loads(args.situation.read_text())
-    print(json.dumps(worker(situation, args.engine, args.repeats, args.limit_s)))
+    print(json.dumps(worker(situation, args.engine, args.repeats, args.limit_s, args.warm)))
     return 0
 
 

@@ -33,7 +33,7 @@ from smtplan.app.bench.common import checkout, run_main, write_json
 from smtplan.app.experiments.runner import STUDY
 from smtplan.app.study import Study, read_study, run_study
 from smtplan.app.study.execute import Job, Task
-from smtplan.app.study.pools import dask_available
+from smtplan.app.study.pools import dask_available, local_cluster
 from smtplan.app.study.spec import Axis
 
 __all__ = ["main", "measure_overhead", "the_study"]
@@ -55,21 +55,11 @@ def _touch(job: Job, task: Task) -> int:
 
 
 def measure_overhead(job: Job, tasks: int, workers: int) -> dict[str, float]:
-    """The worker time per task of tasks that do nothing, on a fresh ``LocalCluster``."""
-    import logging
+    """The worker time per task of tasks that do nothing, on a fresh local cluster as a study
+    starts it (:func:`~smtplan.app.study.pools.local_cluster`)."""
+    from distributed import Client, wait
 
-    from distributed import Client, LocalCluster, wait
-
-    with (
-        LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    with local_cluster(workers) as cluster, Client(cluster) as client:
         shared = client.scatter(job, broadcast=True)
         warm = [
             client.submit(_touch, shared, Task(-i - 1, None, (), ""), pure=False)

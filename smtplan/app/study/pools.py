@@ -15,12 +15,14 @@ their order.
 
 Dask starts its workers with glibc's ``MALLOC_TRIM_THRESHOLD_`` set (to return memory to the
 system sooner), which also turns off glibc's growing mmap threshold: every block of more than
-128 KiB is then mapped and unmapped afresh, page faults and all.  A run makes a Z3 context for
-each solve, and in such a process a run of the randomised study took 0.45-0.55 s of CPU against
-0.3 s in a plain one, most of the difference on the thread that makes the contexts, so two
-workers did about the work of one.  A worker whose thresholds were fixed this way sets them
-where a plain process's grow to, before its first run (:func:`loosen_malloc`); the runs'
-results do not depend on it.
+128 KiB is then mapped and unmapped afresh, page faults and all (:mod:`smtplan.core.memory`).
+A run makes Z3 contexts, and in such a process a run of the randomised study took 0.45-0.55 s
+of CPU against 0.3 s in a plain one, so two workers did about the work of one.  A worker whose
+thresholds were fixed sets them where a plain process's grow to, before its first run
+(:func:`loosen_malloc`); the runs' results do not depend on it.
+
+A local cluster runs without Dask's statistical profiler and with its periodic checks
+slowed (:data:`QUIET_CLUSTER`); a scheduler started elsewhere keeps its own settings.
 
 A run that raises inside :func:`execute` is already a record with its error.  A task that Dask
 itself loses (a worker that dies) becomes such a record here, marked ``lost`` so that it is
@@ -37,19 +39,22 @@ at most the batches that were running.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from enum import StrEnum
 from typing import Any
 
 from smtplan.app.study.execute import Job, Task, execute
 from smtplan.core.errors import SmtPlanError
+from smtplan.core.memory import fixed_malloc_thresholds, keep_freed_memory
 
 __all__ = [
+    "QUIET_CLUSTER",
     "Pool",
     "dask_available",
     "default_pool",
     "fixed_malloc_thresholds",
+    "local_cluster",
     "loosen_malloc",
     "run_tasks",
 ]
@@ -79,53 +84,13 @@ def default_pool() -> Pool:
     return Pool.DASK if dask_available() else Pool.PROCESSES
 
 
-#: the environment variables and tunables with which glibc fixes its malloc thresholds (any of
-#: them turns off the mmap threshold's growth)
-_FIXING_VARIABLES = (
-    "MALLOC_TRIM_THRESHOLD_",
-    "MALLOC_MMAP_THRESHOLD_",
-    "MALLOC_TOP_PAD_",
-    "MALLOC_MMAP_MAX_",
-)
-_FIXING_TUNABLES = (
-    "glibc.malloc.trim_threshold",
-    "glibc.malloc.mmap_threshold",
-    "glibc.malloc.top_pad",
-    "glibc.malloc.mmap_max",
-)
-#: where a plain process's thresholds grow to on a 64-bit glibc: the mmap threshold up to
-#: 32 MiB, the trim threshold twice the mmap threshold
-_MMAP_THRESHOLD = 32 * 1024 * 1024
-_TRIM_THRESHOLD = 2 * _MMAP_THRESHOLD
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # mallopt's parameters (malloc.h)
-_loosened = False
-
-
-def fixed_malloc_thresholds(environ: Mapping[str, str]) -> bool:
-    """Whether a process started with ``environ`` has glibc's malloc thresholds fixed."""
-    tunables = environ.get("GLIBC_TUNABLES", "")
-    return any(v in environ for v in _FIXING_VARIABLES) or any(
-        t + "=" in tunables for t in _FIXING_TUNABLES
-    )
-
-
 def loosen_malloc() -> bool:
     """In a process whose malloc thresholds are fixed (see the module docstring), set them
-    where a plain process's grow to; once per process.  Return whether it did (never on a C
-    library other than glibc)."""
-    global _loosened
-    if _loosened or not fixed_malloc_thresholds(os.environ):
+    where a plain process's grow to (:func:`~smtplan.core.memory.keep_freed_memory`); once
+    per process.  Return whether it did (never on a C library other than glibc)."""
+    if not fixed_malloc_thresholds(os.environ):
         return False
-    import ctypes
-    import platform
-
-    _loosened = True
-    if platform.libc_ver()[0] != "glibc":
-        return False
-    mallopt = ctypes.CDLL(None).mallopt
-    return bool(
-        mallopt(_M_MMAP_THRESHOLD, _MMAP_THRESHOLD) and mallopt(_M_TRIM_THRESHOLD, _TRIM_THRESHOLD)
-    )
+    return keep_freed_memory(override=True)
 
 
 def _execute_on_a_worker(job: Job, task: Task) -> dict[str, Any]:
@@ -227,13 +192,50 @@ def _from_a_script() -> bool:
     return getattr(main, "__spec__", None) is None and bool(getattr(main, "__file__", None))
 
 
+#: the Dask settings of a local cluster's scheduler, nannies and workers: no statistical
+#: profiler (it samples the running task's stack every 10 ms) and the event loops' periodic
+#: checks (loop health, memory, system monitor) every second or two rather than every
+#: 20-500 ms.  Nothing of a study reads what they gather (no dashboard), and on two cores
+#: their wake-ups are taken from the runs: the randomised study's 200 runs took 8-10 % less
+#: wall time on two workers without them (memory limits are enforced up to a second late).
+QUIET_CLUSTER: dict[str, Any] = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+}
+
+
+def local_cluster(workers: int) -> Any:
+    """A started Dask ``LocalCluster`` of ``workers`` single-threaded worker processes, with
+    :data:`QUIET_CLUSTER`'s settings and no dashboard; the caller closes it.
+
+    Raises
+    ------
+    RuntimeError
+        The workers did not start (as ``LocalCluster`` raises it).
+    """
+    import logging
+
+    import dask
+    from distributed import LocalCluster
+
+    # the nannies hand the settings in force when they are made to the workers they start
+    with dask.config.set(QUIET_CLUSTER):
+        return LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
+
+
 def _run_dask(
     job: Job, tasks: Sequence[Task], done: Done, *, workers: int, scheduler: str | None
 ) -> int:
     try:
-        import logging
-
-        from distributed import Client, LocalCluster
+        from distributed import Client
         from distributed import as_completed as dask_completed
     except ImportError:
         raise SmtPlanError(
@@ -245,13 +247,7 @@ def _run_dask(
         if scheduler is None:
             _refuse_inside_a_starting_worker()
             try:
-                cluster = LocalCluster(
-                    n_workers=workers,
-                    threads_per_worker=1,
-                    processes=True,
-                    dashboard_address=None,
-                    silence_logs=logging.ERROR,
-                )
+                cluster = local_cluster(workers)
             except RuntimeError as exc:
                 raise SmtPlanError(
                     f"the local Dask workers did not start ({' '.join(str(exc).split())})"
