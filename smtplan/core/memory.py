@@ -52,6 +52,15 @@ def fixed_malloc_thresholds(environ: Mapping[str, str]) -> bool:
     )
 
 
+def _glibc() -> bool:
+    """Whether the C library is glibc (asked of the library itself: ``platform`` costs 3 ms to
+    import, on a process's first plan)."""
+    try:
+        return (os.confstr("CS_GNU_LIBC_VERSION") or "").startswith("glibc")
+    except (AttributeError, ValueError, OSError):  # no confstr, or not a name it knows
+        return False
+
+
 def keep_freed_memory(*, override: bool = False) -> bool:
     """Set glibc's thresholds where they grow to (see the module docstring), once per process;
     an environment that fixed them is kept unless ``override``.  Return whether they were set
@@ -60,10 +69,9 @@ def keep_freed_memory(*, override: bool = False) -> bool:
     if _kept or (fixed_malloc_thresholds(os.environ) and not override):
         return False
     import ctypes
-    import platform
 
     _kept = True
-    if platform.libc_ver()[0] != "glibc":
+    if not _glibc():
         return False
     mallopt = ctypes.CDLL(None).mallopt
     return bool(
