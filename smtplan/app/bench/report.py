@@ -270,9 +270,9 @@ def _peers(data: dict[str, Any]) -> list[str]:
         "The same plan-level problems in unified-planning "
         f"{v.get('unified-planning', '?')} (up-aries {v.get('up-aries', '?')}, up-tamer "
         f"{v.get('up-tamer', '?')}) as temporal problems; in-process solve time (median of "
-        f"{data.get('repeats', '?')}) and a whole process (median of {data.get('runs', '?')} "
-        f"runs); limit {data.get('limit_s', '?')} s.  valid: the plan passes the validator; "
-        "norm: it respects the sleeping norm.",
+        f"{data.get('repeats', '?')}, after an untimed solve on each side) and a whole process "
+        f"(median of {data.get('runs', '?')} runs); limit {data.get('limit_s', '?')} s.  "
+        "valid: the plan passes the validator; norm: it respects the sleeping norm.",
         "",
         "| problem | smtplan | aries | tamer | smtplan whole | aries whole | tamer whole | "
         "valid / norm (s, a, t) | interaction (s; a; t) | same plan every run (s, a, t) |",
