@@ -8,6 +8,9 @@ at the top of its heap to the system beyond its *trim threshold*.  The threshold
 fresh pages: 11 ms against 1 ms, so that a process's first plans of trial 2 took 14-19 ms
 against 6 ms (the median of its second to sixth solve).  :func:`keep_freed_memory` sets both
 thresholds at once where they grow to at most (32 and 64 MiB); no answer depends on it.
+Lower fixed values are worse than none: with an mmap threshold of 8 MiB, below Z3's largest
+block, every context was mapped afresh for good (17 ms a plan).  The price is the freed memory
+the heap keeps: a 24-hour closed loop peaked at 103 MB instead of 70 MB.
 
 An environment that fixes the thresholds (glibc's ``MALLOC_*_`` variables or its
 ``glibc.malloc`` tunables) is someone's choice, and is kept, unless the caller knows that it is
@@ -20,7 +23,14 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 
-__all__ = ["MMAP_THRESHOLD", "TRIM_THRESHOLD", "fixed_malloc_thresholds", "keep_freed_memory"]
+__all__ = [
+    "FIXING_TUNABLES",
+    "FIXING_VARIABLES",
+    "MMAP_THRESHOLD",
+    "TRIM_THRESHOLD",
+    "fixed_malloc_thresholds",
+    "keep_freed_memory",
+]
 
 #: the environment variables and tunables with which glibc fixes its malloc thresholds (any of
 #: them turns off the mmap threshold's growth)

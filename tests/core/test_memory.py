@@ -39,6 +39,3 @@ def test_a_planning_process_keeps_freed_memory_unless_told_otherwise(
     monkeypatch.delenv("GLIBC_TUNABLES")
     assert memory.keep_freed_memory() is glibc
     assert memory.keep_freed_memory() is False  # once per process
-
-
-# -- the statistics, against known values ------------------------------------------------------

@@ -187,6 +187,9 @@ def test_a_worker_loosens_fixed_malloc_thresholds_once(monkeypatch: pytest.Monke
     assert pools.loosen_malloc() is False  # once per process
 
 
+# -- the statistics, against known values ------------------------------------------------------
+
+
 def test_wilson_intervals() -> None:
     assert S.wilson(5, 10) == pytest.approx((0.236593, 0.763407), abs=1e-6)
     assert S.wilson(0, 10) == pytest.approx((0.0, 0.277533), abs=1e-6)
