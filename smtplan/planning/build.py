@@ -230,15 +230,17 @@ class _Step:
         #: them (so a network takes them in one step)
         self.passive_order: list[Node | tuple[PlanConstraint, ...]] = []
         order = self.passive_order
+        run: list[PlanConstraint] = []  # the run of base's activities being gathered
         for n in self.passive:
             if base is None or n.nid not in base.ids:
+                if run:
+                    order.append(tuple(run))
+                    run = []
                 order.append(n)
                 continue
-            posted = base.posted[n.existing.id]  # type: ignore[union-attr]
-            if order and isinstance(order[-1], tuple):
-                order[-1] += posted
-            else:
-                order.append(posted)
+            run.extend(base.posted[n.existing.id])  # type: ignore[union-attr]
+        if run:
+            order.append(tuple(run))
 
 
 def _build(graph: Graph, m: Model, step: _Step, *, whole: bool = False) -> Built:
