@@ -486,7 +486,12 @@ class SolverCache:
         return Session(problem, timeout_ms, proof_conflicts, cache=self)
 
     def close(self) -> None:
-        """Free the solver (a later session starts a fresh one)."""
+        """Free the solver (a later session starts a fresh one).
+
+        Here, not on the pool's thread as a fresh session's: the kept solver's memory was
+        taken by the planner's thread, and freeing it on the other made the next steps of a
+        run slower (5-6.5 ms against 3.3-4.3 after each rebuild, on trial 2).
+        """
         self._z = None  # the last reference to the context: Z3 frees it here
         self._reset()
 

@@ -39,3 +39,31 @@ def test_a_planning_process_keeps_freed_memory_unless_told_otherwise(
     monkeypatch.delenv("GLIBC_TUNABLES")
     assert memory.keep_freed_memory() is glibc
     assert memory.keep_freed_memory() is False  # once per process
+
+
+#: a fresh process that solves one problem and prints whether the thresholds were set
+_SOLVE_ONCE = """
+from smtplan.core import memory
+from smtplan.encode.smt import SmtProblem
+from smtplan.encode.terms import IntVar, le
+assert not memory._kept
+p = SmtProblem()
+p.add(le(3, IntVar("y")))
+assert p.solve().sat
+print(memory._kept)
+"""
+
+
+def test_the_first_solve_of_a_process_sets_the_thresholds() -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = {
+        k: v for k, v in os.environ.items() if k not in (*memory.FIXING_VARIABLES, "GLIBC_TUNABLES")
+    }
+    done = subprocess.run(
+        [sys.executable, "-c", _SOLVE_ONCE], capture_output=True, text=True, env=env, check=False
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "True"
