@@ -18,6 +18,7 @@ Nothing of Z3 leaves this package.
 
 from __future__ import annotations
 
+import copy
 import ctypes
 import os
 import threading
@@ -506,7 +507,7 @@ class SolverCache:
         """The kept solver with ``problem`` in it: the solver, the guards to assume, and the
         soft terms as (group, weight, literal)."""
         # soft terms are printed first: they declare what they use
-        soft_text = [(g, problem.term_text(t), w) for g, t, w in problem._soft]
+        soft_text = problem.soft_texts()
         if self._stale(problem) or any(
             self._sorts.get(name, isinstance(var, IntVar)) != isinstance(var, IntVar)
             for var, name in problem._vars
@@ -595,6 +596,7 @@ class SmtProblem:
         self._label_lit: dict[Hashable, BoolVar] = {}
         self._soft: list[tuple[str, BoolTerm, int]] = []
         self._soft_groups: list[str] = []
+        self._soft_text: list[tuple[str, str, int]] | None = None
         self._objectives: list[IntVar] = []
         self._internal = False
 
@@ -635,6 +637,26 @@ class SmtProblem:
             self._asserts.append(term)
             self._lines.append(f"(assert {self._printer.text(term)})")
 
+    def with_assertion(self, index: int, term: BoolTerm) -> SmtProblem:
+        """A copy of the problem with assertion ``index`` replaced by ``term``, which may use
+        only the problem's variables (a later moment of one encoding differs in the assertion
+        that fixes the moment); this problem is left as it is."""
+        if not 0 <= index < len(self._asserts):
+            raise IndexError(f"no assertion {index}: the problem has {len(self._asserts)}")
+        out = copy.copy(self)
+        out._printer = Printer(out._declared)
+        out._printer.names = dict(self._printer.names)
+        out._decls, out._vars = list(self._decls), list(self._vars)
+        line = f"(assert {out._printer.text(term)})"
+        if len(out._printer.names) != len(self._printer.names):
+            raise ValueError("a replaced assertion may not use variables the problem lacks")
+        out._asserts, out._lines = list(self._asserts), list(self._lines)
+        out._asserts[index], out._lines[index] = term, line
+        out._tracks, out._label_lit = dict(self._tracks), dict(self._label_lit)
+        out._soft, out._soft_groups = list(self._soft), list(self._soft_groups)
+        out._objectives = list(self._objectives)
+        return out
+
     def track(self, term: BoolTerm, label: Hashable) -> BoolVar:
         """Assert ``term`` under the tracking literal of ``label``; return the literal.
 
@@ -662,6 +684,7 @@ class SmtProblem:
         if group not in self._soft_groups:
             self._soft_groups.append(group)
         self._soft.append((group, term, weight))
+        self._soft_text = None
 
     def order_groups(self, groups: Sequence[str]) -> None:
         """Fix the lexicographic order of soft groups (earlier = more important).
@@ -696,6 +719,14 @@ class SmtProblem:
     def term_text(self, term: BoolTerm) -> str:
         """The text of one term (declaring what it uses)."""
         return self._printer.text(term)
+
+    def soft_texts(self) -> list[tuple[str, str, int]]:
+        """The soft terms as (group, text, weight), in the order they were added: printed once
+        (declaring what they use) and kept, also by a problem made :meth:`with_assertion`."""
+        if self._soft_text is None:
+            text = self._printer.text
+            self._soft_text = [(g, text(t), w) for g, t, w in self._soft]
+        return self._soft_text
 
     def text(self, with_objectives: bool = True) -> str:
         """The problem as one SMT-LIB string (soft terms and objectives only when

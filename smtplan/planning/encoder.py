@@ -45,7 +45,7 @@ starts and ends.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from smtplan.core.norms import NormMode, Weight, scale
 from smtplan.core.refs import ActivityRef, Role
@@ -152,6 +152,11 @@ MAKESPAN = IntVar("makespan")
 NOW = IntVar("now")
 
 
+def _moment(now: int) -> BoolTerm:
+    """The assertion that fixes the moment's variable."""
+    return eq(NOW, now)
+
+
 @dataclass(frozen=True)
 class NormInstance:
     """One (norm, forbidden node, context node, scope node, window) combination encoded."""
@@ -202,6 +207,9 @@ class Encoding:
     alias: dict[int, int] = field(default_factory=dict)
     #: the makespan variable (None: no new activity can be planned)
     makespan: IntVar | None = None
+    #: the index of the assertion that fixes the moment's variable (None: not a ``moment``
+    #: encoding, which says "now" with a constant)
+    moment_index: int | None = None
     _points: dict[int, tuple[IntVar, IntVar]] = field(default_factory=dict, repr=False)
 
     def root(self, nid: int) -> int:
@@ -244,6 +252,15 @@ class Encoding:
     def model(self, res: SmtResult) -> Model:
         """The decisions of a solver's answer."""
         return Model(self, res)
+
+    def at_moment(self, graph: Graph) -> Encoding:
+        """This ``moment`` encoding for ``graph``, whose problem is this one's at another
+        moment with the same encoding (see :mod:`smtplan.planning.reuse`): only the assertion
+        that fixes the moment's variable differs."""
+        if self.moment_index is None:
+            raise ValueError("only a moment encoding can be moved to another moment")
+        smt = self.smt.with_assertion(self.moment_index, _moment(graph.problem.now))
+        return replace(self, graph=graph, smt=smt)
 
 
 @dataclass(frozen=True)
@@ -402,7 +419,8 @@ class _Encoder:
         g = self.g
         if self.moment:
             self.smt.declare(NOW)
-            self.smt.add(eq(NOW, self.now))
+            self.enc.moment_index = len(self.smt.assertions)
+            self.smt.add(_moment(self.now))
         self._aliases()
         for node in self.nodes:
             self._declare(node)

@@ -31,6 +31,7 @@ from smtplan.planning.entail import refine
 from smtplan.planning.plan import Outcome, Plan, PlanStatus, Unplanned
 from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
+from smtplan.planning.reuse import StepMemo
 from smtplan.planning.search import Found, search
 from smtplan.planning.unroll import Graph, unroll
 from smtplan.temporal.stn import NegativeCycleError
@@ -48,25 +49,33 @@ class Planner:
     (:class:`~smtplan.planning.build.PassiveCache`), while it stays the same.
     Every step is answered over exactly its problem; among equally good plans the one chosen
     may differ from a fresh :func:`plan`'s, and the same sequence of problems gets the same
-    sequence of plans in every process.  ``fresh=True`` plans every step from nothing.
+    sequence of plans in every process.  A step whose problem is the last one's at a later
+    moment, with nothing else changed, takes the last step's graph and encoding
+    (:class:`~smtplan.planning.reuse.StepMemo`): it is not unrolled or encoded again.
+    ``fresh=True`` plans every step from nothing.
     """
 
     def __init__(self, *, fresh: bool = False) -> None:
         self._cache = None if fresh else SolverCache()
         # the past nothing can touch any more: its part of the plan networks, kept
         self._passive = None if fresh else PassiveCache()
+        self._memo = None if fresh else StepMemo()
 
     def __call__(self, problem: Problem, /) -> Plan:
-        return plan(problem, _cache=self._cache, _passive=self._passive)
+        return plan(problem, _cache=self._cache, _passive=self._passive, _memo=self._memo)
 
     @property
     def reuse(self) -> dict[str, int]:
         """What the kept solver saved: assertions ``parsed`` and ``reused`` over the steps so
-        far, and how many times the solver was started afresh (``rebuilds``)."""
-        c = self._cache
-        if c is None:
-            return {"parsed": 0, "reused": 0, "rebuilds": 0}
-        return {"parsed": c.parsed, "reused": c.reused, "rebuilds": c.rebuilds}
+        far, how many times the solver was started afresh (``rebuilds``), and the steps that
+        took the last step's graph and encoding (``steps_moved``)."""
+        c, m = self._cache, self._memo
+        return {
+            "parsed": c.parsed if c is not None else 0,
+            "reused": c.reused if c is not None else 0,
+            "rebuilds": c.rebuilds if c is not None else 0,
+            "steps_moved": m.reused if m is not None else 0,
+        }
 
     def close(self) -> None:
         """Free the kept solver and network part (a later step starts afresh)."""
@@ -74,6 +83,8 @@ class Planner:
             self._cache.close()
         if self._passive is not None:
             self._passive = PassiveCache()
+        if self._memo is not None:
+            self._memo.clear()
 
 
 def plan(
@@ -81,6 +92,7 @@ def plan(
     *,
     _cache: SolverCache | None = None,
     _passive: PassiveCache | None = None,
+    _memo: StepMemo | None = None,
 ) -> Plan:
     """Plan ``problem``: infer, choose resolvers and schedule in one Z3 problem.
 
@@ -103,18 +115,31 @@ def plan(
     fifth of the step.
     """
     if not gc.isenabled():
-        return _plan_step(problem, _cache, _passive)
+        return _plan_step(problem, _cache, _passive, _memo)
     gc.disable()
     try:
-        return _plan_step(problem, _cache, _passive)
+        return _plan_step(problem, _cache, _passive, _memo)
     finally:
         gc.enable()
 
 
-def _plan_step(problem: Problem, _cache: SolverCache | None, _passive: PassiveCache | None) -> Plan:
+def _plan_step(
+    problem: Problem,
+    _cache: SolverCache | None,
+    _passive: PassiveCache | None,
+    _memo: StepMemo | None,
+) -> Plan:
     t0 = time.perf_counter()
-    graph = prune(unroll(problem))
-    enc = encode(graph, moment=_cache is not None)
+    # a kept solver is given moment encodings (the same text from one moment to the next)
+    moment = _cache is not None
+    last = _memo.take(problem) if _memo is not None and moment else None
+    if last is not None:
+        graph, enc = last
+    else:
+        graph = prune(unroll(problem))
+        enc = encode(graph, moment=moment)
+        if _memo is not None:
+            _memo.keep(problem, graph, enc)
     builder = Builder(graph, _passive)
     try:
         found = search(

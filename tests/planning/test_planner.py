@@ -91,4 +91,4 @@ def test_a_fresh_planner_keeps_nothing() -> None:
     planner = Planner(fresh=True)
     a = planner(problem_at(sc, 2000))
     assert _json(a) == _json(plan(problem_at(sc, 2000)))
-    assert planner.reuse == {"parsed": 0, "reused": 0, "rebuilds": 0}
+    assert planner.reuse == {"parsed": 0, "reused": 0, "rebuilds": 0, "steps_moved": 0}
