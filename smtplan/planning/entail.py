@@ -17,11 +17,20 @@ constraints that forbid the assumption (a lazy refinement, like the resource pea
 
 Both are stated under the model's decisions for the nodes involved (their chosen resolvers),
 so another way of justifying them is not ruled out.
+
+A context found to last is remembered (:class:`Lasting`): at a later moment of the same
+encoding (:mod:`~smtplan.planning.reuse`) it is stated from the start (:func:`lasting`), so
+the search does not find it again model by model.  That is as sound as finding it: moving
+the moment later only raises bounds that were at the moment (a lower bound never shortens a
+path to another point, a raised upper bound lengthens paths), so a context's latest end under
+the same decisions is no earlier then, and the constraint with the old latest end and the new
+moment asks no more than the refinement would.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass
 
 from smtplan.core.refs import Role
 from smtplan.core.relations import RELATIONS
@@ -32,12 +41,38 @@ from smtplan.planning.unroll import Graph
 from smtplan.planning.violations import conditions
 from smtplan.temporal.stn import STN, symbolic_differences
 
-__all__ = ["refine"]
+__all__ = ["Lasting", "lasting", "refine"]
 
 
-def refine(enc: Encoding, build: Callable[[Model], Built]) -> Callable[[Model], Sequence[BoolTerm]]:
+@dataclass(frozen=True)
+class Lasting:
+    """A context node found to last past ``now`` under some ``decisions``, where the plan's
+    network let it last until ``latest`` (None: through the horizon)."""
+
+    node: int
+    decisions: BoolTerm
+    latest: int | None
+    now: int
+
+    def target(self, now: int) -> int:
+        """The end it must reach at moment ``now`` (not before the moment it was found)."""
+        if now < self.now:
+            raise ValueError(f"a context found to last at {self.now} says nothing at {now}")
+        return now + 1 if self.latest is None else min(self.latest, now + 1)
+
+
+def lasting(enc: Encoding, found: Sequence[Lasting]) -> list[BoolTerm]:
+    """The constraints of contexts found to last at earlier moments of ``enc`` (the same
+    encoding at another moment), stated at its moment (see the module docstring)."""
+    now = enc.graph.problem.now
+    return [implies(f.decisions, ge(enc.end(f.node), f.target(now))) for f in found]
+
+
+def refine(
+    enc: Encoding, build: Callable[[Model], Built], found: list[Lasting] | None = None
+) -> Callable[[Model], Sequence[BoolTerm]]:
     """The lazy constraints a model breaks (see the module docstring); ``build`` gives the
-    plan of a model."""
+    plan of a model.  The contexts found to last are added to ``found``."""
     graph = enc.graph
     contexts = _contexts_that_matter(enc)
 
@@ -51,10 +86,12 @@ def refine(enc: Encoding, build: Callable[[Model], Built]) -> Callable[[Model], 
             aid = built.ids.get(nid)
             if aid is None:
                 continue
-            latest = built.bounds[aid][1][1]
-            target = now + 1 if latest is None else min(latest, now + 1)
+            last = Lasting(nid, _decisions(m, nid), built.bounds[aid][1][1], now)
+            target = last.target(now)
             if m.e(nid) < target:
-                out.append(implies(_decisions(m, nid), ge(enc.end(nid), target)))
+                out.append(implies(last.decisions, ge(enc.end(nid), target)))
+                if found is not None:
+                    found.append(last)
         for oi in enc.obligations:
             if not m.true(oi.due) and _may_be_due(graph, m, built, oi):
                 guard = and_(*(_decisions(m, t) for t in oi.obligation.triggers))

@@ -20,10 +20,11 @@ no difference.  The times a problem is compared with are listed once, in :func:`
 from __future__ import annotations
 
 import copy
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import replace
 
 from smtplan.planning.encoder import Encoding
+from smtplan.planning.entail import Lasting
 from smtplan.planning.problem import Existing, Problem
 from smtplan.planning.unroll import Graph, Node
 
@@ -76,11 +77,21 @@ class StepMemo:
     def __init__(self) -> None:
         self._last: tuple[Problem, Graph, Encoding] | None = None
         self.reused = 0
+        #: the contexts found to last so far at the moments of the last step's encoding, not
+        #: later than the last one (see :mod:`smtplan.planning.entail`)
+        self.lasting: list[Lasting] = []
 
     def keep(self, problem: Problem, graph: Graph, enc: Encoding) -> None:
         """Keep a step (a moment encoding: an encoding that says "now" with a constant cannot
         be moved, and is not kept)."""
         self._last = (problem, graph, enc) if enc.moment_index is not None else None
+        self.lasting = []
+
+    def found(self, lasting: Sequence[Lasting]) -> None:
+        """What the step found to last (once each: the latest finding of a node under the
+        same decisions)."""
+        kept = {(f.node, f.decisions): f for f in [*self.lasting, *lasting]}
+        self.lasting = list(kept.values())
 
     def take(self, problem: Problem) -> tuple[Graph, Encoding] | None:
         """The graph and encoding of ``problem`` if the last step's are them (kept as the
@@ -90,6 +101,8 @@ class StepMemo:
         last, graph, enc = self._last
         if not moved(last, problem):
             return None
+        if problem.now < last.now:
+            self.lasting = []  # found for later moments only
         graph = _graph_at(graph, last.now, problem)
         enc = enc.at_moment(graph)
         self._last = (problem, graph, enc)
@@ -98,6 +111,7 @@ class StepMemo:
 
     def clear(self) -> None:
         self._last = None
+        self.lasting = []
 
 
 def _graph_at(graph: Graph, old: int, problem: Problem) -> Graph:

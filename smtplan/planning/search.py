@@ -68,15 +68,19 @@ def search(
     makespan: Callable[[Model], int | None],
     refine: Refine | None = None,
     cache: SolverCache | None = None,
+    known: Sequence[BoolTerm] = (),
 ) -> Found:
     """Search the encoding for the best plan (see the module docstring).
 
     ``makespan`` gives the makespan of the plan built from a model (None: it adds no
     activity that counts); ``refine`` the lazy constraints the plan of a model breaks (none:
-    the model may be taken); ``cache`` a solver kept from earlier steps (None: a fresh one).
+    the model may be taken); ``cache`` a solver kept from earlier steps (None: a fresh one);
+    ``known`` lazy constraints known to hold already, added before the first check.
     """
     sess = enc.smt.session(timeout_ms, PROOF_CONFLICTS, cache)
     try:
+        for term in known:
+            sess.add(term)
         return _search(enc, sess, makespan, _lazy(enc, refine), floors=cache is not None)
     finally:
         sess.close()

@@ -27,7 +27,7 @@ from smtplan.encode.smt import SolverCache
 from smtplan.planning import explain
 from smtplan.planning.build import Builder, Built, PassiveCache, known
 from smtplan.planning.encoder import Encoding, encode
-from smtplan.planning.entail import refine
+from smtplan.planning.entail import Lasting, lasting, refine
 from smtplan.planning.plan import Outcome, Plan, PlanStatus, Unplanned
 from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
@@ -141,14 +141,20 @@ def _plan_step(
         if _memo is not None:
             _memo.keep(problem, graph, enc)
     builder = Builder(graph, _passive)
+    # the contexts found to last at earlier moments of a moved encoding hold now too
+    known = lasting(enc, _memo.lasting) if _memo is not None and last is not None else []
+    lasts: list[Lasting] = []
     try:
         found = search(
             enc,
             problem.settings.timeout_ms,
             builder.makespan,
-            refine(enc, builder.build),
+            refine(enc, builder.build, lasts),
             _cache,
+            known,
         )
+        if _memo is not None:
+            _memo.found(lasts)
         if found.model is None:
             return _no_model(graph, found, time.perf_counter() - t0)
         built = builder.build(found.model)

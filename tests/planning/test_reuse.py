@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from smtplan.core.norms import NormMode, NormWindow
 from smtplan.encode.terms import BoolVar, IntVar, eq
 from smtplan.planning.encoder import Encoding, encode
+from smtplan.planning.entail import Lasting
 from smtplan.planning.plan import Plan
 from smtplan.planning.problem import Problem
 from smtplan.planning.prune import prune
@@ -148,6 +149,46 @@ def test_a_run_plans_the_same_with_and_without_moving_steps(
     finally:
         moving.close()
         plain.close()
+
+
+def test_contexts_found_to_last_are_stated_from_the_start_at_later_moments() -> None:
+    # on the medication round the search found the round's context ending before now, model
+    # after model (two more rounds of optimisation every step); moved steps state them at once
+    sc = load_scenario(TRIALS / "rounds.toml")
+    problems = [problem_at(sc, t) for t in range(2000, 4000, 50)]
+    moving, plain = Planner(), Planner()
+    plain._memo = None
+    try:
+        a = [moving(p) for p in problems]
+        b = [plain(p) for p in problems]
+        assert [_json(p) for p in a] == [_json(p) for p in b]
+        checks = [p.stats["checks"] for p in a], [p.stats["checks"] for p in b]
+        assert sum(checks[0][1:]) < sum(checks[1][1:]) - 2 * (len(problems) - 1)
+        assert moving._memo is not None and moving._memo.lasting
+    finally:
+        moving.close()
+        plain.close()
+
+
+@pytest.mark.parametrize(
+    ("latest", "found_at", "now", "target"),
+    [
+        (None, 1000, 1000, 1001),
+        (None, 1000, 1500, 1501),
+        (1200, 1000, 1500, 1200),
+        (5000, 1000, 1500, 1501),
+        (1000, 1000, 1000, 1000),
+    ],
+)
+def test_the_end_a_context_found_to_last_must_reach(
+    latest: int | None, found_at: int, now: int, target: int
+) -> None:
+    assert Lasting(0, BoolVar("p", (0,)), latest, found_at).target(now) == target
+
+
+def test_a_context_found_to_last_says_nothing_about_earlier_moments() -> None:
+    with pytest.raises(ValueError, match="a context found to last at 1000 says nothing at 999"):
+        Lasting(0, BoolVar("p", (0,)), None, 1000).target(999)
 
 
 # -- when a problem is the last one moved (a table of the cases) ------------------------------
