@@ -20,11 +20,15 @@ so another way of justifying them is not ruled out.
 
 A context found to last is remembered (:class:`Lasting`): at a later moment of the same
 encoding (:mod:`~smtplan.planning.reuse`) it is stated from the start (:func:`lasting`), so
-the search does not find it again model by model.  That is as sound as finding it: moving
-the moment later only raises bounds that were at the moment (a lower bound never shortens a
-path to another point, a raised upper bound lengthens paths), so a context's latest end under
-the same decisions is no earlier then, and the constraint with the old latest end and the new
-moment asks no more than the refinement would.
+the search does not find it again model by model.  That is as sound as finding it, under the
+refinement's own approximation (it is stated under the decisions only, although the plan's
+network also follows the model's schedule: the orders it keeps on timelines, the side of a
+soft norm's overlap it keeps apart).  For the same schedule choices, moving the moment later
+only raises bounds that were at the moment (a lower bound never shortens a path to another
+point, a raised upper bound lengthens paths), so the context's latest end is no earlier then,
+and the constraint with the old latest end and the new moment asks no more than the
+refinement would.  A different schedule choice at the later moment could end it earlier,
+as it could in another model of the same step.
 """
 
 from __future__ import annotations

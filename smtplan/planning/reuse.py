@@ -7,9 +7,10 @@ has not ended before now).  Unrolling, pruning and encoding read the moment in t
 they compare it with the problem's own times (an end before now, a norm's window still open,
 an expected end still to come), and a ``moment`` encoding writes a bound that *is* the moment
 with the moment's variable.  So when a problem is the last one with its moment moved (every
-time that was the old moment is the new one, and nothing else differs), and none of its other
-times lies between the two moments (each compares with both alike), its graph and encoding are
-the last ones', except for the assertion that fixes the moment's variable.
+time of an existing activity that was the old moment is the new one, and nothing else
+differs), and none of its other times lies between the two moments or on either (each compares
+with both alike; a norm's window that ends at the old moment does not move with it), its graph
+and encoding are the last ones', except for the assertion that fixes the moment's variable.
 
 :class:`StepMemo` keeps the last step and gives the next one its graph and encoding in that
 case, without unrolling, pruning or encoding again: a tick in which nothing happened costs the
@@ -33,11 +34,20 @@ __all__ = ["StepMemo", "moved", "times"]
 
 def times(problem: Problem) -> Iterator[int]:
     """The times of a problem that a step compares with its moment: the bounds and expected
-    ends of its existing activities, and the ends of its norms' enabled windows."""
+    ends of its existing activities (:func:`_existing_times`), and the ends of its norms'
+    enabled windows (:func:`_window_times`)."""
+    yield from _existing_times(problem)
+    yield from _window_times(problem)
+
+
+def _existing_times(problem: Problem) -> Iterator[int]:
     for ex in problem.existing:
         for t in (*ex.start, *ex.end, ex.expected_end):
             if t is not None:
                 yield t
+
+
+def _window_times(problem: Problem) -> Iterator[int]:
     for w in problem.norm_windows or ():
         yield w.start
         if w.end is not None:
@@ -62,7 +72,10 @@ def moved(last: Problem, problem: Problem) -> bool:
     old, new = last.now, problem.now
     if old != new:
         lo, hi = (old, new) if old < new else (new, old)
-        if any(lo <= t <= hi and t != old for t in times(last)):
+        # an existing activity's time at the old moment moves with it; a window's does not
+        if any(lo <= t <= hi and t != old for t in _existing_times(last)):
+            return False
+        if any(lo <= t <= hi for t in _window_times(last)):
             return False
     if problem.domain is not last.domain or len(problem.existing) != len(last.existing):
         return False

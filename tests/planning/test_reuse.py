@@ -225,6 +225,10 @@ WINDOWED = replace(BASE, norm_windows=(NormWindow("N", 0, 1500),))
         (replace(WINDOWED, existing=_at(BASE, 1000).existing), _at(WINDOWED, 1499), True),
         (replace(WINDOWED, existing=_at(BASE, 1000).existing), _at(WINDOWED, 1500), False),
         (replace(BASE, existing=()), replace(BASE, now=5000, existing=()), True),
+        # a window that ends at the old moment does not move with it (backwards it is open)
+        (_at(WINDOWED, 1500), _at(WINDOWED, 1200), False),
+        (_at(WINDOWED, 1500), _at(WINDOWED, 1600), False),
+        (_at(WINDOWED, 1600), _at(WINDOWED, 1700), True),
     ],
 )
 def test_when_a_problem_is_the_last_one_moved(
