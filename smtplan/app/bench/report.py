@@ -140,7 +140,10 @@ def _inference(data: dict[str, Any]) -> list[str]:
             f"exact bounds), in-process, with 0, 8, 32 and 128 extra irrelevant activities in the "
             f"network.  In a run: one `Planner` plans the same situation at {first}, "
             f"{first + every}, {first + 2 * every}, ... ms (the clock advances, no reading "
-            f"changes), median / p95 over {data.get('repeats', '?')} steps, the first included; "
+            "changes: after the first, each step takes the last step's candidates and SMT "
+            "problem, moved to its moment, and only searches; a step after a change costs what "
+            "`smtplan run`'s solves below show), "
+            f"median / p95 over {data.get('repeats', '?')} steps, the first included; "
             f"in brackets the median of a fresh `plan` of the moment at {first} ms, from nothing "
             "each time (as `smtplan plan`)."
         )
