@@ -10,13 +10,15 @@ just after every time of the scenarios (where a comparison with the moment flips
 from __future__ import annotations
 
 import json
+import tempfile
 from dataclasses import fields, replace
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from smtplan.app.hospitals import generate, spec_for
 from smtplan.core.norms import NormMode, NormWindow
 from smtplan.encode.terms import BoolVar, IntVar, eq
 from smtplan.planning.encoder import Encoding, encode
@@ -94,7 +96,71 @@ def _moments(sc: Scenario, problem: Problem) -> list[int]:
 @pytest.mark.parametrize("mode", [NormMode.HARD, NormMode.SOFT])
 @pytest.mark.parametrize(("path", "domain"), CASES, ids=lambda c: getattr(c, "stem", None))
 def test_a_moved_step_is_a_fresh_one(path: Path, domain: Path | None, mode: NormMode) -> None:
-    sc = load_scenario(path, domain=domain)
+    _check_moves(load_scenario(path, domain=domain), mode)
+
+
+#: trial 2 with both norms switched off from 10 s to 30 s (a prohibition's and an obligation's
+#: windows: only an obligation's are compared with the moment)
+SCHEDULED = f"""name = "trial 2, scheduled"
+domain = "{DOMAINS / "hospital-norms.ddl"}"
+horizon = 600000
+end = 60000
+[[norms.schedule]]
+at = 10000
+disable = "QuietNearSleepers"
+[[norms.schedule]]
+at = 10000
+disable = "WelcomeAtSchool"
+[[norms.schedule]]
+at = 30000
+enable = "QuietNearSleepers"
+[[norms.schedule]]
+at = 30000
+enable = "WelcomeAtSchool"
+[[sensor]]
+name = "ChildLocation"
+readings = [[0, "Bedroom"], [20000, "Corridor"], [45000, "School"]]
+[[sensor]]
+name = "OtherChild"
+readings = [[0, "Sleeping"], [25000, "None"]]
+"""
+
+
+@pytest.fixture(scope="module")
+def other_scenarios(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Scenario]:
+    tmp = tmp_path_factory.mktemp("moved")
+    (tmp / "scheduled.toml").write_text(SCHEDULED, encoding="utf-8")
+    _, hospital = generate(spec_for(4, 2)).write(tmp)
+    return {
+        "scheduled": load_scenario(tmp / "scheduled.toml"),
+        "hospital": load_scenario(hospital),
+    }
+
+
+@pytest.mark.parametrize("mode", [NormMode.HARD, NormMode.SOFT])
+@pytest.mark.parametrize("name", ["scheduled", "hospital"])
+def test_a_moved_step_is_a_fresh_one_on_norm_windows_and_a_generated_hospital(
+    other_scenarios: dict[str, Scenario], name: str, mode: NormMode
+) -> None:
+    _check_moves(other_scenarios[name], mode)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.integers(0, 40000), min_size=2, max_size=8))
+@example([10000, 9000]).via("a window that ends at the old moment, the clock going back")
+@example([30000, 29999, 30001])
+def test_any_order_of_moments_across_norm_windows_moves_only_when_fresh_agrees(
+    moments: list[int],
+) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "scheduled.toml"
+        path.write_text(SCHEDULED, encoding="utf-8")
+        sc = load_scenario(path)
+    _check_order(sc, moments)
+
+
+def _check_moves(sc: Scenario, mode: NormMode) -> None:
+    """Every moment the memo moves to is a fresh step (see the module docstring)."""
     moments = _moments(sc, problem_at(sc, 60000, norms=mode))
     memo = StepMemo()
     hits = misses = 0
@@ -115,7 +181,12 @@ def test_a_moved_step_is_a_fresh_one(path: Path, domain: Path | None, mode: Norm
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.integers(0, 40000), min_size=2, max_size=8))
 def test_any_order_of_moments_moves_only_when_fresh_agrees(moments: list[int]) -> None:
-    sc = load_scenario(TRIALS / "trial2.toml", domain=DOMAINS / "hospital-norms.ddl")
+    _check_order(
+        load_scenario(TRIALS / "trial2.toml", domain=DOMAINS / "hospital-norms.ddl"), moments
+    )
+
+
+def _check_order(sc: Scenario, moments: list[int]) -> None:
     memo = StepMemo()
     for t in moments:
         problem = problem_at(sc, t)
