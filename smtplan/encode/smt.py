@@ -898,11 +898,11 @@ class Session:
             # fresh, so that the same problem gets the same answer
             z = _Solver(*_CONTEXTS.take())
             lines: list[str] = []
-            for i, (group, term, weight) in enumerate(problem._soft):
+            for i, (group, text, weight) in enumerate(problem.soft_texts()):
                 name = f"sv{i}"
                 lines.append(f"(declare-const {name} Bool)")
                 # sv_i: the soft term is broken
-                lines.append(f"(assert (or {problem.term_text(term)} {name}))")
+                lines.append(f"(assert (or {text} {name}))")
                 self.groups.setdefault(group, []).append((weight, name))
             # the hard part is printed after the soft terms: it declares whatever they use
             z.solver.from_string("\n".join([problem.text(with_objectives=False), *lines]))

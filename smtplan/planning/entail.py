@@ -62,7 +62,13 @@ class Lasting:
         """The end it must reach at moment ``now`` (not before the moment it was found)."""
         if now < self.now:
             raise ValueError(f"a context found to last at {self.now} says nothing at {now}")
-        return now + 1 if self.latest is None else min(self.latest, now + 1)
+        return _target(self.latest, now)
+
+
+def _target(latest: int | None, now: int) -> int:
+    """The end a context must reach at ``now`` when its network lets it last until ``latest``:
+    past now, or as long as it may if that is not past now."""
+    return now + 1 if latest is None else min(latest, now + 1)
 
 
 def lasting(enc: Encoding, found: Sequence[Lasting]) -> list[BoolTerm]:
@@ -90,12 +96,13 @@ def refine(
             aid = built.ids.get(nid)
             if aid is None:
                 continue
-            last = Lasting(nid, _decisions(m, nid), built.bounds[aid][1][1], now)
-            target = last.target(now)
+            latest = built.bounds[aid][1][1]
+            target = _target(latest, now)
             if m.e(nid) < target:
-                out.append(implies(last.decisions, ge(enc.end(nid), target)))
+                decisions = _decisions(m, nid)
+                out.append(implies(decisions, ge(enc.end(nid), target)))
                 if found is not None:
-                    found.append(last)
+                    found.append(Lasting(nid, decisions, latest, now))
         for oi in enc.obligations:
             if not m.true(oi.due) and _may_be_due(graph, m, built, oi):
                 guard = and_(*(_decisions(m, t) for t in oi.obligation.triggers))

@@ -40,9 +40,14 @@ def times(problem: Problem) -> Iterator[int]:
     yield from _window_times(problem)
 
 
+def _times_of(ex: Existing) -> tuple[int | None, ...]:
+    """An activity's times (None where a bound is open), the ones a moment may equal."""
+    return (*ex.start, *ex.end, ex.expected_end)
+
+
 def _existing_times(problem: Problem) -> Iterator[int]:
     for ex in problem.existing:
-        for t in (*ex.start, *ex.end, ex.expected_end):
+        for t in _times_of(ex):
             if t is not None:
                 yield t
 
@@ -56,9 +61,9 @@ def _window_times(problem: Problem) -> Iterator[int]:
 
 def _moved_existing(ex: Existing, old: int, new: int) -> Existing:
     """The activity with every time that was ``old`` made ``new``."""
-    (s0, s1), (e0, e1), x = ex.start, ex.end, ex.expected_end
-    if old not in (s0, s1, e0, e1, x):
+    if old not in _times_of(ex):
         return ex
+    (s0, s1), (e0, e1), x = ex.start, ex.end, ex.expected_end
 
     def f(t: int | None) -> int | None:
         return new if t == old else t
@@ -134,24 +139,23 @@ def _graph_at(graph: Graph, old: int, problem: Problem) -> Graph:
     by_id = {ex.id: ex for ex in problem.existing}
 
     def at(nodes: list[Node]) -> list[Node]:
+        if old == problem.now:
+            return nodes
         out = []
         for node in nodes:
             ex = node.existing
-            if ex is not None and old in (*ex.start, *ex.end, ex.expected_end):
+            if ex is not None and old in _times_of(ex):
                 node = copy.copy(node)
                 node.existing = by_id[ex.id]
             out.append(node)
         return out
 
-    nodes = at(graph.nodes) if old != problem.now else graph.nodes
     out = copy.copy(graph)
-    out.problem, out.nodes = problem, nodes
+    out.problem, out.nodes = problem, at(graph.nodes)
     full = graph.full
     if full is not None:
+        # pruning shares the unpruned graph's node list
         out.full = copy.copy(full)
         out.full.problem = problem
-        if full.nodes is not graph.nodes:
-            out.full.nodes = at(full.nodes) if old != problem.now else full.nodes
-        else:
-            out.full.nodes = nodes
+        out.full.nodes = out.nodes if full.nodes is graph.nodes else at(full.nodes)
     return out
