@@ -29,12 +29,12 @@ Compared per problem: the in-process solve time (median of ``--repeats``), the w
 and, for smtplan, :mod:`smtplan.app.validator`; does it respect the norm?  which interaction
 behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's step at least
 3x faster than tamer's and 10x faster than aries' in-process *in every run*: the comparison is
-made ``--rounds`` times (each a median of ``--repeats`` solves on both sides, after one
-untimed solve that warms the process, the UP side in a fresh worker) and the smallest ratio
-counts; a missed one says where smtplan's solve goes (its phases timed on the same problem).
-And the same plan every run.  (The whole ``smtplan plan`` has its own target, measured
-without UP by the step benchmark.)  Writes ``figures/peers.png`` of the checkout (a quick
-run: next to the JSON).
+made ``--rounds`` times (each a median of ``--repeats`` solves on both sides, after untimed
+ones that warm the process for at least :data:`~smtplan.app.bench.peers_up.WARM_S` s of
+solving, the UP side in a fresh worker) and the smallest ratio counts; a missed one says where
+smtplan's solve goes (its phases timed on the same problem).  And the same plan every run.
+(The whole ``smtplan plan`` has its own target, measured without UP by the step benchmark.)
+Writes ``figures/peers.png`` of the checkout (a quick run: next to the JSON).
 
 UP need not be installed in the project's interpreter: ``--up-python PATH`` (or the
 environment variable ``SMTPLAN_UP_PYTHON``) runs the UP side in another one; without either,
@@ -70,6 +70,7 @@ from smtplan.app.bench.common import (
     where_text,
     write_json,
 )
+from smtplan.app.bench.peers_up import WARM_S, solve_times
 from smtplan.app.bench.targets import PEERS_ARIES, PEERS_TAMER, Target, verdict
 from smtplan.app.checkout import find_checkout
 from smtplan.app.validator import validate
@@ -120,18 +121,19 @@ def run_worker(
     engine: str,
     repeats: int,
     limit_s: float,
-    warm: int = 1,
+    warm_s: float | None = WARM_S,
 ) -> tuple[dict[str, Any] | None, float, str]:
-    """Run the UP worker in a subprocess (``repeats`` timed solves after ``warm`` untimed
-    ones); return its result, its wall time and an error."""
+    """Run the UP worker in a subprocess (``repeats`` timed solves after ``warm_s`` seconds of
+    untimed ones, None: none); return its result, its wall time and an error."""
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as fh:
         json.dump(situation, fh)
         path = fh.name
     cmd = [python, str(UP_WORKER), path, engine]
-    cmd += ["--repeats", str(repeats), "--limit-s", str(limit_s), "--warm", str(warm)]
+    cmd += ["--repeats", str(repeats), "--limit-s", str(limit_s)]
+    cmd += ["--no-warm"] if warm_s is None else ["--warm-s", str(warm_s)]
     t0 = time.perf_counter()
     # tamer ignores the solve's time limit: the process is stopped from outside
-    wall_limit = limit_s * (warm + repeats + 1) + 30
+    wall_limit = limit_s * (repeats + 2) + (warm_s or 0.0) + 30
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=wall_limit, check=False)
     except subprocess.TimeoutExpired:
@@ -166,23 +168,20 @@ def smtplan_side(
     """smtplan on the snapshot: in-process ``plan()`` and whole ``smtplan plan`` processes."""
     sc = load_scenario(scenario)
     problem = problem_at(sc, at)
-    times: list[float] = []
     sigs: set[str] = set()
-    # the first solve warms the process and is not timed (as on the UP side)
-    t0 = time.perf_counter()
-    result = plan(problem)
-    warm = time.perf_counter() - t0
-    sigs.add(_signature_smtplan(result.to_json()))
-    if warm > limit_s:
-        times.append(warm)  # a slow problem: its one solve is all there is
-    else:
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            result = plan(problem)
-            times.append(time.perf_counter() - t0)
-            sigs.add(_signature_smtplan(result.to_json()))
-            if warm + sum(times) > limit_s:
-                break  # a slow problem: fewer repeats (as the UP worker does)
+    result = None
+
+    def solve() -> tuple[float, bool]:
+        nonlocal result
+        t0 = time.perf_counter()
+        result = plan(problem)
+        took = time.perf_counter() - t0
+        sigs.add(_signature_smtplan(result.to_json()))
+        return took, True
+
+    # the warm-up solves are not timed (as on the UP side)
+    times, _ = solve_times(solve, repeats, limit_s)
+    assert result is not None
     if sum(times) > limit_s:
         runs = min(runs, 1)
     in_process = len(sigs)
@@ -246,7 +245,7 @@ def up_side(
     whole, imports = [], [res["import_s"]]
     for _ in range(runs):
         # a whole process: the import, the problem and one solve, as a user meets them
-        one, wall, err1 = run_worker(python, situation, engine, 1, limit_s, warm=0)
+        one, wall, err1 = run_worker(python, situation, engine, 1, limit_s, warm_s=None)
         if one is None:
             whole.append(wall)
             sigs.add(f"error: {err1}")
@@ -531,12 +530,14 @@ def rounds(
     )
     out = [first]
     problem = problem_at(load_scenario(pr["scenario"]), pr["at"])
+
+    def solve() -> tuple[float, bool]:
+        t0 = time.perf_counter()
+        plan(problem)
+        return time.perf_counter() - t0, True
+
     for _ in range(n - 1):
-        times = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            plan(problem)
-            times.append(time.perf_counter() - t0)
+        times, _ = solve_times(solve, repeats, limit_s)
         again: dict[str, Any] = {"smtplan": 1000 * statistics.median(times)}
         for engine in ENGINES:
             res, _, _ = run_worker(python, pr["situation"], engine, repeats, limit_s)

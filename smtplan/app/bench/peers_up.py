@@ -8,7 +8,10 @@ children, who sleeps, the skipping child, the children to welcome, and the durat
 cost of displaying that smtplan's domain states.
 
     python smtplan/app/bench/peers_up.py SITUATION.json ENGINE [--repeats N] [--limit-s S]
-                                         [--warm N]
+                                         [--warm-s S | --no-warm]
+
+Both sides time their solves with :func:`solve_times` (smtplan's imports it from here): untimed
+solves first, for at least :data:`WARM_S` of solving, then the timed ones.
 """
 
 from __future__ import annotations
@@ -18,10 +21,43 @@ import json
 import platform
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-__all__ = ["build_problem", "worker"]
+__all__ = ["WARM_S", "build_problem", "solve_times", "worker"]
+
+#: seconds of untimed solving (at least one solve) before a side's timed solves.  A process's
+#: first solves are slower (imports, caches, the first Z3 contexts in fresh memory), and so are
+#: its first after it waited: on the 2-core machine of the README, trial 2's solve took 9-10 ms
+#: for about ten solves after a 2 s wait, against 5-6 ms: a single warm-up solve left that in
+#: a median of five (smtplan's side of a round, timed right after the UP workers, took 7-10 ms).
+WARM_S = 0.3
+
+
+def solve_times(
+    solve: Callable[[], tuple[float, bool]],
+    repeats: int,
+    limit_s: float,
+    warm_s: float | None = WARM_S,
+) -> tuple[list[float], int]:
+    """Time ``repeats`` calls of ``solve`` (which returns its own solving time in seconds and
+    whether it solved) after untimed ones that together solved for ``warm_s`` s or more (at
+    least one; None: none).
+
+    Stops early when a solve fails or the solving so far exceeds ``limit_s`` (a slow problem).
+    Returns the timed solves (if none was timed, the last warm-up: a slow problem's one solve
+    is all there is) and how many warm-up solves there were.
+    """
+    warm: list[float] = []
+    timed: list[float] = []
+    while len(timed) < repeats:
+        warming = warm_s is not None and (not warm or sum(warm) < warm_s)
+        took, ok = solve()
+        (warm if warming else timed).append(took)
+        if not ok or sum(warm) + sum(timed) > limit_s:
+            break
+    return (timed or warm[-1:]), len(warm)
 
 
 def build_problem(situation: dict[str, Any], costs: bool) -> tuple[Any, dict[str, Any]]:
@@ -160,10 +196,14 @@ def _plan_info(plan: Any, situation: dict[str, Any]) -> dict[str, Any]:
 
 
 def worker(
-    situation: dict[str, Any], engine: str, repeats: int, limit_s: float, warm: int = 1
+    situation: dict[str, Any],
+    engine: str,
+    repeats: int,
+    limit_s: float,
+    warm_s: float | None = WARM_S,
 ) -> dict[str, Any]:
     """Import UP, build the problem and solve it ``repeats`` times with ``engine``, after
-    ``warm`` untimed solves."""
+    warm-up solves (:func:`solve_times`)."""
     import warnings
 
     warnings.filterwarnings("ignore")
@@ -183,18 +223,13 @@ def worker(
     if not costs:
         pb, _ = build_problem(situation, costs=False)
     build_s = time.perf_counter() - t1
-    solves: list[float] = []
     runs: list[dict[str, Any]] = []
-    budget0 = time.perf_counter()
-    # the first ``warm`` solves warm the process and are not timed (as on smtplan's side),
-    # unless the time limit or a failure leaves no other
-    warmed: list[float] = []
-    for i in range(warm + repeats):
+
+    def solve() -> tuple[float, bool]:
         with up.OneshotPlanner(name=engine) as planner:
             t2 = time.perf_counter()
             res = planner.solve(pb, timeout=limit_s)
             took = time.perf_counter() - t2
-        (solves if i >= warm else warmed).append(took)
         info = _plan_info(res.plan, situation)
         info["status"] = res.status.name
         if res.plan is not None:
@@ -203,12 +238,9 @@ def worker(
         else:
             info["valid"] = None
         runs.append(info)
-        if res.status not in (St.SOLVED_SATISFICING, St.SOLVED_OPTIMALLY):
-            break
-        if time.perf_counter() - budget0 > limit_s:
-            break
-    if not solves:
-        solves = warmed[-1:]
+        return took, res.status in (St.SOLVED_SATISFICING, St.SOLVED_OPTIMALLY)
+
+    solves, warmed = solve_times(solve, repeats, limit_s, warm_s)
     return {
         "engine": engine,
         "versions": versions,
@@ -217,6 +249,7 @@ def worker(
         "build_s": build_s,
         "costs": costs,
         "solve_s": solves,
+        "warm_solves": warmed,
         "runs": runs,
     }
 
@@ -228,10 +261,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("engine", help="a unified-planning engine: aries or tamer")
     ap.add_argument("--repeats", type=int, default=5, help="solves in this process")
     ap.add_argument("--limit-s", type=float, default=30.0, help="time limit per solve")
-    ap.add_argument("--warm", type=int, default=1, help="untimed solves before them")
+    warm = ap.add_mutually_exclusive_group()
+    warm.add_argument(
+        "--warm-s", type=float, default=WARM_S, help="seconds of untimed solving before them"
+    )
+    warm.add_argument("--no-warm", action="store_true", help="no untimed solve (a whole process)")
     args = ap.parse_args(argv)
     situation = json.loads(args.situation.read_text())
-    print(json.dumps(worker(situation, args.engine, args.repeats, args.limit_s, args.warm)))
+    warm_s = None if args.no_warm else args.warm_s
+    print(json.dumps(worker(situation, args.engine, args.repeats, args.limit_s, warm_s)))
     return 0
 
 
