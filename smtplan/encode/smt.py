@@ -76,6 +76,7 @@ class _Contexts:
         ctx = z3.Context()
         solver = z3.SimpleSolver(ctx=ctx)
         solver.set("smt.arith.solver", 1)
+        solver.set("smt.propagate_values", False)
         _no_ctrl_c(solver)
         solver.from_string("(assert true)")  # sets up the solver's parser
         return ctx, solver
@@ -505,7 +506,16 @@ class SolverCache:
 
     def load(self, problem: SmtProblem) -> tuple[_Solver, list[Any], list[tuple[str, int, str]]]:
         """The kept solver with ``problem`` in it: the solver, the guards to assume, and the
-        soft terms as (group, weight, literal)."""
+        soft terms as (group, weight, literal).
+
+        Raises
+        ------
+        ValueError
+            If the problem writes equalities whole (a solver that has checked needs them
+            split).
+        """
+        if problem.whole_equalities:
+            raise ValueError("a kept solver needs a problem that splits its equalities")
         # soft terms are printed first: they declare what they use
         soft_text = problem.soft_texts()
         if self._stale(problem) or any(
@@ -584,10 +594,16 @@ class SmtProblem:
     Variables are declared by :meth:`declare`, or when an assertion first uses them; the text
     declares them in that order.  Assertions are printed as they are added and kept as terms
     too (:attr:`assertions`).
+
+    With ``whole_equalities`` the problem's own text (assertions and soft terms) writes an
+    equality as ``=``, which a fresh solver parses whole before its first check: Z3 parses it
+    faster than the two inequalities (on testSimplePlanner with 64 robots, 10 ms against
+    16 ms).  Such a problem cannot be given to a :class:`SolverCache`, whose solver has
+    checked before; terms printed for a session (:meth:`term_text`) are always split.
     """
 
-    def __init__(self) -> None:
-        self._printer = Printer(self._declared)
+    def __init__(self, *, whole_equalities: bool = False) -> None:
+        self._printer = Printer(self._declared, whole_equalities)
         self._decls: list[str] = []
         self._vars: list[tuple[Var, str]] = []
         self._asserts: list[BoolTerm] = []
@@ -644,7 +660,7 @@ class SmtProblem:
         if not 0 <= index < len(self._asserts):
             raise IndexError(f"no assertion {index}: the problem has {len(self._asserts)}")
         out = copy.copy(self)
-        out._printer = Printer(out._declared)
+        out._printer = Printer(out._declared, self._printer.whole_equalities)
         out._printer.names = dict(self._printer.names)
         out._decls, out._vars = list(self._decls), list(self._vars)
         line = f"(assert {out._printer.text(term)})"
@@ -716,9 +732,20 @@ class SmtProblem:
 
     # -- text --------------------------------------------------------------------------------
 
+    @property
+    def whole_equalities(self) -> bool:
+        """Whether the problem's text writes equalities whole (see the class docstring)."""
+        return self._printer.whole_equalities
+
     def term_text(self, term: BoolTerm) -> str:
-        """The text of one term (declaring what it uses)."""
-        return self._printer.text(term)
+        """The text of one term (declaring what it uses), for a solver that may have checked
+        already: equalities split."""
+        p = self._printer
+        whole, p.whole_equalities = p.whole_equalities, False
+        try:
+            return p.text(term)
+        finally:
+            p.whole_equalities = whole
 
     def soft_texts(self) -> list[tuple[str, str, int]]:
         """The soft terms as (group, text, weight), in the order they were added: printed once

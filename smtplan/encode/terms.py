@@ -368,9 +368,13 @@ class Printer:
     of terms, and a chain of ``isinstance`` tests cost a third of it.
     """
 
-    def __init__(self, on_new: Callable[[Var, str], None] | None = None) -> None:
+    def __init__(
+        self, on_new: Callable[[Var, str], None] | None = None, whole_equalities: bool = False
+    ) -> None:
         self.names: dict[Var, str] = {}
         self._on_new = on_new
+        #: print an equality as ``=`` (else as two inequalities: see :func:`_cmp`)
+        self.whole_equalities = whole_equalities
 
     def var(self, v: Var) -> str:
         """The name of a variable."""
@@ -410,7 +414,7 @@ def _bool_var(p: Printer, t: BoolVar) -> str:
 def _cmp(p: Printer, t: Cmp) -> str:
     rel, left, right = t
     a, b = _int(p, left), _int(p, right)
-    if rel == "=":
+    if rel == "=" and not p.whole_equalities:
         # as two inequalities: Z3 splits an equality so when it first simplifies a problem,
         # but not in a solver that has checked already, whose difference-logic theory then
         # gives up on it ("incomplete") inside a clause

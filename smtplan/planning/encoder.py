@@ -349,7 +349,8 @@ class _Encoder:
         self.p: Problem = graph.problem
         self.explain = explain
         self.moment = moment
-        self.smt = SmtProblem()
+        # a moment encoding is for a kept solver; any other is parsed whole by a fresh one
+        self.smt = SmtProblem(whole_equalities=not moment)
         self.enc = Encoding(graph, self.smt)
         self.H = self.p.horizon
         self.now = self.p.now
@@ -759,6 +760,9 @@ class _Encoder:
                 for use in res.op.resources:
                     users.setdefault(use.resource, []).append((holder, use.amount, lit))
         self.enc.resource_users = users
+        # a pair of users of two resources is separated once (the same disjunction; in explain
+        # mode once per resource, so that a core names each)
+        separated: set[tuple[int, BoolTerm, int, BoolTerm]] = set()
         for name, us in users.items():
             r = dom.resource(name)
             if r is None:
@@ -789,6 +793,10 @@ class _Encoder:
                 continue
             for (ha, _, la), (hb, _, lb) in pairs:
                 self.enc.resource_pairs.append((ha, hb, why))
+                if not self.explain:
+                    if (ha, la, hb, lb) in separated or (hb, lb, ha, la) in separated:
+                        continue
+                    separated.add((ha, la, hb, lb))
                 sep = or_(le(self.e(ha), self.s(hb)), le(self.e(hb), self.s(ha)))
                 self.hard(implies(and_(la, lb), sep), why)
 
