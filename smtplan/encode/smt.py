@@ -75,9 +75,9 @@ class _Contexts:
     def _fresh() -> tuple[z3.Context, Any]:
         ctx = z3.Context()
         solver = z3.SimpleSolver(ctx=ctx)
-        solver.set("smt.arith.solver", 1)
-        solver.set("smt.propagate_values", False)
-        _no_ctrl_c(solver)
+        # in one call: each is a round of the interpreter lock for this worker thread, which
+        # waits for it while the planner's thread runs Python
+        solver.set(*_SOLVER_PARAMS)
         solver.from_string("(assert true)")  # sets up the solver's parser
         return ctx, solver
 
@@ -174,6 +174,12 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
 _TIMEOUT_SLACK_MS = 10
+
+
+#: the parameters of every solver of the pool: difference logic; no propagation of values
+#: before the first check (on testSimplePlanner's problem it was a quarter of that check, and
+#: no answer of the paper's trials changed); SIGINT left to Python (see :func:`_no_ctrl_c`)
+_SOLVER_PARAMS = ("smt.arith.solver", 1, "smt.propagate_values", False, "ctrl_c", False)
 
 
 def _no_ctrl_c(solver: Any) -> None:
