@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from smtplan.app.bench.peers import problems, smtplan_side
-from smtplan.app.bench.peers_up import solve_times
+from smtplan.app.bench.timing import solve_times
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 

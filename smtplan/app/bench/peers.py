@@ -30,7 +30,7 @@ and, for smtplan, :mod:`smtplan.app.validator`; does it respect the norm?  which
 behaviour?) and whether it is the same every run.  Targets, on trial 2: smtplan's step at least
 3x faster than tamer's and 10x faster than aries' in-process *in every run*: the comparison is
 made ``--rounds`` times (each a median of ``--repeats`` solves on both sides, after untimed
-ones that warm the process for at least :data:`~smtplan.app.bench.peers_up.WARM_S` s of
+ones that warm the process for at least :data:`~smtplan.app.bench.timing.WARM_S` s of
 solving, the UP side in a fresh worker) and the smallest ratio counts; a missed one says where
 smtplan's solve goes (its phases timed on the same problem).  And the same plan every run.
 (The whole ``smtplan plan`` has its own target, measured without UP by the step benchmark.)
@@ -70,8 +70,8 @@ from smtplan.app.bench.common import (
     where_text,
     write_json,
 )
-from smtplan.app.bench.peers_up import WARM_S, solve_times
 from smtplan.app.bench.targets import PEERS_ARIES, PEERS_TAMER, Target, verdict
+from smtplan.app.bench.timing import WARM_S, solve_times
 from smtplan.app.checkout import find_checkout
 from smtplan.app.validator import validate
 from smtplan.planning.snapshot import problem_at

@@ -10,8 +10,8 @@ cost of displaying that smtplan's domain states.
     python smtplan/app/bench/peers_up.py SITUATION.json ENGINE [--repeats N] [--limit-s S]
                                          [--warm-s S | --no-warm]
 
-Both sides time their solves with :func:`solve_times` (smtplan's imports it from here): untimed
-solves first, for at least :data:`WARM_S` of solving, then the timed ones.
+Both sides time their solves with :func:`smtplan.app.bench.timing.solve_times` (the module is
+standard library only, and imported from this file's directory where smtplan is not installed).
 """
 
 from __future__ import annotations
@@ -21,43 +21,15 @@ import json
 import platform
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-__all__ = ["WARM_S", "build_problem", "solve_times", "worker"]
+try:
+    from smtplan.app.bench.timing import WARM_S, solve_times
+except ModuleNotFoundError:  # run by its path without smtplan: its directory is on the path
+    from timing import WARM_S, solve_times  # type: ignore[no-redef,import-not-found]
 
-#: seconds of untimed solving (at least one solve) before a side's timed solves.  A process's
-#: first solves are slower (imports, caches, the first Z3 contexts in fresh memory), and so are
-#: its first after it waited: on the 2-core machine of the README, trial 2's solve took 9-10 ms
-#: for about ten solves after a 2 s wait, against 5-6 ms: a single warm-up solve left that in
-#: a median of five (smtplan's side of a round, timed right after the UP workers, took 7-10 ms).
-WARM_S = 0.3
-
-
-def solve_times(
-    solve: Callable[[], tuple[float, bool]],
-    repeats: int,
-    limit_s: float,
-    warm_s: float | None = WARM_S,
-) -> tuple[list[float], int]:
-    """Time ``repeats`` calls of ``solve`` (which returns its own solving time in seconds and
-    whether it solved) after untimed ones that together solved for ``warm_s`` s or more (at
-    least one; None: none).
-
-    Stops early when a solve fails or the solving so far exceeds ``limit_s`` (a slow problem).
-    Returns the timed solves (if none was timed, the last warm-up: a slow problem's one solve
-    is all there is) and how many warm-up solves there were.
-    """
-    warm: list[float] = []
-    timed: list[float] = []
-    while len(timed) < repeats:
-        warming = warm_s is not None and (not warm or sum(warm) < warm_s)
-        took, ok = solve()
-        (warm if warming else timed).append(took)
-        if not ok or sum(warm) + sum(timed) > limit_s:
-            break
-    return (timed or warm[-1:]), len(warm)
+__all__ = ["build_problem", "worker"]
 
 
 def build_problem(situation: dict[str, Any], costs: bool) -> tuple[Any, dict[str, Any]]:
@@ -203,7 +175,7 @@ def worker(
     warm_s: float | None = WARM_S,
 ) -> dict[str, Any]:
     """Import UP, build the problem and solve it ``repeats`` times with ``engine``, after
-    warm-up solves (:func:`solve_times`)."""
+    warm-up solves (:func:`~smtplan.app.bench.timing.solve_times`)."""
     import warnings
 
     warnings.filterwarnings("ignore")

@@ -4,11 +4,13 @@ For each k, a generated variant of ``testSimplePlanner.ddl`` has actuators Robot
 with a MoveTo() that needs the shared LocalizationService (by RFID, impossible for its usbport,
 or by the laser scanner), and one goal ``Robot<i>::MoveTo()`` with ``Duration[7,INF]`` per
 robot.  Prints the median plan time of 5 fresh solves (``plan``: each problem is one moment) in
-one process and the activities in the plan, next to the original's measurements on this kind
-of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at 128, about 6 s at 240, no plan at all for
-k >= 260: its fixed capacity of 500 activities), and where a solve's time goes (one more solve,
-its phases timed).  Targets: k = 16 / 64 / 256 / 1000 in <= 20 / 50 / 200 / 1500 ms.  A run of
-some sizes (``--sizes``) replaces their rows in the JSON and keeps the others.
+one process, after untimed ones that warm it for 0.3 s of solving
+(:func:`~smtplan.app.bench.timing.solve_times`), and the activities in the plan, next to the
+original's measurements on this kind of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at 128,
+about 6 s at 240, no plan at all for k >= 260: its fixed capacity of 500 activities), and where
+a solve's time goes (one more solve, its phases timed).  Targets: k = 16 / 64 / 256 / 1000 in
+<= 20 / 50 / 200 / 1500 ms.  A run of some sizes (``--sizes``) replaces their rows in the JSON
+and keeps the others.
 
     python -m smtplan.app.bench.planner [--quick] [--sizes 2 4 8] [--json PATH]
 """
@@ -33,14 +35,18 @@ from smtplan.app.bench.common import (
     write_json,
 )
 from smtplan.app.bench.targets import PLANNER_K, verdict
+from smtplan.app.bench.timing import solve_times
 from smtplan.core.settings import Settings
 from smtplan.core.why import Why
 from smtplan.ddl import parse_domain, parse_unary_constraint
+from smtplan.planning.plan import Plan
 from smtplan.planning.problem import Goal, Problem
 from smtplan.planning.solve import plan
 
 ORIGINAL_MS = {32: 44, 64: 154, 128: 1000, 240: 6000}
 TARGETS_MS = {k: t.limits[0] for k, t in PLANNER_K.items()}
+#: a size's timed solves stop once its solving has taken this long (seconds)
+LIMIT_S = 120.0
 
 
 def domain_text(k: int) -> str:
@@ -94,19 +100,26 @@ def problem(k: int) -> Problem:
     )
 
 
+def _timed(pr: Problem, repeats: int) -> tuple[list[float], Plan]:
+    """The times of ``repeats`` fresh solves of ``pr`` after the warm-up, and the last plan."""
+    plans: list[Plan] = []
+
+    def solve() -> tuple[float, bool]:
+        t0 = time.perf_counter()
+        plans.append(plan(pr))
+        return time.perf_counter() - t0, True
+
+    times, _ = solve_times(solve, repeats, LIMIT_S)
+    return times, plans[-1]
+
+
 def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
     """Plan each size ``repeats`` times (and once more with its phases timed)."""
     rows = []
     timer = PhaseTimer()
     for k in sizes:
         pr = problem(k)
-        times = []
-        result = None
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            result = plan(pr)
-            times.append(time.perf_counter() - t0)
-        assert result is not None
+        times, result = _timed(pr, repeats)
         with timer.installed(), timer.measure() as phases:
             t0 = time.perf_counter()
             plan(pr)
