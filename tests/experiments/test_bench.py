@@ -201,6 +201,17 @@ def test_peers_rows_say_why_an_engine_has_no_plan(tmp_path: Path) -> None:
         "yes/no | DisplayFollowMe; -; say_follow_me | yes, -, no (3) |" in text
     )
     assert "not run (failed on a smaller size) | no answer within 210 s |" in text
+    # a run that recorded no warm-up time had one untimed solve on each side
+    assert "(median of ?, after an untimed solve on each side)" in text
+
+
+@pytest.mark.parametrize("name", ["peers", "planner"])
+def test_the_report_says_how_long_the_timed_solves_were_warmed_up_for(
+    tmp_path: Path, name: str
+) -> None:
+    _write(tmp_path, name, {"repeats": 5, "warm_s": 0.3, "rows": [], "targets": []})
+    text = report.report(tmp_path)
+    assert ", after untimed ones that warmed the process for 0.3 s of solving" in text
 
 
 def test_a_quick_run_without_fitted_exponents_still_reports(tmp_path: Path) -> None:

@@ -483,6 +483,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "repeats": repeats,
                 "runs": runs,
                 "rounds": 2 if args.quick else args.rounds,
+                "warm_s": WARM_S,
                 "limit_s": args.limit_s,
                 "rows": rows,
                 "targets": targets,

@@ -35,7 +35,7 @@ from smtplan.app.bench.common import (
     write_json,
 )
 from smtplan.app.bench.targets import PLANNER_K, verdict
-from smtplan.app.bench.timing import solve_times
+from smtplan.app.bench.timing import WARM_S, solve_times
 from smtplan.core.settings import Settings
 from smtplan.core.why import Why
 from smtplan.ddl import parse_domain, parse_unary_constraint
@@ -175,7 +175,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for t in targets:
         print(f"target {t['target']}: {t['value']} {'PASS' if t['pass'] else 'MISS'}")
     if args.json:
-        write_json(args.json, {"benchmark": "planner-k-robots", "rows": rows, "targets": targets})
+        write_json(
+            args.json,
+            {"benchmark": "planner-k-robots", "warm_s": WARM_S, "rows": rows, "targets": targets},
+        )
     return 0
 
 

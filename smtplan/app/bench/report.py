@@ -213,12 +213,20 @@ def _inference(data: dict[str, Any]) -> list[str]:
     return out
 
 
+def _warmed(data: dict[str, Any]) -> str:
+    """The warm-up a benchmark's timed solves came after, in words (none recorded: "")."""
+    warm = data.get("warm_s")
+    if warm is None:
+        return ""
+    return f", after untimed ones that warmed the process for {warm:g} s of solving"
+
+
 def _planner(data: dict[str, Any]) -> list[str]:
     out = [
         "The planner on testSimplePlanner.ddl generated with k robots, each with a MoveTo "
-        "goal that needs the shared LocalizationService; median of 5 fresh solves, next to the "
-        "original's measurements on this kind of machine (it has no plan at all from k = 260: "
-        "its fixed capacity of 500 activities):",
+        "goal that needs the shared LocalizationService; median of 5 fresh solves"
+        f"{_warmed(data)}, next to the original's measurements on this kind of machine (it has "
+        "no plan at all from k = 260: its fixed capacity of 500 activities):",
         "",
         "| k | activities | smtplan | proven optimal | the original | target |",
         "|---|---|---|---|---|---|",
@@ -273,7 +281,8 @@ def _peers(data: dict[str, Any]) -> list[str]:
         "The same plan-level problems in unified-planning "
         f"{v.get('unified-planning', '?')} (up-aries {v.get('up-aries', '?')}, up-tamer "
         f"{v.get('up-tamer', '?')}) as temporal problems; in-process solve time (median of "
-        f"{data.get('repeats', '?')}, after an untimed solve on each side) and a whole process "
+        f"{data.get('repeats', '?')}{_warmed(data) or ', after an untimed solve'} on each side) "
+        "and a whole process "
         f"(median of {data.get('runs', '?')} runs); limit {data.get('limit_s', '?')} s.  "
         "valid: the plan passes the validator; norm: it respects the sleeping norm.",
         "",
