@@ -176,9 +176,10 @@ _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
 _TIMEOUT_SLACK_MS = 10
 
 
-#: the parameters of every solver of the pool: difference logic; no propagation of values
-#: before the first check (on testSimplePlanner's problem it was a quarter of that check, and
-#: no answer of the paper's trials changed); SIGINT left to Python (see :func:`_no_ctrl_c`)
+#: the parameters of every solver of the pool: difference logic; no propagation of values in
+#: Z3's preprocessing of the assertions (on testSimplePlanner's problem it was a quarter of the
+#: first check, and no answer of the paper's trials changed); SIGINT left to Python (see
+#: :func:`_no_ctrl_c`)
 _SOLVER_PARAMS = ("smt.arith.solver", 1, "smt.propagate_values", False, "ctrl_c", False)
 
 

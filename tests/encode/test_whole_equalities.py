@@ -2,9 +2,9 @@
 check, and split into two inequalities wherever a solver may have checked already.
 
 Against brute force: random difference-logic problems over small integers, with equalities
-under implications, negated inside clauses and added after the first check, reach the same
-lexicographic optimum with the equalities whole or split; the texts differ only there; a kept
-solver refuses a problem that writes them whole.
+(and their negations) in clauses, some of the clauses added after the first optimisation, reach
+the same lexicographic optimum with the equalities whole or split; the texts differ only there;
+a kept solver refuses a problem that writes them whole.
 """
 
 from __future__ import annotations
@@ -149,8 +149,14 @@ def test_whole_and_split_equalities_reach_the_brute_force_optimum(
 
 
 def test_the_texts_differ_in_the_equalities_only() -> None:
-    hard = [[(("eq", 0, 1, 0), True)], [(("eq", 1, 2, 2), False), (("b", 0), True)]]
-    soft = [((("le", 0, 2, 1), True), 1, "a"), ((("eq", 2, 0, -1), True), 1, "b")]
+    hard: list[list[Lit]] = [
+        [(("eq", 0, 1, 0), True)],
+        [(("eq", 1, 2, 2), False), (("b", 0), True)],
+    ]
+    soft: list[tuple[Lit, int, str]] = [
+        ((("le", 0, 2, 1), True), 1, "a"),
+        ((("eq", 2, 0, -1), True), 1, "b"),
+    ]
     whole, split = _problem(True, hard, soft), _problem(False, hard, soft)
     assert whole.whole_equalities and not split.whole_equalities
     assert "(assert (= v0 v1))" in whole.text()

@@ -205,13 +205,23 @@ def test_peers_rows_say_why_an_engine_has_no_plan(tmp_path: Path) -> None:
     assert "(median of ?, after an untimed solve on each side)" in text
 
 
-@pytest.mark.parametrize("name", ["peers", "planner"])
-def test_the_report_says_how_long_the_timed_solves_were_warmed_up_for(
-    tmp_path: Path, name: str
-) -> None:
-    _write(tmp_path, name, {"repeats": 5, "warm_s": 0.3, "rows": [], "targets": []})
-    text = report.report(tmp_path)
-    assert ", after untimed ones that warmed the process for 0.3 s of solving" in text
+def test_the_report_says_how_long_the_timed_solves_were_warmed_up_for(tmp_path: Path) -> None:
+    # the peers run records it once, the planner's rows each (a run of some sizes keeps the
+    # other rows, however they were timed)
+    _write(tmp_path, "peers", {"repeats": 5, "warm_s": 0.3, "rows": [], "targets": []})
+    row = {"k": 16, "median_ms": 25.0, "activities": 18, "optimal": True, "warm_s": 0.3}
+    warmed = ", after untimed ones that warmed the process for 0.3 s of solving"
+    for rows, says in (
+        ([row], warmed),
+        ([row, {**row, "k": 64, "warm_s": None}], " (in the rows that record it)"),
+        ([{**row, "warm_s": None}], "median of 5 fresh solves, next to"),
+    ):
+        _write(tmp_path, "planner", {"rows": rows, "targets": []})
+        text = report.report(tmp_path)
+        planner = text[text.index("testSimplePlanner.ddl generated") :]
+        assert says in planner.split("\n")[0]
+    peers = text[text.index("The same plan-level problems") :].split("\n")[0]
+    assert "(median of 5, after untimed ones that warmed the process for 0.3 s" in peers
 
 
 def test_a_quick_run_without_fitted_exponents_still_reports(tmp_path: Path) -> None:

@@ -99,6 +99,11 @@ TIMING_CASES = [
     ([40.0], 5, 30.0, 0.3, [40.0], 1, 1),
     # the limit reached among the timed solves: those so far
     ([0.5, 10.0, 10.0, 10.0, 10.0], 5, 30.0, 0.3, [10.0, 10.0, 10.0], 1, 4),
+    # a limit below the warm-up: warmed for the limit, and the warm-up beyond its first solve
+    # is not counted against the timed ones
+    ([0.005], 5, 0.2, 0.3, [0.005] * 5, 40, 45),
+    # without a warm-up, every solve counts against the limit
+    ([0.1], 5, 0.25, None, [0.1] * 3, 0, 3),
 ]
 
 

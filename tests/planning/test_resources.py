@@ -90,3 +90,28 @@ def test_a_running_behaviour_holds_its_resource() -> None:
     assert p.activity(a1).start[0] >= 3001
     assert constraint(p, "BeforeOrMeets", 7, a1)
     assert peaks(p, dom) == []
+
+
+def test_a_pair_of_users_of_two_resources_is_separated_once_and_once_per_resource_in_explain() -> (
+    None
+):
+    # each LaserScanner1::On() uses power (5 of 5) and serialport (1 of 1): every pair of them
+    # conflicts on both
+    from smtplan.app.bench.planner import problem
+    from smtplan.planning.encoder import encode
+    from smtplan.planning.prune import prune
+    from smtplan.planning.unroll import unroll
+
+    graph = prune(unroll(problem(4)))
+    plain, explained = encode(graph), encode(graph, explain=True)
+    pairs = [(a, b) for a, b, _ in plain.resource_pairs]
+    resources = {why.text for _, _, why in plain.resource_pairs}
+    assert resources == {
+        "resource power has capacity 5",
+        "resource serialport has capacity 1",
+    }
+    assert len(pairs) == 2 * len(set(pairs)) == 12
+    for a, b in set(pairs):
+        sep = f"(or (<= e{a} s{b}) (<= e{b} s{a}))"
+        assert plain.smt.text().count(sep) == 1
+        assert explained.smt.text().count(sep) == 2  # one tracked assertion per resource

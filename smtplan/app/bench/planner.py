@@ -4,8 +4,8 @@ For each k, a generated variant of ``testSimplePlanner.ddl`` has actuators Robot
 with a MoveTo() that needs the shared LocalizationService (by RFID, impossible for its usbport,
 or by the laser scanner), and one goal ``Robot<i>::MoveTo()`` with ``Duration[7,INF]`` per
 robot.  Prints the median plan time of 5 fresh solves (``plan``: each problem is one moment) in
-one process, after untimed ones that warm it for 0.3 s of solving
-(:func:`~smtplan.app.bench.timing.solve_times`), and the activities in the plan, next to the
+one process, after untimed ones that warm it (:data:`~smtplan.app.bench.timing.WARM_S` of
+solving, :func:`~smtplan.app.bench.timing.solve_times`), and the activities in the plan, next to the
 original's measurements on this kind of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at 128,
 about 6 s at 240, no plan at all for k >= 260: its fixed capacity of 500 activities), and where
 a solve's time goes (one more solve, its phases timed).  Targets: k = 16 / 64 / 256 / 1000 in
@@ -133,6 +133,7 @@ def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
                 "status": result.status,
                 "optimal": result.optimal,
                 "original_ms": ORIGINAL_MS.get(k),
+                "warm_s": WARM_S,
                 "target_ms": TARGETS_MS.get(k),
                 "phase_shares": shares(phases, timed),
             }
@@ -175,10 +176,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for t in targets:
         print(f"target {t['target']}: {t['value']} {'PASS' if t['pass'] else 'MISS'}")
     if args.json:
-        write_json(
-            args.json,
-            {"benchmark": "planner-k-robots", "warm_s": WARM_S, "rows": rows, "targets": targets},
-        )
+        write_json(args.json, {"benchmark": "planner-k-robots", "rows": rows, "targets": targets})
     return 0
 
 

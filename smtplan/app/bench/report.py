@@ -214,10 +214,17 @@ def _inference(data: dict[str, Any]) -> list[str]:
 
 
 def _warmed(data: dict[str, Any]) -> str:
-    """The warm-up a benchmark's timed solves came after, in words (none recorded: "")."""
+    """The warm-up a benchmark's timed solves came after, in words (none recorded: ""): the
+    run's, or its rows' (rows kept from an earlier run may have been timed otherwise)."""
     warm = data.get("warm_s")
     if warm is None:
-        return ""
+        rows = data.get("rows", [])
+        kinds = {r.get("warm_s") for r in rows}
+        if not rows or kinds == {None}:
+            return ""
+        if len(kinds) > 1:
+            return ", after untimed ones that warmed the process (in the rows that record it)"
+        warm = kinds.pop()
     return f", after untimed ones that warmed the process for {warm:g} s of solving"
 
 

@@ -26,18 +26,21 @@ def solve_times(
 ) -> tuple[list[float], int]:
     """Time ``repeats`` calls of ``solve`` (which returns its own solving time in seconds and
     whether it solved) after untimed ones that together solved for ``warm_s`` s or more (at
-    least one; None: none).
+    least one; None: none), or for ``limit_s`` if that is less.
 
-    Stops early when a solve fails or the solving so far exceeds ``limit_s`` (a slow problem).
-    Returns the timed solves (if none was timed, the last warm-up: a slow problem's one solve
-    is all there is) and how many warm-up solves there were.
+    Stops early when a solve fails, or when the first solve and the timed ones together exceed
+    ``limit_s`` (a slow problem; the warm-up beyond its first solve does not count, so that a
+    limit below ``warm_s`` still leaves the timed solves).  Returns the timed solves (if none
+    was timed, the last warm-up: a slow problem's one solve is all there is) and how many
+    warm-up solves there were.
     """
     warm: list[float] = []
     timed: list[float] = []
     while len(timed) < repeats:
-        warming = warm_s is not None and (not warm or sum(warm) < warm_s)
+        warming = warm_s is not None and (not warm or sum(warm) < min(warm_s, limit_s))
         took, ok = solve()
         (warm if warming else timed).append(took)
-        if not ok or sum(warm) + sum(timed) > limit_s:
+        counted = (warm[0] if warm else 0.0) + sum(timed)
+        if not ok or counted > limit_s:
             break
     return (timed or warm[-1:]), len(warm)
