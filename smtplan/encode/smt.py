@@ -177,9 +177,10 @@ _TIMEOUT_SLACK_MS = 10
 
 
 #: the parameters of every solver of the pool: difference logic; no propagation of values in
-#: Z3's preprocessing of the assertions (on testSimplePlanner's problem it was a quarter of the
-#: first check, and no answer of the paper's trials changed); SIGINT left to Python (see
-#: :func:`_no_ctrl_c`)
+#: Z3's preprocessing of the assertions (on testSimplePlanner's problem it was a quarter of a
+#: fresh solver's first check; over the closed loop of a hospital of 64 children and 8 robots,
+#: Z3's work counter says 9% less for the kept solver; no answer of the paper's trials changed);
+#: SIGINT left to Python (see :func:`_no_ctrl_c`)
 _SOLVER_PARAMS = ("smt.arith.solver", 1, "smt.propagate_values", False, "ctrl_c", False)
 
 
