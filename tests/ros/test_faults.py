@@ -190,7 +190,14 @@ def test_the_master_going_away_mid_run(tmp_path: Path, ros_home: Path, no_leftov
     finally:
         core.stop()
     assert planner.returncode == 0, stderr
-    assert stderr == ""  # rospy's warnings about the master would only repeat the event
+    # rospy's warnings about the master would only repeat the event; what may be printed is
+    # rospy's warning about a peer that was connecting to this node as roscore went (its rosout
+    # subscribing to the node's log: seen once in a CI run), which it gives as it happens
+    connecting = (
+        "Inbound TCP/IP connection failed: connection from sender terminated before handshake "
+        "header received"
+    )
+    assert [line for line in stderr.splitlines() if connecting not in line] == []
     assert len(stdout.splitlines()) == 1 and stdout.startswith("trial 2: dispatched ")
     evs = read_events(out / "events.jsonl")
     lost = [e for e in evs if e["type"] == "warning" and "stopped answering" in e["text"]]
