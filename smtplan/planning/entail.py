@@ -71,11 +71,16 @@ def _target(latest: int | None, now: int) -> int:
     return now + 1 if latest is None else min(latest, now + 1)
 
 
+def _lasts(enc: Encoding, node: int, decisions: BoolTerm, target: int) -> BoolTerm:
+    """Under ``decisions``, the context ``node`` ends at ``target`` or later."""
+    return implies(decisions, ge(enc.end(node), target))
+
+
 def lasting(enc: Encoding, found: Sequence[Lasting]) -> list[BoolTerm]:
     """The constraints of contexts found to last at earlier moments of ``enc`` (the same
     encoding at another moment), stated at its moment (see the module docstring)."""
     now = enc.graph.problem.now
-    return [implies(f.decisions, ge(enc.end(f.node), f.target(now))) for f in found]
+    return [_lasts(enc, f.node, f.decisions, f.target(now)) for f in found]
 
 
 def refine(
@@ -100,7 +105,7 @@ def refine(
             target = _target(latest, now)
             if m.e(nid) < target:
                 decisions = _decisions(m, nid)
-                out.append(implies(decisions, ge(enc.end(nid), target)))
+                out.append(_lasts(enc, nid, decisions, target))
                 if found is not None:
                     found.append(Lasting(nid, decisions, latest, now))
         for oi in enc.obligations:

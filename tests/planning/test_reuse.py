@@ -99,25 +99,20 @@ def test_a_moved_step_is_a_fresh_one(path: Path, domain: Path | None, mode: Norm
     _check_moves(load_scenario(path, domain=domain), mode)
 
 
+#: both hospital norms switched off at 10 s and on again at 30 s
+SCHEDULE = "".join(
+    f'[[norms.schedule]]\nat = {at}\n{switch} = "{norm}"\n'
+    for at, switch in ((10000, "disable"), (30000, "enable"))
+    for norm in ("QuietNearSleepers", "WelcomeAtSchool")
+)
+
 #: trial 2 with both norms switched off from 10 s to 30 s (a prohibition's and an obligation's
 #: windows: only an obligation's are compared with the moment)
 SCHEDULED = f"""name = "trial 2, scheduled"
 domain = "{DOMAINS / "hospital-norms.ddl"}"
 horizon = 600000
 end = 60000
-[[norms.schedule]]
-at = 10000
-disable = "QuietNearSleepers"
-[[norms.schedule]]
-at = 10000
-disable = "WelcomeAtSchool"
-[[norms.schedule]]
-at = 30000
-enable = "QuietNearSleepers"
-[[norms.schedule]]
-at = 30000
-enable = "WelcomeAtSchool"
-[[sensor]]
+{SCHEDULE}[[sensor]]
 name = "ChildLocation"
 readings = [[0, "Bedroom"], [20000, "Corridor"], [45000, "School"]]
 [[sensor]]

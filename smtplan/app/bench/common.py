@@ -1,5 +1,5 @@
 """What the benchmarks share: percentiles, peak memory, the checkout, JSON (merged with an
-earlier run's), where a step's time goes, and the exit path."""
+earlier run's), timed fresh solves, where a step's time goes, and the exit path."""
 
 from __future__ import annotations
 
@@ -13,8 +13,12 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from smtplan.app.bench.timing import solve_times
 from smtplan.app.checkout import require_checkout
 from smtplan.core.errors import SmtPlanError
+from smtplan.planning.plan import Plan
+from smtplan.planning.problem import Problem
+from smtplan.planning.solve import plan
 
 __all__ = [
     "LUCIA",
@@ -29,6 +33,7 @@ __all__ = [
     "rss_mb",
     "run_main",
     "shares",
+    "timed_plans",
     "where_text",
     "write_json",
 ]
@@ -242,3 +247,18 @@ def run_main(main: Callable[[], int]) -> int:
     except SmtPlanError as exc:
         print(f"smtplan: {exc}" if exc.pos is None else str(exc), file=sys.stderr)
         return exc.exit_status
+
+
+def timed_plans(problem: Problem, repeats: int, limit_s: float) -> tuple[list[float], list[Plan]]:
+    """``repeats`` fresh :func:`~smtplan.planning.solve.plan` solves of ``problem`` timed after
+    the warm-up (:func:`~smtplan.app.bench.timing.solve_times`, with its limit): their seconds,
+    and every plan made, the warm-up's first."""
+    plans: list[Plan] = []
+
+    def solve() -> tuple[float, bool]:
+        t0 = time.perf_counter()
+        plans.append(plan(problem))
+        return time.perf_counter() - t0, True
+
+    times, _ = solve_times(solve, repeats, limit_s)
+    return times, plans

@@ -67,11 +67,12 @@ from smtplan.app.bench.common import (
     figures_dir,
     run_main,
     shares,
+    timed_plans,
     where_text,
     write_json,
 )
 from smtplan.app.bench.targets import PEERS_ARIES, PEERS_TAMER, Target, verdict
-from smtplan.app.bench.timing import WARM_S, solve_times
+from smtplan.app.bench.timing import WARM_S
 from smtplan.app.checkout import find_checkout
 from smtplan.app.validator import validate
 from smtplan.planning.snapshot import problem_at
@@ -168,20 +169,10 @@ def smtplan_side(
     """smtplan on the snapshot: in-process ``plan()`` and whole ``smtplan plan`` processes."""
     sc = load_scenario(scenario)
     problem = problem_at(sc, at)
-    sigs: set[str] = set()
-    result = None
-
-    def solve() -> tuple[float, bool]:
-        nonlocal result
-        t0 = time.perf_counter()
-        result = plan(problem)
-        took = time.perf_counter() - t0
-        sigs.add(_signature_smtplan(result.to_json()))
-        return took, True
-
     # the warm-up solves are not timed (as on the UP side)
-    times, _ = solve_times(solve, repeats, limit_s)
-    assert result is not None
+    times, plans = timed_plans(problem, repeats, limit_s)
+    sigs = {_signature_smtplan(p.to_json()) for p in plans}
+    result = plans[-1]
     if sum(times) > limit_s:
         runs = min(runs, 1)
     in_process = len(sigs)
@@ -531,14 +522,8 @@ def rounds(
     )
     out = [first]
     problem = problem_at(load_scenario(pr["scenario"]), pr["at"])
-
-    def solve() -> tuple[float, bool]:
-        t0 = time.perf_counter()
-        plan(problem)
-        return time.perf_counter() - t0, True
-
     for _ in range(n - 1):
-        times, _ = solve_times(solve, repeats, limit_s)
+        times, _ = timed_plans(problem, repeats, limit_s)
         again: dict[str, Any] = {"smtplan": 1000 * statistics.median(times)}
         for engine in ENGINES:
             res, _, _ = run_worker(python, pr["situation"], engine, repeats, limit_s)

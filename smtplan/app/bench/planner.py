@@ -5,7 +5,7 @@ with a MoveTo() that needs the shared LocalizationService (by RFID, impossible f
 or by the laser scanner), and one goal ``Robot<i>::MoveTo()`` with ``Duration[7,INF]`` per
 robot.  Prints the median plan time of 5 fresh solves (``plan``: each problem is one moment) in
 one process, after untimed ones that warm it (:data:`~smtplan.app.bench.timing.WARM_S` of
-solving, :func:`~smtplan.app.bench.timing.solve_times`), and the activities in the plan, next to the
+solving, :func:`~smtplan.app.bench.common.timed_plans`), and the activities in the plan, next to the
 original's measurements on this kind of machine (44 ms at k = 32, 154 ms at 64, 1.0 s at 128,
 about 6 s at 240, no plan at all for k >= 260: its fixed capacity of 500 activities), and where
 a solve's time goes (one more solve, its phases timed).  Targets: k = 16 / 64 / 256 / 1000 in
@@ -31,15 +31,15 @@ from smtplan.app.bench.common import (
     read_json,
     run_main,
     shares,
+    timed_plans,
     where_text,
     write_json,
 )
 from smtplan.app.bench.targets import PLANNER_K, verdict
-from smtplan.app.bench.timing import WARM_S, solve_times
+from smtplan.app.bench.timing import WARM_S
 from smtplan.core.settings import Settings
 from smtplan.core.why import Why
 from smtplan.ddl import parse_domain, parse_unary_constraint
-from smtplan.planning.plan import Plan
 from smtplan.planning.problem import Goal, Problem
 from smtplan.planning.solve import plan
 
@@ -100,26 +100,14 @@ def problem(k: int) -> Problem:
     )
 
 
-def _timed(pr: Problem, repeats: int) -> tuple[list[float], Plan]:
-    """The times of ``repeats`` fresh solves of ``pr`` after the warm-up, and the last plan."""
-    plans: list[Plan] = []
-
-    def solve() -> tuple[float, bool]:
-        t0 = time.perf_counter()
-        plans.append(plan(pr))
-        return time.perf_counter() - t0, True
-
-    times, _ = solve_times(solve, repeats, LIMIT_S)
-    return times, plans[-1]
-
-
 def run(sizes: Sequence[int], repeats: int) -> list[dict[str, Any]]:
     """Plan each size ``repeats`` times (and once more with its phases timed)."""
     rows = []
     timer = PhaseTimer()
     for k in sizes:
         pr = problem(k)
-        times, result = _timed(pr, repeats)
+        times, plans = timed_plans(pr, repeats, LIMIT_S)
+        result = plans[-1]
         with timer.installed(), timer.measure() as phases:
             t0 = time.perf_counter()
             plan(pr)

@@ -36,11 +36,18 @@ def solve_times(
     """
     warm: list[float] = []
     timed: list[float] = []
+    warmed = counted = 0.0  # the warm-up's solving; the first solve's and the timed ones'
     while len(timed) < repeats:
-        warming = warm_s is not None and (not warm or sum(warm) < min(warm_s, limit_s))
+        warming = warm_s is not None and (not warm or warmed < min(warm_s, limit_s))
         took, ok = solve()
-        (warm if warming else timed).append(took)
-        counted = (warm[0] if warm else 0.0) + sum(timed)
+        if warming:
+            warm.append(took)
+            warmed += took
+            if len(warm) == 1:  # the warm-up beyond its first solve is not counted
+                counted += took
+        else:
+            timed.append(took)
+            counted += took
         if not ok or counted > limit_s:
             break
     return (timed or warm[-1:]), len(warm)
