@@ -31,6 +31,7 @@ from typing import Any, overload
 import z3
 
 from smtplan.core.memory import keep_freed_memory
+from smtplan.core.settings import Settings
 from smtplan.encode.terms import (
     RESERVED,
     TRUE,
@@ -173,15 +174,31 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 
 
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
+#: how much longer than the time left a check's limit may be (the larger of the two): Z3's
+#: limit is set again only beyond that, each set costing about 0.07 ms (with the 10 ms alone it
+#: was set again every 10 ms of a long solve, 8 times on testSimplePlanner with 64 robots)
 _TIMEOUT_SLACK_MS = 10
+_TIMEOUT_SLACK_SHARE = 0.01
 
 
 #: the parameters of every solver of the pool: difference logic; no propagation of values in
 #: Z3's preprocessing of the assertions (on testSimplePlanner's problem it was a quarter of a
 #: fresh solver's first check; over the closed loop of a hospital of 64 children and 8 robots,
 #: Z3's work counter says 9% less for the kept solver; no answer of the paper's trials changed);
-#: SIGINT left to Python (see :func:`_no_ctrl_c`)
-_SOLVER_PARAMS = ("smt.arith.solver", 1, "smt.propagate_values", False, "ctrl_c", False)
+#: SIGINT left to Python (see :func:`_no_ctrl_c`); the time limit of a planning step by default
+#: (:data:`_PRESET_TIMEOUT_MS`), so that a session with that limit need not set it again (a
+#: set costs about 0.07 ms, 1% of a fresh solve of the paper's trial 2)
+_PRESET_TIMEOUT_MS = Settings().timeout_ms
+_SOLVER_PARAMS = (
+    "smt.arith.solver",
+    1,
+    "smt.propagate_values",
+    False,
+    "ctrl_c",
+    False,
+    "timeout",
+    _PRESET_TIMEOUT_MS,
+)
 
 
 def _no_ctrl_c(solver: Any) -> None:
@@ -272,6 +289,40 @@ class SmtResult:
         return value
 
 
+class _CFunctions:
+    """The bare C functions behind z3py's wrappers, for the model reader's inner loop.
+
+    Each generated wrapper (``z3.Z3_model_eval`` ...) makes a second foreign call after the
+    first, to read Z3's error code: on a model of a thousand variables the reader spent half
+    of its 9 ms there.  The wrapper holds its C function as the ``f`` of its last default
+    argument; where a binding lacks it, the wrapper itself is used.  :meth:`check` raises
+    what the wrappers would (the error of the last call).
+    """
+
+    def __init__(self) -> None:
+        def bare(wrapper: Callable[..., Any]) -> Callable[..., Any]:
+            defaults = getattr(wrapper, "__defaults__", None) or ()
+            inner = getattr(defaults[-1], "f", None) if defaults else None
+            return inner if callable(inner) else wrapper
+
+        self.model_eval = bare(z3.Z3_model_eval)
+        self.get_bool_value = bare(z3.Z3_get_bool_value)
+        self.get_numeral_int64 = bare(z3.Z3_get_numeral_int64)
+        self.mk_const = bare(z3.Z3_mk_const)
+        self.mk_string_symbol = bare(z3.Z3_mk_string_symbol)
+        self.inc_ref = bare(z3.Z3_inc_ref)
+
+    @staticmethod
+    def check(ref: Any) -> None:
+        """Raise Z3's error of the last call on context ``ref``, if any."""
+        code = z3.Z3_get_error_code(ref)
+        if code != z3.Z3_OK:
+            raise z3.Z3Exception(z3.Z3_get_error_msg(ref, code))
+
+
+_C = _CFunctions()
+
+
 #: a decode of at least this many Booleans, asked for again, is packed (see _Pack)
 PACK_MIN = 16
 
@@ -329,8 +380,10 @@ class _Reader:
 
     Each variable's constant is made once (a raw handle holding one reference, freed with
     its context) and evaluated in every model asked about: cheaper than printing the model
-    and much cheaper than Z3's Python objects, about 0.1 ms per constant.  The same large
-    set of variables asked for again is read through a :class:`_Pack`.
+    and much cheaper than Z3's Python objects (about 0.1 ms per constant).  The calls go to
+    the bare C functions (:data:`_C`): a fresh solve of testSimplePlanner with 64 robots read
+    its 1,195 variables in 6.7 ms instead of 9.6.  The same large set of variables asked for
+    again is read through a :class:`_Pack`.
     """
 
     def __init__(self, ref: Any) -> None:
@@ -351,8 +404,9 @@ class _Reader:
             if sort is None:
                 make = z3.Z3_mk_int_sort if integer else z3.Z3_mk_bool_sort
                 sort = self._sorts[integer] = make(self.ref)
-            ast = z3.Z3_mk_const(self.ref, z3.Z3_mk_string_symbol(self.ref, name), sort)
-            z3.Z3_inc_ref(self.ref, ast)
+            ref = self.ref
+            ast = _C.mk_const(ref, _C.mk_string_symbol(ref, name.encode()), sort)
+            _C.inc_ref(ref, ast)
             self._asts[name] = ast
         return ast
 
@@ -388,23 +442,29 @@ class _Reader:
         return {v: ints[v] if isinstance(v, IntVar) else packed[v] for v, _ in names}
 
     def _read_each(self, model: Any, names: Iterable[tuple[Var, str]]) -> dict[Var, int | bool]:
-        """The values, one ``Z3_model_eval`` each (a value Z3 cannot give reads 0 or False)."""
+        """The values, one ``Z3_model_eval`` each (a value Z3 cannot give reads 0 or False).
+
+        Through the bare C functions (:data:`_C`): the calls cannot fail on a model and the
+        constants of its own context, and the error code is checked once at the end.
+        """
         ref, out, value = self.ref, self._out, self._value
         pvalue = ctypes.byref(value)
-        evaluate, const = z3.Z3_model_eval, self.const
+        evaluate, const = _C.model_eval, self.const
+        numeral, truth, true = _C.get_numeral_int64, _C.get_bool_value, z3.Z3_L_TRUE
         values: dict[Var, int | bool] = {}
         for var, name in names:
             if isinstance(var, IntVar):
-                if evaluate(ref, model, const(name, True), True, out) and z3.Z3_get_numeral_int64(
+                if evaluate(ref, model, const(name, True), True, out) and numeral(
                     ref, out[0], pvalue
                 ):
                     values[var] = value.value
                 else:
                     values[var] = 0
-            elif evaluate(ref, model, const(name), True, out):
-                values[var] = z3.Z3_get_bool_value(ref, out[0]) == z3.Z3_L_TRUE
             else:
-                values[var] = False
+                values[var] = (
+                    evaluate(ref, model, const(name), True, out) and truth(ref, out[0]) == true
+                )
+        _C.check(ref)
         return values
 
 
@@ -421,7 +481,7 @@ class _Solver:
         self.reader = _Reader(self.ref)
         self.negs: dict[str, Any] = {}
         self.conflicts = _UNBOUNDED  # smt.max_conflicts in force
-        self.timeout = _UNBOUNDED  # timeout in force (ms)
+        self.timeout = _PRESET_TIMEOUT_MS  # timeout in force (ms)
         self.guards = 0  # names gd0, gd1, ... used
         self.guard_of: dict[str, str] = {}  # a guarded term's text -> its guard (kept solvers)
         self.used: set[str] = set()  # the guards of guard_of the current session used
@@ -926,6 +986,7 @@ class Session:
         self.problem = problem
         self.proof_conflicts = proof_conflicts
         self.deadline = (time.perf_counter() + timeout_ms / 1000.0) if timeout_ms else None
+        self._slack_ms = max(_TIMEOUT_SLACK_MS, int(_TIMEOUT_SLACK_SHARE * (timeout_ms or 0)))
         t0 = time.perf_counter()
         self.groups: dict[str, list[tuple[int, str]]] = {}
         self._cache = cache
@@ -1004,9 +1065,10 @@ class Session:
             if left <= 0:
                 self.timed_out = True
                 return z3.unknown
-            # the parameter is set again only when it is 10 ms longer than the time left
-            # (each set costs as much as a small check), so a check overruns by at most that
-            if left + _TIMEOUT_SLACK_MS < z.timeout:
+            # the parameter is set again only when it is longer than the time left by more
+            # than the slack, or shorter (each set costs as much as a small check): a check
+            # overruns the deadline by at most the slack, and is never cut off before it
+            if not left <= z.timeout <= left + self._slack_ms:
                 z.timeout = max(1, left)
                 self.solver.set("timeout", z.timeout)
         elif z.timeout != _UNBOUNDED:  # left by an earlier session of a cached solver

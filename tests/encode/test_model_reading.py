@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -82,3 +83,22 @@ def test_models_are_taken_uncompacted_and_the_parameter_put_back() -> None:
         model = smt._model(solver.ctx.ref(), solver.solver)
         assert model
         assert z3.get_param("model.compact") == before
+
+
+def test_models_are_read_through_the_bare_c_functions() -> None:
+    # the wrappers check Z3's error code after every call: a second foreign call each
+    for name in ("model_eval", "get_bool_value", "get_numeral_int64", "mk_const", "inc_ref"):
+        assert getattr(smt._C, name) is not getattr(z3, f"Z3_{name}")
+
+
+def test_an_error_of_a_bare_call_is_raised_by_the_check() -> None:
+    ctx = z3.Context()
+    ref = ctx.ref()
+    smt._C.check(ref)  # nothing to raise
+    boolean = z3.Bool("b", ctx).as_ast()
+    bare = smt._CFunctions().mk_string_symbol  # any bare call that can fail will do
+    assert bare(ref, b"b")
+    numeral_string = z3.Z3_get_numeral_string.__defaults__[-1].f  # type: ignore[attr-defined]
+    numeral_string(ref, boolean)  # not a numeral: Z3 sets its error code, nothing raises
+    with pytest.raises(z3.Z3Exception, match="invalid argument"):
+        smt._C.check(ref)

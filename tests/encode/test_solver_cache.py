@@ -181,3 +181,33 @@ def test_what_a_problem_does_not_have_is_retired_and_parsed_again_when_it_comes_
     assert cache.parsed == parsed + 1
     assert cache.rebuilds == 1
     cache.close()
+
+
+def test_a_session_sets_the_time_limit_only_when_the_one_in_force_is_off() -> None:
+    p = SmtProblem()
+    p.add(le(1, IntVar("t")))
+    # the planner's default limit is the pool's preset: a fresh session does not set it again
+    sess = p.session(timeout_ms=smt_module._PRESET_TIMEOUT_MS)
+    assert sess.minimize_groups()
+    assert sess._z is not None and sess._z.timeout == smt_module._PRESET_TIMEOUT_MS
+    sess.close()
+    # a longer limit than the preset is set: a check is never cut off before the deadline
+    sess = p.session(timeout_ms=60_000)
+    assert sess.minimize_groups()
+    assert sess._z is not None and 59_000 <= sess._z.timeout <= 60_000
+    sess.close()
+
+
+def test_a_limit_left_short_by_a_long_session_is_set_again() -> None:
+    cache = SolverCache()
+    p = SmtProblem()
+    p.add(le(1, IntVar("t")))
+    sess = p.session(timeout_ms=30_000, cache=cache)
+    assert sess.minimize_groups()
+    sess.close()
+    assert cache._z is not None
+    cache._z.timeout = 50  # as a session that ran until 50 ms before its deadline leaves it
+    sess = p.session(timeout_ms=10_000, cache=cache)
+    assert sess.minimize_groups()
+    assert 9_000 <= cache._z.timeout <= 10_000
+    sess.close()
