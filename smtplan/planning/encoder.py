@@ -44,7 +44,8 @@ starts and ends.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from bisect import bisect_right
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 
 from smtplan.core.norms import NormMode, Weight, scale
@@ -341,6 +342,35 @@ def relation_atoms(
     for x, y, lo, hi in symbolic_differences(RELATIONS[spec.type], spec.bounds, horizon):
         atoms.extend(difference(pts[x], pts[y], lo, hi))
     return atoms
+
+
+def _partners(keys: Sequence[tuple[str, bool]]) -> Iterator[list[int]]:
+    """For each node of a timeline, given as (value, whether it runs now), the later nodes
+    (their indices, ascending) it is scheduled against: every one of another value, and of
+    its own value those where one of the two runs (the only such pairs with a constraint,
+    see :meth:`_Encoder._after_running`).
+
+    The pairs all pairs would give, in the same order, without visiting the pairs of one value
+    of which neither runs: a timeline of a thousand candidates of one value (a shared service
+    every robot needs) has half a million of them (a quarter of a second).
+    """
+    at: dict[str, list[int]] = {}  # a value's nodes, ascending
+    running_at: dict[str, list[int]] = {}  # the running ones among them
+    for i, (value, running) in enumerate(keys):
+        at.setdefault(value, []).append(i)
+        if running:
+            running_at.setdefault(value, []).append(i)
+    for i, (value, running) in enumerate(keys):
+        out = [j for v, idx in at.items() if v != value for j in idx[bisect_right(idx, i) :]]
+        same = at[value] if running else running_at.get(value, [])
+        out += same[bisect_right(same, i) :]
+        out.sort()
+        yield out
+
+
+def _running(n: Node) -> bool:
+    """Whether a node is an activity running now."""
+    return n.existing is not None and n.existing.status is Status.RUNNING
 
 
 class _Encoder:
@@ -697,8 +727,10 @@ class _Encoder:
             if var in shared:
                 continue
             why = Why("scheduler", f"one value at a time on {var}")
-            for i, a in enumerate(nodes):
-                for b in nodes[i + 1 :]:
+            keys = [(n.ref.value, _running(n)) for n in nodes]
+            for a, partners in zip(nodes, _partners(keys), strict=True):
+                for j in partners:
+                    b = nodes[j]
                     if a.ref.value == b.ref.value:
                         self._after_running(a, b)
                         continue
@@ -723,7 +755,7 @@ class _Encoder:
         that behaviour (see :meth:`_exclusivity`)."""
         for run, new in ((a, b), (b, a)):
             ex = run.existing
-            if ex is None or ex.status is not Status.RUNNING or new.existing is not None:
+            if ex is None or not _running(run) or new.existing is not None:
                 continue
             if not new.is_new_behaviour:
                 continue

@@ -7,9 +7,12 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from smtplan.core.relations import RELATIONS
 from smtplan.encode.smt import Session
+from smtplan.planning.encoder import _partners
 from smtplan.planning.snapshot import problem_at
 from smtplan.planning.solve import plan
 from smtplan.scenario.loader import load_scenario
@@ -238,3 +241,18 @@ def test_a_fact_that_contradicts_a_reading_is_an_inconsistency(tmp_path: Path) -
     # before the fact and after it, the door may be open: no contradiction
     text = text.replace('[[0, "Open"]]', '[[0, "Open"], [1000, "Closed"], [2000, "Open"]]')
     assert plan_text(tmp_path, text, 3000).status == "plan"
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from("abc"), st.booleans()), max_size=24))
+def test_a_timeline_is_scheduled_over_exactly_the_pairs_with_a_constraint(
+    keys: list[tuple[str, bool]],
+) -> None:
+    # every later node of another value, and of the same value when one of the two runs,
+    # in the order of all pairs (the order the assertions are written in)
+    n = len(keys)
+    expected = [
+        [j for j in range(i + 1, n) if keys[i][0] != keys[j][0] or keys[i][1] or keys[j][1]]
+        for i in range(n)
+    ]
+    assert list(_partners(keys)) == expected
