@@ -2,8 +2,7 @@
 in-process and in a whole ``smtplan plan``, and a slow problem keeps its one (warm-up) solve;
 and the timing loop both sides share (its warm-up, its limit).
 
-The other side needs unified-planning, which CI does not install: it is checked by running the
-benchmark itself (``smtplan bench peers --up-python PATH``).
+The other side, unified-planning's planners, is tested in ``test_peers_up``.
 """
 
 from __future__ import annotations

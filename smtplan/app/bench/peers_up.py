@@ -12,6 +12,9 @@ cost of displaying that smtplan's domain states.
 
 Both sides time their solves with :func:`smtplan.app.bench.timing.solve_times` (the module is
 standard library only, and imported from this file's directory where smtplan is not installed).
+Prints the result as one JSON line and exits 0; a situation it cannot read (``PATH:LINE:COL``
+for bad JSON), one that lacks what the problem needs, or an engine unified-planning does not
+have ends it with one line on stderr and exit code 2.
 """
 
 from __future__ import annotations
@@ -29,7 +32,12 @@ try:
 except ModuleNotFoundError:  # run by its path without smtplan: its directory is on the path
     from timing import WARM_S, solve_times  # type: ignore[no-redef,import-not-found]
 
-__all__ = ["build_problem", "worker"]
+__all__ = ["SituationError", "build_problem", "worker"]
+
+
+class SituationError(Exception):
+    """A situation the worker cannot solve: not the data the problem needs, or an engine
+    unified-planning does not have."""
 
 
 def build_problem(situation: dict[str, Any], costs: bool) -> tuple[Any, dict[str, Any]]:
@@ -184,12 +192,20 @@ def worker(
     from unified_planning.engines import PlanGenerationResultStatus as St
 
     import_s = time.perf_counter() - t0
-    up.get_environment().credits_stream = None
+    env = up.get_environment()
+    env.credits_stream = None
+    if engine not in env.factory.engines:
+        raise SituationError(
+            f"unified-planning has no engine {engine!r} (it has: {', '.join(env.factory.engines)})"
+        )
     from importlib.metadata import version
 
     versions = {p: version(p) for p in ("unified-planning", "up-aries", "up-tamer")}
     t1 = time.perf_counter()
-    pb, _ = build_problem(situation, costs=True)
+    try:
+        pb, _ = build_problem(situation, costs=True)
+    except (KeyError, IndexError, TypeError, ValueError) as exc:
+        raise SituationError(f"the situation lacks what the problem needs: {exc!r}") from exc
     with up.OneshotPlanner(name=engine) as planner:
         costs = planner.supports(pb.kind)
     if not costs:
@@ -239,9 +255,19 @@ def main(argv: list[str] | None = None) -> int:
     )
     warm.add_argument("--no-warm", action="store_true", help="no untimed solve (a whole process)")
     args = ap.parse_args(argv)
-    situation = json.loads(args.situation.read_text())
-    warm_s = None if args.no_warm else args.warm_s
-    print(json.dumps(worker(situation, args.engine, args.repeats, args.limit_s, warm_s)))
+    try:
+        situation = json.loads(args.situation.read_text())
+        if not isinstance(situation, dict):
+            raise SituationError("a situation is a JSON object")
+        warm_s = None if args.no_warm else args.warm_s
+        result = worker(situation, args.engine, args.repeats, args.limit_s, warm_s)
+    except json.JSONDecodeError as exc:
+        print(f"{args.situation}:{exc.lineno}:{exc.colno}: {exc.msg}", file=sys.stderr)
+        return 2
+    except (OSError, UnicodeDecodeError, SituationError) as exc:
+        print(f"{args.situation}: {exc}", file=sys.stderr)
+        return 2
+    print(json.dumps(result))
     return 0
 
 
