@@ -176,7 +176,8 @@ os.register_at_fork(before=_CONTEXTS.before_fork, after_in_child=_CONTEXTS.reset
 _UNBOUNDED = 4294967295  # Z3's default for smt.max_conflicts and timeout
 #: how much longer than the time left a check's limit may be (the larger of the two): Z3's
 #: limit is set again only beyond that, each set costing about 0.07 ms (with the 10 ms alone it
-#: was set again every 10 ms of a long solve, 8 times on testSimplePlanner with 64 robots)
+#: was set again at every check after 10 ms of solving: a fresh solve of testSimplePlanner with
+#: 64 robots set Z3's parameters 4 times, now 2)
 _TIMEOUT_SLACK_MS = 10
 _TIMEOUT_SLACK_SHARE = 0.01
 
