@@ -81,7 +81,14 @@ def test_an_engine_that_does_not_exist_is_the_engine_s_error(
     side = up_side(python, cases["trial 2"]["situation"], "nosuch", 1, 1, 30.0)
     assert side["engine"] == "nosuch"
     assert set(side) == {"engine", "error"}
-    assert ": unified-planning has no engine 'nosuch' (it has: tamer, aries" in side["error"]
+    assert ": unified-planning has no planner 'nosuch' (it has: tamer, aries" in side["error"]
+
+
+def test_an_engine_that_is_no_planner_is_the_engine_s_error(
+    python: str, cases: dict[str, dict[str, Any]]
+) -> None:
+    side = up_side(python, cases["trial 2"]["situation"], "sequential_plan_validator", 1, 1, 30.0)
+    assert "has no planner 'sequential_plan_validator'" in side["error"]
 
 
 def _worker(python: str, path: Path, engine: str = "aries") -> subprocess.CompletedProcess[str]:

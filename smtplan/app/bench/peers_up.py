@@ -13,7 +13,7 @@ cost of displaying that smtplan's domain states.
 Both sides time their solves with :func:`smtplan.app.bench.timing.solve_times` (the module is
 standard library only, and imported from this file's directory where smtplan is not installed).
 Prints the result as one JSON line and exits 0; a situation it cannot read (``PATH:LINE:COL``
-for bad JSON), one that lacks what the problem needs, or an engine unified-planning does not
+for bad JSON), one that lacks what the problem needs, or a planner unified-planning does not
 have ends it with one line on stderr and exit code 2.
 """
 
@@ -36,7 +36,7 @@ __all__ = ["SituationError", "build_problem", "worker"]
 
 
 class SituationError(Exception):
-    """A situation the worker cannot solve: not the data the problem needs, or an engine
+    """A situation the worker cannot solve: not the data the problem needs, or a planner
     unified-planning does not have."""
 
 
@@ -194,9 +194,11 @@ def worker(
     import_s = time.perf_counter() - t0
     env = up.get_environment()
     env.credits_stream = None
-    if engine not in env.factory.engines:
+    factory = env.factory
+    planners = [n for n in factory.engines if factory.engine(n).is_oneshot_planner()]
+    if engine not in planners:
         raise SituationError(
-            f"unified-planning has no engine {engine!r} (it has: {', '.join(env.factory.engines)})"
+            f"unified-planning has no planner {engine!r} (it has: {', '.join(planners)})"
         )
     from importlib.metadata import version
 
