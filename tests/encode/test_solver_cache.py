@@ -137,7 +137,8 @@ def test_shared_assertions_are_parsed_once() -> None:
     assert cache.parsed == 4 and cache.reused == 2
 
 
-def test_a_time_limit_of_one_session_does_not_carry_over() -> None:
+def _after_a_limited_session() -> tuple[SolverCache, SmtProblem]:
+    """A kept solver after one session of a small problem under a 30 s limit."""
     cache = SolverCache()
     p = SmtProblem()
     p.add(le(1, IntVar("t")))
@@ -145,6 +146,12 @@ def test_a_time_limit_of_one_session_does_not_carry_over() -> None:
     assert sess.minimize_groups()
     sess.close()
     assert cache._z is not None and cache._z.timeout < smt_module._UNBOUNDED
+    return cache, p
+
+
+def test_a_time_limit_of_one_session_does_not_carry_over() -> None:
+    cache, p = _after_a_limited_session()
+    assert cache._z is not None
     sess = p.session(cache=cache)  # no limit: the solver's time-out is taken back
     assert sess.minimize_groups()
     assert cache._z.timeout == smt_module._UNBOUNDED
@@ -199,12 +206,7 @@ def test_a_session_sets_the_time_limit_only_when_the_one_in_force_is_off() -> No
 
 
 def test_a_limit_left_short_by_a_long_session_is_set_again() -> None:
-    cache = SolverCache()
-    p = SmtProblem()
-    p.add(le(1, IntVar("t")))
-    sess = p.session(timeout_ms=30_000, cache=cache)
-    assert sess.minimize_groups()
-    sess.close()
+    cache, p = _after_a_limited_session()
     assert cache._z is not None
     cache._z.timeout = 50  # as a session that ran until 50 ms before its deadline leaves it
     sess = p.session(timeout_ms=10_000, cache=cache)
