@@ -595,9 +595,7 @@ class _Encoder:
                 self.smt.declare(lit)
             self.enc.choice[(nid, k)] = lit
             lits.append(lit)
-            if not single:
-                self.smt.add(implies(lit, p))
-            self._resolver(node, k, lit)
+            self._resolver(node, k, lit, None if single else p)
         blocked_lits = []
         for j, why in enumerate(blocked_whys):
             blocked = _blocked_var(nid, j)
@@ -610,26 +608,28 @@ class _Encoder:
         new = [lit for lit, res in zip(lits, live, strict=True) if res.new]
         self.enc.new_lit[nid] = or_(*new)
 
-    def _resolver(self, node: Node, k: int, lit: BoolVar) -> None:
+    def _resolver(self, node: Node, k: int, lit: BoolVar, present: BoolTerm | None) -> None:
+        """The constraints of resolver ``k`` of ``node`` under its literal; ``present``: the
+        node's presence, which the literal implies (None: the literal is the presence)."""
         nid = node.nid
         res = node.resolvers[k]
         if res.kind is ResolverKind.UNIFY:
             t = res.target
             assert t is not None
+            # one assertion: the node and its target are there, at the same times
+            there = (present, self.enc.p(t)) if present is not None else (self.enc.p(t),)
             if self.enc.alias.get(nid) == t:
-                self.smt.add(implies(lit, self.enc.p(t)))  # same time points by name
+                self.smt.add(implies(lit, and_(*there)))  # same time points by name
                 return
             self.smt.add(
                 implies(
                     lit,
-                    and_(
-                        self.enc.p(t),
-                        eq(self.s(nid), self.s(t)),
-                        eq(self.e(nid), self.e(t)),
-                    ),
+                    and_(*there, eq(self.s(nid), self.s(t)), eq(self.e(nid), self.e(t))),
                 )
             )
             return
+        if present is not None:
+            self.smt.add(implies(lit, present))
         if node.role is Role.ACTUATOR and res.kind in (ResolverKind.EXPAND, ResolverKind.PRIMITIVE):
             self.hard(
                 implies(lit, ge(self.s(nid), self.now_t)),

@@ -3,6 +3,7 @@ back through the encoding."""
 
 from __future__ import annotations
 
+from smtplan.app.bench.planner import problem as simple_planner_problem
 from smtplan.core.norms import NormMode
 from smtplan.ddl.model import ConstraintSpec
 from smtplan.encode.smt import SmtResult, SmtStatus
@@ -13,6 +14,7 @@ from smtplan.encode.terms import (
     Implies,
     Or,
     Sub,
+    eq,
     ge,
     le,
     lt,
@@ -29,7 +31,7 @@ from smtplan.planning.encoder import (
     start_var,
 )
 from smtplan.planning.prune import prune
-from smtplan.planning.unroll import unroll
+from smtplan.planning.unroll import ResolverKind, unroll
 from tests.planning.tiny import NORM, goal, hall, problem
 
 S, E, P = start_var, end_var, presence_var
@@ -132,3 +134,25 @@ def test_an_expected_end_is_the_end_the_plan_assumes() -> None:
         assert enc.smt.solve(optimize=False).status is SmtStatus.UNSAT
         enc = encode(prune(unroll(problem(goal(), existing=(hall(expected_end=5000),)))))
     assert enc.smt.solve(optimize=False).status is SmtStatus.SAT
+
+
+def test_a_choice_implies_its_node_and_a_unification_its_target_at_the_same_times() -> None:
+    # testSimplePlanner with three robots: each Localization may unify with an earlier one
+    enc = encode(prune(unroll(simple_planner_problem(3))))
+    terms = set(enc.smt.assertions)
+    unifications = 0
+    for (nid, k), lit in enc.choice.items():
+        if lit == P(nid):
+            continue  # the node's one way: its presence is its choice
+        res = enc.graph.node(nid).resolvers[k]
+        if res.kind is not ResolverKind.UNIFY:
+            assert Implies(lit, P(nid)) in terms
+            continue
+        t = res.target
+        assert t is not None
+        unifications += 1
+        # one assertion: the choice brings the node and its target, with the same points
+        same = (eq(S(nid), S(t)), eq(E(nid), E(t))) if enc.alias.get(nid) != t else ()
+        assert Implies(lit, And((P(nid), enc.p(t), *same))) in terms
+        assert Implies(lit, P(nid)) not in terms
+    assert unifications >= 3
