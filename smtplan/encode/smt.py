@@ -290,6 +290,13 @@ class SmtResult:
         return value
 
 
+def _bare(wrapper: Callable[..., Any]) -> Callable[..., Any]:
+    """The C function a z3py wrapper calls (the wrapper itself where it holds none)."""
+    defaults = getattr(wrapper, "__defaults__", None) or ()
+    inner = getattr(defaults[-1], "f", None) if defaults else None
+    return inner if callable(inner) else wrapper
+
+
 class _CFunctions:
     """The bare C functions behind z3py's wrappers, for the model reader's inner loop.
 
@@ -301,17 +308,12 @@ class _CFunctions:
     """
 
     def __init__(self) -> None:
-        def bare(wrapper: Callable[..., Any]) -> Callable[..., Any]:
-            defaults = getattr(wrapper, "__defaults__", None) or ()
-            inner = getattr(defaults[-1], "f", None) if defaults else None
-            return inner if callable(inner) else wrapper
-
-        self.model_eval = bare(z3.Z3_model_eval)
-        self.get_bool_value = bare(z3.Z3_get_bool_value)
-        self.get_numeral_int64 = bare(z3.Z3_get_numeral_int64)
-        self.mk_const = bare(z3.Z3_mk_const)
-        self.mk_string_symbol = bare(z3.Z3_mk_string_symbol)
-        self.inc_ref = bare(z3.Z3_inc_ref)
+        self.model_eval = _bare(z3.Z3_model_eval)
+        self.get_bool_value = _bare(z3.Z3_get_bool_value)
+        self.get_numeral_int64 = _bare(z3.Z3_get_numeral_int64)
+        self.mk_const = _bare(z3.Z3_mk_const)
+        self.mk_string_symbol = _bare(z3.Z3_mk_string_symbol)
+        self.inc_ref = _bare(z3.Z3_inc_ref)
 
     @staticmethod
     def check(ref: Any) -> None:

@@ -96,9 +96,8 @@ def test_an_error_of_a_bare_call_is_raised_by_the_check() -> None:
     ref = ctx.ref()
     smt._C.check(ref)  # nothing to raise
     boolean = z3.Bool("b", ctx).as_ast()
-    bare = smt._CFunctions().mk_string_symbol  # any bare call that can fail will do
-    assert bare(ref, b"b")
-    numeral_string = z3.Z3_get_numeral_string.__defaults__[-1].f  # type: ignore[attr-defined]
+    assert smt._C.mk_string_symbol(ref, b"b")
+    numeral_string = smt._bare(z3.Z3_get_numeral_string)
     numeral_string(ref, boolean)  # not a numeral: Z3 sets its error code, nothing raises
     with pytest.raises(z3.Z3Exception, match="invalid argument"):
         smt._C.check(ref)

@@ -7,6 +7,7 @@ its optimum, which enumerating every assignment gives.
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from hypothesis import given, settings
@@ -212,4 +213,18 @@ def test_a_limit_left_short_by_a_long_session_is_set_again() -> None:
     sess = p.session(timeout_ms=10_000, cache=cache)
     assert sess.minimize_groups()
     assert 9_000 <= cache._z.timeout <= 10_000
+    sess.close()
+
+
+def test_a_limit_within_one_percent_of_the_time_left_is_not_set_again() -> None:
+    p = SmtProblem()
+    t = IntVar("t")
+    p.add(le(1, t))
+    sess = p.session(timeout_ms=60_000)
+    assert sess.minimize_groups()
+    assert sess._z is not None
+    first = sess._z.timeout
+    time.sleep(0.05)  # more than 10 ms, less than 1% of the limit
+    assert sess.improve(le(t, 5)) is SmtStatus.SAT
+    assert sess._z.timeout == first
     sess.close()
